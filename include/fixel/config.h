@@ -1,0 +1,72 @@
+/*
+ * fixel compile-time configuration.
+ *
+ * Every option is defaulted with #ifndef; override with -DNAME=VALUE.
+ * Each lists its legal values and what it costs.
+ */
+#ifndef FIXEL_CONFIG_H
+#define FIXEL_CONFIG_H
+
+/* Sub-pixel bits of the snapped screen vertex positions: 4..8.
+ * More bits = vertices closer to their exact position, same cost per pixel.
+ * Bound: the edge-function setup works in 64-bit, so any value 4..8 is safe. */
+#ifndef FX_SUBPIXEL_BITS
+#define FX_SUBPIXEL_BITS 4
+#endif
+
+/* Maximum number of lights in a scene: 1..8 (SCENE-FORMAT allows 8).
+ * RAM: ~100 bytes per light in the scene and the frame plan. */
+#ifndef FX_MAX_LIGHTS
+#define FX_MAX_LIGHTS 8
+#endif
+
+/* Depth band element width: 16 or 32 bits. Depth is stored as near/w
+ * (larger = nearer). 16 bits: 2 bytes per pixel of the band. */
+#ifndef FX_DEPTH_BITS
+#define FX_DEPTH_BITS 16
+#endif
+
+/* Perspective-correct interpolation: 1 = exact per pixel (a reciprocal per
+ * pixel, table + Newton, no divide), 0 = affine in screen space (cheaper,
+ * wrong on large slanted triangles). */
+#ifndef FX_PERSPECTIVE
+#define FX_PERSPECTIVE 1
+#endif
+
+/* Shading models compiled in (1 = present, 0 = removed). At least one. */
+#ifndef FX_ENABLE_FLAT
+#define FX_ENABLE_FLAT 1
+#endif
+#ifndef FX_ENABLE_GOURAUD
+#define FX_ENABLE_GOURAUD 1
+#endif
+#ifndef FX_ENABLE_PHONG
+#define FX_ENABLE_PHONG 1
+#endif
+
+/* Assertion handler for caller programming errors (never for bad input,
+ * which gets a negative return). Define FX_ASSERT(x) to your own handler,
+ * or FX_NO_ASSERT to compile them out. */
+#ifndef FX_ASSERT
+#ifdef FX_NO_ASSERT
+#define FX_ASSERT(x) ((void)0)
+#else
+#include <assert.h>
+#define FX_ASSERT(x) assert(x)
+#endif
+#endif
+
+#if FX_SUBPIXEL_BITS < 4 || FX_SUBPIXEL_BITS > 8
+#error "FX_SUBPIXEL_BITS must be 4..8"
+#endif
+#if FX_MAX_LIGHTS < 1 || FX_MAX_LIGHTS > 8
+#error "FX_MAX_LIGHTS must be 1..8"
+#endif
+#if FX_DEPTH_BITS != 16 && FX_DEPTH_BITS != 32
+#error "FX_DEPTH_BITS must be 16 or 32"
+#endif
+#if !FX_ENABLE_FLAT && !FX_ENABLE_GOURAUD && !FX_ENABLE_PHONG
+#error "enable at least one of FX_ENABLE_FLAT, FX_ENABLE_GOURAUD, FX_ENABLE_PHONG"
+#endif
+
+#endif /* FIXEL_CONFIG_H */

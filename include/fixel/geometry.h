@@ -1,0 +1,76 @@
+/*
+ * fixel geometry stage: transform, light (per vertex or per triangle),
+ * cull, clip-test, project and record the triangles of one frame.
+ *
+ * CONVENTIONS
+ *   Clip space as OpenGL (w = view depth, > 0 in front); only x, y, w are
+ *   kept: depth is derived from q = near / w.
+ *   Screen: sub-pixel units (1 pixel = 2^FX_SUBPIXEL_BITS), x right, y down,
+ *   pixel (x, y) sampled at its centre ((x + 0.5), (y + 0.5)) pixels.
+ *   Front facing = counter-clockwise with y up = negative doubled area in
+ *   the y-down screen coordinates used here.
+ *   Triangles that cross the near or far plane or leave the guard band are
+ *   recorded once with FX_TRI_CLIP and clipped again by the rasterizer in
+ *   each band they touch, so storage never depends on the camera.
+ */
+#ifndef FIXEL_GEOMETRY_H
+#define FIXEL_GEOMETRY_H
+
+#include "fixel/plan.h"
+
+/* Attributes carried per vertex: gouraud uses attr[0..2] = colour (Q16,
+ * [0, 1]); phong uses attr[0..2] = world position (Q16.16) and
+ * attr[3..5] = world normal (Q16.16, unit at the mesh vertices). */
+#define FX_MAX_ATTR 6
+
+typedef struct fx_vert {
+    q16_16_t cx, cy, cw;        /* clip space */
+    int32_t sx, sy;             /* screen, sub-pixel units (valid when projected) */
+    uint32_t q;                 /* near / w in Q2.30 (valid when projected) */
+    int32_t attr[FX_MAX_ATTR];
+} fx_vert_t;
+
+enum {
+    FX_TRI_CLIP = 1,            /* must be clipped before rasterizing */
+};
+
+typedef struct fx_tri {
+    uint32_t v[3];              /* indices into the frame's vertices, in draw order */
+    int16_t row_min, row_max;   /* screen rows whose centres it may cover */
+    uint16_t object;
+    uint8_t shading;            /* fx_shading_t */
+    uint8_t flags;              /* FX_TRI_* */
+    uint8_t flat_rgb[3];        /* flat: the triangle's colour, 8-bit */
+    uint8_t pad;
+    uint32_t next;              /* band lists (fixel/bin.h) */
+} fx_tri_t;
+
+typedef struct fx_frame {
+    const fx_scene_t *scene;
+    const fx_plan_t *plan;
+    fx_vert_t *verts;
+    uint32_t nverts;
+    fx_tri_t *tris;
+    uint32_t ntris;
+    fx_shade_mat_t *mats;       /* one per scene material */
+} fx_frame_t;
+
+/* Bytes of workspace the geometry of this plan needs (vertices, triangles,
+ * per-material shading data), 8-byte aligned pieces. */
+size_t fx_geometry_work_size(const fx_scene_t *scene, const fx_plan_t *plan);
+
+/* Run the geometry stage into `work` (at least fx_geometry_work_size bytes).
+ * Returns 0, or -ENOMEM when work_size is too small. */
+int fx_geometry_run(fx_frame_t *frame, const fx_scene_t *scene, const fx_plan_t *plan, void *work,
+                    size_t work_size);
+
+/* Number of attributes a shading mode interpolates. */
+static inline int fx_attr_count(fx_shading_t s)
+{
+    return s == FX_SHADE_PHONG ? 6 : s == FX_SHADE_GOURAUD ? 3 : 0;
+}
+
+/* Project a clip-space vertex with w >= near: fills sx, sy, q. */
+void fx_geometry_project(const fx_plan_t *plan, fx_vert_t *v);
+
+#endif /* FIXEL_GEOMETRY_H */

@@ -1,0 +1,45 @@
+/*
+ * fixel rasterizer: one triangle into one band.
+ *
+ * CONVENTIONS (the exact coverage rule)
+ *   Vertices are snapped to 1/2^FX_SUBPIXEL_BITS pixel. Pixel (x, y) is
+ *   sampled at (x + 0.5, y + 0.5). For a triangle wound so that its doubled
+ *   area (X1-X0)(Y2-Y0) - (X2-X0)(Y1-Y0) is positive (y down), each edge
+ *   function E(P) is positive inside; a sample with E == 0 belongs to the
+ *   triangle only on a top edge (horizontal, interior below) or a left edge
+ *   (interior to its right). Triangles sharing an edge thus cover every
+ *   pixel centre exactly once. Spans come from exact integer edge walking
+ *   (quotient + remainder per row), never from rounded slopes.
+ *
+ *   Interpolation: perspective-correct barycentrics b_i = l_i q_i / sum l_j q_j
+ *   (l_i screen barycentrics, q_i = near / w_i), evaluated per pixel with a
+ *   table+Newton reciprocal (FX_PERSPECTIVE 1) or affine l_i (0).
+ *   Depth: q = near / w at the pixel, larger is nearer; the test is strict,
+ *   so of two equal depths the first drawn stays ("less" on z).
+ */
+#ifndef FIXEL_RASTER_H
+#define FIXEL_RASTER_H
+
+#include "fixel/geometry.h"
+
+typedef struct fx_band {
+    int y0;                 /* first row of the band */
+    int lines;              /* rows in this band */
+    int width;
+    fx_format_t format;
+    uint8_t *pixels;        /* lines * width * bpp */
+    fx_depth_t *depth;      /* lines * width */
+} fx_band_t;
+
+/* Draw the part of a recorded triangle that falls in the band. */
+void fx_raster_triangle(const fx_frame_t *frame, const fx_band_t *band, const fx_tri_t *tri);
+
+/* Lower-level entry used by the above and by the tests: rasterize three
+ * projected vertices (sx, sy, q, attrs) with the given shading. `rgb` is the
+ * flat colour, `mat` the shading data for phong; `count` (may be NULL)
+ * gets +1 per pixel written, for coverage tests. */
+void fx_raster_vertices(const fx_plan_t *plan, const fx_band_t *band, const fx_vert_t *v0,
+                        const fx_vert_t *v1, const fx_vert_t *v2, fx_shading_t shading,
+                        const uint8_t rgb[3], const fx_shade_mat_t *mat);
+
+#endif /* FIXEL_RASTER_H */

@@ -1,0 +1,63 @@
+/*
+ * fixel renderer: draws a scene band by band into a caller's line buffer.
+ *
+ * Data flows one way: scene -> plan -> geometry (transform, light, cull,
+ * clip, project, set up) -> triangles sorted by first row -> for each band
+ * of B scanlines: clear, rasterize with the depth band, shade, convert the
+ * pixel format -> flush(y0, lines, pixels).
+ *
+ * Nothing in the render path allocates. The caller provides:
+ *   - the line buffer: B * width * fx_format_bpp(format) bytes,
+ *   - the depth band:  B * width * sizeof(fx_depth_t) bytes,
+ *   - the geometry workspace: fx_render_work_size(scene) bytes
+ *     (transformed vertices and set-up triangles of the frame).
+ */
+#ifndef FIXEL_RENDER_H
+#define FIXEL_RENDER_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include "fixel/scene.h"
+
+#if FX_DEPTH_BITS == 16
+typedef uint16_t fx_depth_t;
+#else
+typedef uint32_t fx_depth_t;
+#endif
+
+typedef enum fx_format {
+    FX_FORMAT_RGB888 = 0,   /* 3 bytes per pixel: R, G, B */
+    FX_FORMAT_RGB565 = 1    /* 2 bytes per pixel, big-endian (high byte first), as SPI panels take it */
+} fx_format_t;
+
+static inline int fx_format_bpp(fx_format_t f) { return f == FX_FORMAT_RGB565 ? 2 : 3; }
+
+/* Called after each band: rows y0 .. y0 + lines - 1, `lines` rows of
+ * width pixels, tightly packed. Return 0 to go on, negative to stop the
+ * frame (fx_render returns that value). */
+typedef int (*fx_flush_fn)(void *ctx, int y0, int lines, const uint8_t *pixels);
+
+typedef struct fx_target {
+    uint8_t *line_buf;      /* band_lines * width * bpp bytes */
+    fx_depth_t *depth_buf;  /* band_lines * width entries */
+    int band_lines;         /* B: 1 .. height */
+    fx_format_t format;
+    fx_flush_fn flush;
+    void *flush_ctx;
+} fx_target_t;
+
+typedef struct fx_render_opts {
+    int shading_override;   /* -1: each object's own; else an fx_shading_t for all */
+} fx_render_opts_t;
+
+void fx_render_opts_default(fx_render_opts_t *opts);
+
+/* Bytes of geometry workspace the scene needs (0 when the scene is invalid). */
+size_t fx_render_work_size(const fx_scene_t *scene);
+
+/* Render one frame. Returns 0, -EINVAL for a bad scene/target/options,
+ * -ENOMEM when work_size is too small, or the flush callback's negative value. */
+int fx_render(const fx_scene_t *scene, const fx_render_opts_t *opts, void *work, size_t work_size,
+              const fx_target_t *target);
+
+#endif /* FIXEL_RENDER_H */

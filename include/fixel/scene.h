@@ -1,0 +1,125 @@
+/*
+ * fixel scene: the fixed-point form of a SCENE-FORMAT.md version 1 scene.
+ *
+ * The scene is plain data: a caller may fill it by hand, have the text
+ * parser (fixel/parse.h) fill it, or compile it into flash (const data).
+ * The renderer only reads it.
+ *
+ * CONVENTIONS
+ *   Positions, directions, sizes, angles (degrees): Q16.16.
+ *   Colours, intensities, reflectances: Q16.16 in [0, Q16_ONE].
+ *   Mesh normals: Q16.16 unit vectors.
+ *   Triangles: three vertex indices, counter-clockwise = front facing.
+ */
+#ifndef FIXEL_SCENE_H
+#define FIXEL_SCENE_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include "fixel/vecmat.h"
+
+#define FX_SCENE_MAX_SIZE 2048      /* width and height: 1..2048 */
+#define FX_NAME_MAX 32              /* material and mesh names, with the NUL */
+
+typedef struct fx_rgb { q16_16_t r, g, b; } fx_rgb_t;
+
+typedef enum fx_shading {
+    FX_SHADE_FLAT = 0,
+    FX_SHADE_GOURAUD = 1,
+    FX_SHADE_PHONG = 2
+} fx_shading_t;
+
+typedef enum fx_light_type {
+    FX_LIGHT_DIRECTIONAL = 0,
+    FX_LIGHT_POINT = 1,
+    FX_LIGHT_SPOT = 2
+} fx_light_type_t;
+
+typedef enum fx_specular_model {
+    FX_SPECULAR_BLINN = 0,
+    FX_SPECULAR_PHONG = 1
+} fx_specular_model_t;
+
+typedef enum fx_shadow_mode {
+    FX_SHADOWS_NONE = 0,
+    FX_SHADOWS_BUFFER = 1,
+    FX_SHADOWS_PLANE = 2
+} fx_shadow_mode_t;
+
+typedef struct fx_light {
+    fx_light_type_t type;
+    fx_vec3_t pos;          /* point, spot */
+    fx_vec3_t dir;          /* directional, spot: as written (not normalised) */
+    fx_rgb_t diffuse;
+    fx_rgb_t specular;
+    q16_16_t kc, kl, kq;    /* attenuation, point and spot; default 1 0 0 */
+    q16_16_t cutoff_deg;    /* spot: (0, 90] */
+    q16_16_t exponent;      /* spot: >= 0 */
+    uint8_t shadow;         /* 1 when flagged `shadow` */
+} fx_light_t;
+
+typedef struct fx_material {
+    char name[FX_NAME_MAX];
+    fx_rgb_t ambient, diffuse, specular;
+    q16_16_t shininess;     /* 1..1024 */
+} fx_material_t;
+
+typedef struct fx_mesh {
+    char name[FX_NAME_MAX];
+    uint32_t nverts;        /* <= 65535 */
+    uint32_t ntris;
+    const fx_vec3_t *pos;   /* nverts, object space */
+    const fx_vec3_t *normal;/* nverts, unit */
+    const uint16_t *tris;   /* 3 * ntris vertex indices */
+} fx_mesh_t;
+
+typedef struct fx_object {
+    uint16_t mesh;          /* index into scene meshes */
+    uint16_t material;      /* index into scene materials */
+    fx_shading_t shading;   /* default gouraud */
+    fx_vec3_t scale;        /* default 1 1 1; non-zero */
+    fx_vec3_t rotate_deg;   /* default 0 0 0 */
+    fx_vec3_t translate;    /* default 0 0 0 */
+    uint8_t cull_back;      /* 1 = `cull back` (default), 0 = `cull none` */
+    uint8_t cast;           /* 1 = `cast on` (default) */
+} fx_object_t;
+
+typedef struct fx_camera {
+    fx_vec3_t eye, target, up;
+    q16_16_t fov_deg;       /* vertical, (0, 180) */
+    q16_16_t near_z, far_z; /* 0 < near < far */
+} fx_camera_t;
+
+typedef struct fx_scene {
+    int width, height;                  /* 1..2048 */
+    fx_rgb_t background;                /* default 0 0 0 */
+    fx_camera_t camera;
+    fx_rgb_t ambient;                   /* I_a, default 0 0 0 */
+    fx_specular_model_t specular_model; /* default blinn */
+
+    int nlights;                        /* 0..FX_MAX_LIGHTS */
+    fx_light_t lights[FX_MAX_LIGHTS];
+
+    fx_shadow_mode_t shadow_mode;       /* default none */
+    int shadow_size;                    /* buffer N, 8..512 (default 64) */
+    q16_16_t shadow_bias;               /* buffer bias, world units */
+    uint8_t shadow_bias_set;            /* 1 when the scene gave `bias` */
+    q16_16_t shadow_plane[4];           /* plane A B C D */
+
+    int nmaterials;
+    const fx_material_t *materials;
+    int nmeshes;
+    const fx_mesh_t *meshes;
+    int nobjects;
+    const fx_object_t *objects;
+} fx_scene_t;
+
+/* Set every field to the SCENE-FORMAT.md default (size and camera unset:
+ * width = height = 0). */
+void fx_scene_defaults(fx_scene_t *scene);
+
+/* Check a scene filled by hand or compiled in: every value in the range
+ * SCENE-FORMAT.md allows, every index valid. Returns 0 or -EINVAL. */
+int fx_scene_validate(const fx_scene_t *scene);
+
+#endif /* FIXEL_SCENE_H */

@@ -1,0 +1,301 @@
+/*
+ * fixel-sim: render a scene file the way a panel would receive it, band by
+ * band through the line buffer, and save the frame as PNG or PPM.
+ *
+ *   fixel-sim SCENE -o OUT.png [--shading flat|gouraud|phong] [--band B]
+ *             [--format rgb888|rgb565] [--quiet]
+ *
+ * The flush callback plays the panel: it decodes each band's bytes (RGB888
+ * as they are; RGB565 big-endian, as SPI panels take it) into a full RGB
+ * frame and checks that every row arrives exactly once.
+ *
+ * Exit status: 0 written; 1 the scene could not be read or parsed, the
+ * render or the write failed; 2 usage error (unknown option, missing or
+ * bad value, --band outside 1..height). On any failure no output file is
+ * created (an existing one is left as it was).
+ */
+#include <errno.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fixel/parse.h"
+#include "fixel/render.h"
+#include "fixel/scene.h"
+#include "load.h"
+#include "png.h"
+
+#define EXIT_OK 0
+#define EXIT_ERROR 1
+#define EXIT_USAGE 2
+#define DEFAULT_BAND 16
+
+static const char usage_text[] =
+    "usage: fixel-sim SCENE -o OUT.png [options]\n"
+    "Render a fixel scene file band by band, as a panel receives it, and write\n"
+    "the frame as PNG (binary PPM when OUT ends in .ppm).\n"
+    "\n"
+    "  -o, --output OUT    output image (required)\n"
+    "  --shading MODE      flat, gouraud or phong for every object\n"
+    "                      (default: each object's own)\n"
+    "  --band B            band height in lines, 1..image height\n"
+    "                      (default 16, at most the image height)\n"
+    "  --format FMT        line buffer pixel format: rgb888 (default) or rgb565\n"
+    "  -q, --quiet         do not print the summary line\n"
+    "  -h, --help          show this text\n"
+    "\n"
+    "Exit status: 0 success; 1 unreadable or invalid scene, render or write\n"
+    "failure; 2 usage error. No output file is created on failure.\n";
+
+static int usage_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+
+static int usage_error(const char *fmt, ...)
+{
+    va_list ap;
+    fputs("fixel-sim: ", stderr);
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fputs("\nTry 'fixel-sim --help'.\n", stderr);
+    return EXIT_USAGE;
+}
+
+/* A decimal number 0..INT_MAX-ish without sign or junk. */
+static int parse_int(const char *s, int *out)
+{
+    long v = 0;
+    if (!*s)
+        return -1;
+    for (; *s; s++) {
+        if (*s < '0' || *s > '9')
+            return -1;
+        v = v * 10 + (*s - '0');
+        if (v > 1000000)
+            return -1;
+    }
+    *out = (int)v;
+    return 0;
+}
+
+typedef struct frame {
+    uint8_t *rgb;           /* width * height * 3 */
+    uint8_t *row_seen;      /* height: rows flushed so far */
+    int width, height, band_lines;
+    fx_format_t format;
+    int bands;              /* flush calls */
+    char error[160];        /* set when a flush was refused */
+} frame_t;
+
+static uint8_t expand5(unsigned v) { return (uint8_t)((v << 3) | (v >> 2)); }
+static uint8_t expand6(unsigned v) { return (uint8_t)((v << 2) | (v >> 4)); }
+
+/* fx_flush_fn: the simulated panel. */
+static int flush_band(void *vctx, int y0, int lines, const uint8_t *pixels)
+{
+    frame_t *f = vctx;
+    if (!pixels || lines < 1 || lines > f->band_lines || y0 < 0 || y0 > f->height - lines) {
+        snprintf(f->error, sizeof f->error, "renderer flushed rows %d..%d (%d per band, %d rows)",
+                 y0, y0 + lines - 1, f->band_lines, f->height);
+        return -EINVAL;
+    }
+    for (int y = y0; y < y0 + lines; y++) {
+        if (f->row_seen[y]) {
+            snprintf(f->error, sizeof f->error, "renderer flushed row %d twice", y);
+            return -EINVAL;
+        }
+        f->row_seen[y] = 1;
+    }
+    size_t n = (size_t)lines * (size_t)f->width;
+    uint8_t *o = f->rgb + (size_t)y0 * (size_t)f->width * 3;
+    if (f->format == FX_FORMAT_RGB888) {
+        memcpy(o, pixels, n * 3);
+    } else {
+        for (size_t i = 0; i < n; i++) {
+            unsigned v = (unsigned)pixels[2 * i] << 8 | pixels[2 * i + 1]; /* big-endian */
+            o[3 * i] = expand5(v >> 11);
+            o[3 * i + 1] = expand6((v >> 5) & 63u);
+            o[3 * i + 2] = expand5(v & 31u);
+        }
+    }
+    f->bands++;
+    return 0;
+}
+
+/* The value of option argv[*i]: after '=' in "--opt=value", else the next
+ * argument. NULL when missing. */
+static const char *option_value(int argc, char **argv, int *i, const char *eq)
+{
+    if (eq)
+        return eq + 1;
+    if (*i + 1 >= argc)
+        return NULL;
+    return argv[++*i];
+}
+
+int main(int argc, char **argv)
+{
+    const char *scene_path = NULL, *out_path = NULL;
+    int shading = -1, band = 0, band_given = 0, quiet = 0;
+    fx_format_t format = FX_FORMAT_RGB888;
+    int only_positional = 0;
+
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (only_positional || a[0] != '-' || a[1] == '\0') {
+            if (scene_path)
+                return usage_error("more than one scene file ('%s')", a);
+            scene_path = a;
+            continue;
+        }
+        if (strcmp(a, "--") == 0) {
+            only_positional = 1;
+            continue;
+        }
+        /* "--name=value" */
+        const char *eq = strncmp(a, "--", 2) == 0 ? strchr(a, '=') : NULL;
+        size_t nlen = eq ? (size_t)(eq - a) : strlen(a);
+        char name[32];
+        if (nlen >= sizeof name)
+            return usage_error("unknown option '%s'", a);
+        memcpy(name, a, nlen);
+        name[nlen] = '\0';
+
+        int is_help = !strcmp(name, "-h") || !strcmp(name, "--help");
+        int is_quiet = !strcmp(name, "-q") || !strcmp(name, "--quiet");
+        if ((is_help || is_quiet) && eq)
+            return usage_error("option '%s' takes no value", name);
+        if (is_help) {
+            fputs(usage_text, stdout);
+            return EXIT_OK;
+        }
+        if (is_quiet) {
+            quiet = 1;
+            continue;
+        }
+        int is_out = !strcmp(name, "-o") || !strcmp(name, "--output");
+        if (!is_out && strcmp(name, "--shading") && strcmp(name, "--band") &&
+            strcmp(name, "--format"))
+            return usage_error("unknown option '%s'", a);
+        const char *v = option_value(argc, argv, &i, eq);
+        if (!v)
+            return usage_error("option '%s' needs a value", name);
+        if (is_out) {
+            if (!*v)
+                return usage_error("%s: empty file name", name);
+            out_path = v;
+        } else if (!strcmp(name, "--shading")) {
+            if (!strcmp(v, "flat"))
+                shading = FX_SHADE_FLAT;
+            else if (!strcmp(v, "gouraud"))
+                shading = FX_SHADE_GOURAUD;
+            else if (!strcmp(v, "phong"))
+                shading = FX_SHADE_PHONG;
+            else
+                return usage_error("--shading must be flat, gouraud or phong, not '%s'", v);
+        } else if (!strcmp(name, "--band")) {
+            if (parse_int(v, &band))
+                return usage_error("--band: bad number '%s'", v);
+            band_given = 1;
+        } else {
+            if (!strcmp(v, "rgb888"))
+                format = FX_FORMAT_RGB888;
+            else if (!strcmp(v, "rgb565"))
+                format = FX_FORMAT_RGB565;
+            else
+                return usage_error("--format must be rgb888 or rgb565, not '%s'", v);
+        }
+    }
+    if (!scene_path)
+        return usage_error("no scene file given");
+    if (!out_path)
+        return usage_error("no output file given (-o OUT.png)");
+
+    fx_scene_t scene;
+    sim_scene_mem_t mem;
+    char msg[512];
+    if (sim_load_scene(scene_path, &scene, &mem, msg, sizeof msg) != 0) {
+        fprintf(stderr, "fixel-sim: %s\n", msg);
+        return EXIT_ERROR;
+    }
+    int w = scene.width, h = scene.height;
+    if (w < 1 || h < 1 || w > FX_SCENE_MAX_SIZE || h > FX_SCENE_MAX_SIZE) {
+        fprintf(stderr, "fixel-sim: %s: image size %dx%d outside 1..%d\n", scene_path, w, h,
+                FX_SCENE_MAX_SIZE);
+        sim_scene_free(&mem);
+        return EXIT_ERROR;
+    }
+    if (!band_given)
+        band = DEFAULT_BAND < h ? DEFAULT_BAND : h;
+    if (band < 1 || band > h) {
+        fprintf(stderr, "fixel-sim: --band must be 1..%d\nTry 'fixel-sim --help'.\n", h);
+        sim_scene_free(&mem);
+        return EXIT_USAGE;
+    }
+
+    size_t work_size = fx_render_work_size(&scene);
+    if (work_size == 0) {
+        fprintf(stderr, "fixel-sim: %s: invalid scene (no workspace size)\n", scene_path);
+        sim_scene_free(&mem);
+        return EXIT_ERROR;
+    }
+    size_t px = (size_t)w * (size_t)band;   /* <= 2048 * 2048: no overflow */
+    uint8_t *line_buf = malloc(px * (size_t)fx_format_bpp(format));
+    fx_depth_t *depth_buf = malloc(px * sizeof *depth_buf);
+    void *work = malloc(work_size);
+    frame_t frame = {0};
+    frame.rgb = malloc((size_t)w * (size_t)h * 3);
+    frame.row_seen = calloc((size_t)h, 1);
+    frame.width = w;
+    frame.height = h;
+    frame.band_lines = band;
+    frame.format = format;
+    int status = EXIT_OK;
+    if (!line_buf || !depth_buf || !work || !frame.rgb || !frame.row_seen) {
+        fprintf(stderr, "fixel-sim: out of memory\n");
+        status = EXIT_ERROR;
+    }
+
+    if (status == EXIT_OK) {
+        fx_render_opts_t opts;
+        fx_render_opts_default(&opts);
+        if (shading >= 0)
+            opts.shading_override = shading;
+        fx_target_t target = {line_buf, depth_buf, band, format, flush_band, &frame};
+        int rc = fx_render(&scene, &opts, work, work_size, &target);
+        if (rc != 0) {
+            if (frame.error[0])
+                fprintf(stderr, "fixel-sim: render failed: %s\n", frame.error);
+            else
+                fprintf(stderr, "fixel-sim: render failed: %s (%d)\n", strerror(-rc), rc);
+            status = EXIT_ERROR;
+        } else {
+            for (int y = 0; y < h; y++) {
+                if (!frame.row_seen[y]) {
+                    fprintf(stderr, "fixel-sim: render failed: row %d was never flushed\n", y);
+                    status = EXIT_ERROR;
+                    break;
+                }
+            }
+        }
+    }
+
+    if (status == EXIT_OK) {
+        img_error_t err;
+        if (img_write(out_path, frame.rgb, w, h, &err) != 0) {
+            fprintf(stderr, "fixel-sim: %s\n", err.message);
+            status = EXIT_ERROR;
+        } else if (!quiet) {
+            printf("fixel-sim: wrote %s (%dx%d, %d band%s)\n", out_path, w, h, frame.bands,
+                   frame.bands == 1 ? "" : "s");
+        }
+    }
+    free(line_buf);
+    free(depth_buf);
+    free(work);
+    free(frame.rgb);
+    free(frame.row_seen);
+    sim_scene_free(&mem);
+    return status;
+}

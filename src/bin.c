@@ -1,0 +1,51 @@
+/*
+ * fixel triangle bins (see fixel/bin.h).
+ */
+#include "fixel/bin.h"
+
+size_t fx_bins_work_size(int height, int band_lines)
+{
+    return (size_t)fx_bins_count(height, band_lines) * sizeof(uint32_t);
+}
+
+void fx_bins_build(fx_bins_t *bins, fx_frame_t *f, uint32_t *heads, int height, int band_lines)
+{
+    bins->heads = heads;
+    bins->band_lines = band_lines;
+    bins->nbands = fx_bins_count(height, band_lines);
+    bins->active = 0;
+    for (int b = 0; b < bins->nbands; b++)
+        heads[b] = 0;
+    /* Push from the last triangle down: each list ends up in ascending order. */
+    for (uint32_t t = f->ntris; t-- > 0;) {
+        int b = f->tris[t].row_min / band_lines;
+        f->tris[t].next = heads[b];
+        heads[b] = t + 1;
+    }
+}
+
+void fx_bins_enter(fx_bins_t *bins, fx_frame_t *f, int b)
+{
+    int y0 = b * bins->band_lines;
+    uint32_t x = bins->active, y = bins->heads[b];
+    uint32_t head = 0, *tail = &head;
+
+    bins->heads[b] = 0;
+    /* Merge two ascending lists, dropping triangles that end above y0. */
+    while (x || y) {
+        uint32_t t;
+        if (x && (!y || x < y)) {
+            t = x;
+            x = f->tris[x - 1].next;
+        } else {
+            t = y;
+            y = f->tris[y - 1].next;
+        }
+        if (f->tris[t - 1].row_max < y0)
+            continue;
+        *tail = t;
+        tail = &f->tris[t - 1].next;
+    }
+    *tail = 0;
+    bins->active = head;
+}

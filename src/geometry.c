@@ -1,0 +1,273 @@
+/*
+ * fixel geometry stage: per object, transform its vertices to world and clip
+ * space and light them (gouraud) or keep position and normal (phong); per
+ * triangle, reject, cull, clip-test and record it with its screen row range
+ * (and, flat, its colour).
+ */
+#include <errno.h>
+#include <string.h>
+
+#include "fixel/clip.h"
+#include "fixel/geometry.h"
+
+#define SUB_ONE ((int32_t)1 << FX_SUBPIXEL_BITS)
+#define SUB_HALF ((int32_t)1 << (FX_SUBPIXEL_BITS - 1))
+
+static size_t align8(size_t n) { return (n + 7u) & ~(size_t)7u; }
+
+size_t fx_geometry_work_size(const fx_scene_t *scene, const fx_plan_t *plan)
+{
+    return align8(plan->total_verts * sizeof(fx_vert_t)) + align8(plan->total_tris * sizeof(fx_tri_t)) +
+           align8((size_t)scene->nmaterials * sizeof(fx_shade_mat_t));
+}
+
+/* round(n / d) for d > 0, ties away from zero. */
+static int64_t div_round(int64_t n, int64_t d)
+{
+    return n >= 0 ? (n + d / 2) / d : -((-n + d / 2) / d);
+}
+
+void fx_geometry_project(const fx_plan_t *plan, fx_vert_t *v)
+{
+    int64_t hw = (int64_t)plan->width * SUB_HALF, hh = (int64_t)plan->height * SUB_HALF;
+    int64_t w = v->cw;
+
+    FX_ASSERT(w >= plan->near_z && w > 0);
+    v->sx = (int32_t)(hw + div_round((int64_t)v->cx * hw, w));
+    v->sy = (int32_t)(hh - div_round((int64_t)v->cy * hh, w));
+    v->q = (uint32_t)div_round((int64_t)plan->near_z << 30, w);
+}
+
+/* ceil(a / 2^s) and floor(a / 2^s) for any sign. */
+static int32_t ceil_shift(int32_t a, unsigned s) { return -fx_asr32(-a, s); }
+
+/* Rows (or columns) whose centres lie in [lo, hi] sub-pixel units,
+ * clamped to 0 .. n-1; returns 0 when there are none. */
+static int centre_range(int32_t lo, int32_t hi, int n, int *first, int *last)
+{
+    int32_t a = ceil_shift(lo - SUB_HALF, FX_SUBPIXEL_BITS);
+    int32_t b = fx_asr32(hi - SUB_HALF, FX_SUBPIXEL_BITS);
+    if (a < 0)
+        a = 0;
+    if (b > n - 1)
+        b = n - 1;
+    *first = (int)a;
+    *last = (int)b;
+    return a <= b;
+}
+
+/* Geometric normal of a world-space triangle: the exact cross product of
+ * its edges (Q32 in int64: edges < 2^31 each is not needed, scene edges are
+ * far smaller; products are kept whole so tiny triangles keep their
+ * direction), normalised to Q16.16. */
+static fx_vec3_t face_normal(fx_vec3_t a, fx_vec3_t b, fx_vec3_t c)
+{
+    int64_t ux = (int64_t)b.x - a.x, uy = (int64_t)b.y - a.y, uz = (int64_t)b.z - a.z;
+    int64_t vx = (int64_t)c.x - a.x, vy = (int64_t)c.y - a.y, vz = (int64_t)c.z - a.z;
+    int64_t n[3];
+    int shift = 0;
+    fx_vec3_t out;
+
+    /* Keep |u|, |v| below 2^30 so each product fits in 2^61. */
+    while (ux > (1 << 30) || ux < -(1 << 30) || uy > (1 << 30) || uy < -(1 << 30) ||
+           uz > (1 << 30) || uz < -(1 << 30) || vx > (1 << 30) || vx < -(1 << 30) ||
+           vy > (1 << 30) || vy < -(1 << 30) || vz > (1 << 30) || vz < -(1 << 30)) {
+        ux = fx_asr64(ux, 1);
+        uy = fx_asr64(uy, 1);
+        uz = fx_asr64(uz, 1);
+        vx = fx_asr64(vx, 1);
+        vy = fx_asr64(vy, 1);
+        vz = fx_asr64(vz, 1);
+    }
+    n[0] = uy * vz - uz * vy;
+    n[1] = uz * vx - ux * vz;
+    n[2] = ux * vy - uy * vx;
+    /* Bring the largest component into [2^29, 2^30) for fx_vec3_normalize. */
+    {
+        uint64_t m = 0;
+        for (int i = 0; i < 3; i++) {
+            uint64_t a64 = n[i] < 0 ? (uint64_t)-n[i] : (uint64_t)n[i];
+            if (a64 > m)
+                m = a64;
+        }
+        if (m == 0)
+            return fx_vec3(0, 0, 0);
+        while (m >= ((uint64_t)1 << 30)) {
+            m >>= 1;
+            shift++;
+        }
+        while (m < ((uint64_t)1 << 29)) {
+            m <<= 1;
+            shift--;
+        }
+    }
+    for (int i = 0; i < 3; i++)
+        n[i] = shift >= 0 ? fx_asr64(n[i], (unsigned)shift) : n[i] * ((int64_t)1 << -shift);
+    out = fx_vec3((q16_16_t)n[0], (q16_16_t)n[1], (q16_16_t)n[2]);
+    return fx_vec3_normalize(out);
+}
+
+static void flat_colour(const fx_frame_t *f, const fx_object_t *obj, const fx_vec3_t w[3],
+                        uint8_t rgb[3])
+{
+    fx_vec3_t centroid, n;
+    fx_rgb_t c;
+    int64_t sx = (int64_t)w[0].x + w[1].x + w[2].x;
+    int64_t sy = (int64_t)w[0].y + w[1].y + w[2].y;
+    int64_t sz = (int64_t)w[0].z + w[1].z + w[2].z;
+
+    centroid = fx_vec3((q16_16_t)div_round(sx, 3), (q16_16_t)div_round(sy, 3),
+                       (q16_16_t)div_round(sz, 3));
+    n = face_normal(w[0], w[1], w[2]);
+    c = fx_shade_point(&f->plan->shade, &f->mats[obj->material], centroid, n);
+    rgb[0] = fx_channel8(c.r);
+    rgb[1] = fx_channel8(c.g);
+    rgb[2] = fx_channel8(c.b);
+}
+
+/* Transform one object's vertices into the frame's vertex array. */
+static void transform_object(fx_frame_t *f, const fx_object_t *obj, fx_shading_t shading,
+                             fx_vert_t *out)
+{
+    const fx_mesh_t *mesh = &f->scene->meshes[obj->mesh];
+    const fx_shade_mat_t *mat = &f->mats[obj->material];
+    fx_mat4_t model, normal;
+
+    fx_mat4_object(&model, obj->scale, obj->rotate_deg, obj->translate);
+    fx_mat4_normal(&normal, obj->scale, obj->rotate_deg);
+    for (uint32_t i = 0; i < mesh->nverts; i++) {
+        fx_vert_t *v = &out[i];
+        fx_vec4_t w4 = fx_mat4_apply(&model, mesh->pos[i]);
+        fx_vec3_t p = fx_vec3(w4.x, w4.y, w4.z);
+        fx_vec4_t c = fx_mat4_apply(&f->plan->viewproj, p);
+
+        v->cx = c.x;
+        v->cy = c.y;
+        v->cw = c.w;
+        if (v->cw >= f->plan->near_z)
+            fx_geometry_project(f->plan, v);
+        else
+            v->sx = v->sy = 0, v->q = 0;
+        if (shading == FX_SHADE_GOURAUD) {
+            fx_vec3_t n = fx_vec3_normalize(fx_mat4_apply_dir(&normal, mesh->normal[i]));
+            fx_rgb_t col = fx_shade_point(&f->plan->shade, mat, p, n);
+            v->attr[0] = col.r;
+            v->attr[1] = col.g;
+            v->attr[2] = col.b;
+        } else if (shading == FX_SHADE_PHONG) {
+            fx_vec3_t n = fx_vec3_normalize(fx_mat4_apply_dir(&normal, mesh->normal[i]));
+            v->attr[0] = p.x;
+            v->attr[1] = p.y;
+            v->attr[2] = p.z;
+            v->attr[3] = n.x;
+            v->attr[4] = n.y;
+            v->attr[5] = n.z;
+        }
+    }
+}
+
+/* World position of a mesh vertex (flat shading needs the corners). */
+static fx_vec3_t world_pos(const fx_mat4_t *model, const fx_mesh_t *mesh, uint32_t i)
+{
+    fx_vec4_t w4 = fx_mat4_apply(model, mesh->pos[i]);
+    return fx_vec3(w4.x, w4.y, w4.z);
+}
+
+int fx_geometry_run(fx_frame_t *f, const fx_scene_t *scene, const fx_plan_t *plan, void *work,
+                    size_t work_size)
+{
+    unsigned char *p = work;
+    uint32_t vbase = 0;
+    size_t need = fx_geometry_work_size(scene, plan);
+
+    if (work_size < need || (!work && need))
+        return -ENOMEM;
+    memset(f, 0, sizeof *f);
+    f->scene = scene;
+    f->plan = plan;
+    f->verts = (fx_vert_t *)(void *)p;
+    p += align8(plan->total_verts * sizeof(fx_vert_t));
+    f->tris = (fx_tri_t *)(void *)p;
+    p += align8(plan->total_tris * sizeof(fx_tri_t));
+    f->mats = (fx_shade_mat_t *)(void *)p;
+    for (int i = 0; i < scene->nmaterials; i++)
+        fx_shade_material_init(&f->mats[i], &plan->shade, &scene->materials[i]);
+
+    for (int oi = 0; oi < scene->nobjects; oi++) {
+        const fx_object_t *obj = &scene->objects[oi];
+        const fx_mesh_t *mesh = &scene->meshes[obj->mesh];
+        fx_shading_t shading = fx_plan_shading(plan, obj);
+        fx_vert_t *vs = &f->verts[vbase];
+        fx_mat4_t model;
+
+        transform_object(f, obj, shading, vs);
+        if (shading == FX_SHADE_FLAT)
+            fx_mat4_object(&model, obj->scale, obj->rotate_deg, obj->translate);
+        for (uint32_t t = 0; t < mesh->ntris; t++) {
+            const uint16_t *idx = &mesh->tris[3 * t];
+            const fx_vert_t *a = &vs[idx[0]], *b = &vs[idx[1]], *c = &vs[idx[2]];
+            unsigned oa = fx_clip_outcode(plan, a), ob = fx_clip_outcode(plan, b),
+                     oc = fx_clip_outcode(plan, c);
+            fx_tri_t *tri = &f->tris[f->ntris];
+            int64_t area2 = 0;
+            int32_t ymin, ymax, xmin, xmax;
+            int r0, r1, c0, c1;
+
+            if (oa & ob & oc & FX_OUT_REJECT)
+                continue;
+            if ((oa | ob | oc) & FX_OUT_NEEDS_CLIP) {
+                fx_vert_t poly[FX_CLIP_MAX_VERTS];
+                int n = fx_clip_triangle(plan, a, b, c, 0, poly);
+                if (n < 3)
+                    continue;
+                ymin = ymax = poly[0].sy;
+                xmin = xmax = poly[0].sx;
+                for (int i = 0; i < n; i++) {
+                    int j = i + 1 == n ? 0 : i + 1;
+                    area2 += (int64_t)poly[i].sx * poly[j].sy - (int64_t)poly[j].sx * poly[i].sy;
+                    ymin = poly[i].sy < ymin ? poly[i].sy : ymin;
+                    ymax = poly[i].sy > ymax ? poly[i].sy : ymax;
+                    xmin = poly[i].sx < xmin ? poly[i].sx : xmin;
+                    xmax = poly[i].sx > xmax ? poly[i].sx : xmax;
+                }
+                tri->flags = FX_TRI_CLIP;
+            } else {
+                area2 = ((int64_t)b->sx - a->sx) * ((int64_t)c->sy - a->sy) -
+                        ((int64_t)c->sx - a->sx) * ((int64_t)b->sy - a->sy);
+                ymin = a->sy < b->sy ? a->sy : b->sy;
+                ymin = c->sy < ymin ? c->sy : ymin;
+                ymax = a->sy > b->sy ? a->sy : b->sy;
+                ymax = c->sy > ymax ? c->sy : ymax;
+                xmin = a->sx < b->sx ? a->sx : b->sx;
+                xmin = c->sx < xmin ? c->sx : xmin;
+                xmax = a->sx > b->sx ? a->sx : b->sx;
+                xmax = c->sx > xmax ? c->sx : xmax;
+                tri->flags = 0;
+            }
+            /* Front facing = counter-clockwise with y up = negative area
+             * with y down. Zero area covers no pixel centre. */
+            if (area2 == 0 || (obj->cull_back && area2 > 0))
+                continue;
+            if (!centre_range(ymin, ymax, plan->height, &r0, &r1) ||
+                !centre_range(xmin, xmax, plan->width, &c0, &c1))
+                continue;
+            tri->v[0] = vbase + idx[0];
+            tri->v[1] = vbase + idx[1];
+            tri->v[2] = vbase + idx[2];
+            tri->row_min = (int16_t)r0;
+            tri->row_max = (int16_t)r1;
+            tri->object = (uint16_t)oi;
+            tri->shading = (uint8_t)shading;
+            tri->next = 0;
+            if (shading == FX_SHADE_FLAT) {
+                fx_vec3_t w[3] = {world_pos(&model, mesh, idx[0]), world_pos(&model, mesh, idx[1]),
+                                  world_pos(&model, mesh, idx[2])};
+                flat_colour(f, obj, w, tri->flat_rgb);
+            }
+            f->ntris++;
+        }
+        vbase += mesh->nverts;
+    }
+    f->nverts = vbase;
+    return 0;
+}

@@ -1,0 +1,59 @@
+/*
+ * fixel frame plan: camera matrices, lights prepared for shading, and which
+ * shading paths the frame uses (the others are never touched).
+ */
+#include <errno.h>
+#include <string.h>
+
+#include "fixel/plan.h"
+
+int fx_plan_init(fx_plan_t *plan, const fx_scene_t *scene, const fx_render_opts_t *opts)
+{
+    fx_mat4_t proj;
+
+    if (!plan || !scene || !opts)
+        return -EINVAL;
+    if (opts->shading_override < -1 || opts->shading_override > FX_SHADE_PHONG)
+        return -EINVAL;
+    if (fx_scene_validate(scene) < 0)
+        return -EINVAL;
+
+    memset(plan, 0, sizeof *plan);
+    plan->width = scene->width;
+    plan->height = scene->height;
+    plan->near_z = scene->camera.near_z;
+    plan->far_z = scene->camera.far_z;
+    plan->shading_override = opts->shading_override;
+
+    if (fx_mat4_look_at(&plan->view, scene->camera.eye, scene->camera.target, scene->camera.up) < 0)
+        return -EINVAL;
+    if (fx_mat4_perspective(&proj, scene->camera.fov_deg, scene->width, scene->height,
+                            scene->camera.near_z, scene->camera.far_z) < 0)
+        return -EINVAL;
+    fx_mat4_mul(&plan->viewproj, &proj, &plan->view);
+    fx_shade_frame_init(&plan->shade, scene);
+
+    for (int i = 0; i < scene->nobjects; i++) {
+        const fx_object_t *obj = &scene->objects[i];
+        const fx_mesh_t *mesh = &scene->meshes[obj->mesh];
+        plan->uses[fx_plan_shading(plan, obj)] = 1;
+        plan->total_verts += mesh->nverts;
+        plan->total_tris += mesh->ntris;
+    }
+    plan->bg_rgb[0] = fx_channel8(scene->background.r);
+    plan->bg_rgb[1] = fx_channel8(scene->background.g);
+    plan->bg_rgb[2] = fx_channel8(scene->background.b);
+#if !FX_ENABLE_FLAT
+    if (plan->uses[FX_SHADE_FLAT])
+        return -EINVAL; /* compiled out */
+#endif
+#if !FX_ENABLE_GOURAUD
+    if (plan->uses[FX_SHADE_GOURAUD])
+        return -EINVAL;
+#endif
+#if !FX_ENABLE_PHONG
+    if (plan->uses[FX_SHADE_PHONG])
+        return -EINVAL;
+#endif
+    return 0;
+}

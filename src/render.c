@@ -1,0 +1,94 @@
+/*
+ * fixel renderer: plan -> geometry -> bins -> per band: clear, rasterize,
+ * flush. Every buffer is the caller's (see fixel/render.h).
+ */
+#include <errno.h>
+#include <string.h>
+
+#include "fixel/bin.h"
+#include "fixel/pixel.h"
+#include "fixel/plan.h"
+#include "fixel/raster.h"
+
+static size_t align8(size_t n) { return (n + 7u) & ~(size_t)7u; }
+
+void fx_render_opts_default(fx_render_opts_t *opts)
+{
+    opts->shading_override = -1;
+}
+
+/* Workspace: plan | geometry | band heads. Band heads are sized for
+ * one-line bands, the most any band height needs. */
+static size_t work_size(const fx_scene_t *scene, const fx_plan_t *plan)
+{
+    return align8(sizeof(fx_plan_t)) + align8(fx_geometry_work_size(scene, plan)) +
+           align8(fx_bins_work_size(scene->height, 1));
+}
+
+size_t fx_render_work_size(const fx_scene_t *scene)
+{
+    fx_plan_t plan;
+    fx_render_opts_t opts;
+
+    if (!scene)
+        return 0;
+    fx_render_opts_default(&opts);
+    if (fx_plan_init(&plan, scene, &opts) < 0)
+        return 0;
+    return work_size(scene, &plan);
+}
+
+int fx_render(const fx_scene_t *scene, const fx_render_opts_t *opts, void *work, size_t work_size_,
+              const fx_target_t *t)
+{
+    unsigned char *w = work;
+    fx_plan_t *plan;
+    fx_frame_t frame;
+    fx_bins_t bins;
+    fx_band_t band;
+    uint32_t *heads;
+    int rc;
+
+    if (!scene || !opts || !t || !t->line_buf || !t->depth_buf || !t->flush)
+        return -EINVAL;
+    if (t->format != FX_FORMAT_RGB888 && t->format != FX_FORMAT_RGB565)
+        return -EINVAL;
+    if (!work || work_size_ < align8(sizeof(fx_plan_t)))
+        return -ENOMEM;
+    if (((uintptr_t)work & 7u) != 0)
+        return -EINVAL;
+    plan = (fx_plan_t *)(void *)w;
+    rc = fx_plan_init(plan, scene, opts);
+    if (rc < 0)
+        return rc;
+    if (t->band_lines < 1 || t->band_lines > scene->height)
+        return -EINVAL;
+    if (work_size_ < work_size(scene, plan))
+        return -ENOMEM;
+    w += align8(sizeof(fx_plan_t));
+    rc = fx_geometry_run(&frame, scene, plan, w, fx_geometry_work_size(scene, plan));
+    if (rc < 0)
+        return rc;
+    w += align8(fx_geometry_work_size(scene, plan));
+    heads = (uint32_t *)(void *)w;
+    fx_bins_build(&bins, &frame, heads, scene->height, t->band_lines);
+
+    band.width = scene->width;
+    band.format = t->format;
+    band.pixels = t->line_buf;
+    band.depth = t->depth_buf;
+    for (int b = 0; b < bins.nbands; b++) {
+        band.y0 = b * t->band_lines;
+        band.lines = scene->height - band.y0 < t->band_lines ? scene->height - band.y0 : t->band_lines;
+        uint32_t npx = (uint32_t)band.lines * (uint32_t)band.width;
+        fx_pixel_fill(band.pixels, band.format, npx, plan->bg_rgb);
+        memset(band.depth, 0, (size_t)npx * sizeof(fx_depth_t));
+        fx_bins_enter(&bins, &frame, b);
+        for (uint32_t i = bins.active; i; i = frame.tris[i - 1].next)
+            fx_raster_triangle(&frame, &band, &frame.tris[i - 1]);
+        rc = t->flush(t->flush_ctx, band.y0, band.lines, band.pixels);
+        if (rc < 0)
+            return rc;
+    }
+    return 0;
+}

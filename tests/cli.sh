@@ -1,0 +1,170 @@
+#!/bin/sh
+# Tests of the fixel-sim command line: exit status, messages, and that no
+# output file (not even a partial or temporary one) is left after a failure.
+#
+#   sh tests/cli.sh build/fixel-sim
+#
+# Prints one line per failure and "N passed, N failed" last; exits 1 on any
+# failure. The cases that render need the real parser and renderer.
+
+SIM=$1
+if [ -z "$SIM" ] || [ ! -x "$SIM" ]; then
+    echo "usage: $0 PATH-TO-fixel-sim" >&2
+    echo "0 passed, 1 failed"
+    exit 1
+fi
+case $SIM in
+/*) ;;
+*) SIM=$(pwd)/$SIM ;;
+esac
+
+passed=0
+failed=0
+tmp=$(mktemp -d "${TMPDIR:-/tmp}/fixel-cli-XXXXXX") || exit 1
+trap 'rm -rf "$tmp"' EXIT INT TERM
+
+# run ARGS...: runs fixel-sim from $tmp/cwd, output in $tmp/out, $tmp/err, $status
+run() {
+    (cd "$tmp/cwd" && "$SIM" "$@") >"$tmp/out" 2>"$tmp/err"
+    status=$?
+}
+
+ok() { passed=$((passed + 1)); }
+bad() {
+    failed=$((failed + 1))
+    echo "FAIL $1"
+    echo "  status $status; stdout: $(head -c 300 "$tmp/out"); stderr: $(head -c 300 "$tmp/err")"
+}
+
+# expect NAME STATUS [STDERR-SUBSTRING]
+expect() {
+    if [ "$status" -ne "$2" ]; then
+        bad "$1: exit status $status, wanted $2"
+        return
+    fi
+    if [ -n "$3" ] && ! grep -qF -- "$3" "$tmp/err"; then
+        bad "$1: stderr lacks '$3'"
+        return
+    fi
+    ok
+}
+
+# no_output NAME PATH: neither PATH nor PATH.tmp exists
+no_output() {
+    if [ -e "$2" ] || [ -e "$2.tmp" ]; then
+        bad "$1: left $2 behind"
+    else
+        ok
+    fi
+}
+
+mkdir -p "$tmp/cwd" "$tmp/scenes/sub" || exit 1
+S=$tmp/scenes/sub
+cat >"$S/good.scene" <<'EOF'
+fixel 1
+size 40 30
+camera eye 0 0 3 target 0 0 0 up 0 1 0 fov 60 near 0.1 far 10
+light directional dir -1 -1 -1 diffuse 1 1 1 specular 1 1 1
+material m ambient 0.2 0.2 0.2 diffuse 0.8 0.2 0.2 specular 0.5 0.5 0.5 shininess 16
+mesh tri tri.obj
+object tri material m
+EOF
+cat >"$S/tri.obj" <<'EOF'
+v -1 -1 0
+v 1 -1 0
+v 0 1 0
+f 1 2 3
+EOF
+cat >"$S/bad.scene" <<'EOF'
+fixel 1
+size 40 30
+bogus 1 2 3
+EOF
+sed 's/tri\.obj/missing.obj/' "$S/good.scene" >"$S/nomesh.scene"
+
+# --help / -h: usage on stdout, exit 0, nothing on stderr
+for h in --help -h; do
+    run $h
+    if [ $status -eq 0 ] && grep -q '^usage: fixel-sim' "$tmp/out" && [ ! -s "$tmp/err" ]; then
+        ok
+    else
+        bad "$h"
+    fi
+done
+
+# usage errors: exit 2, a message, no file
+O=$tmp/o.png
+run;                                   expect "no arguments" 2 "no scene file"
+run "$S/good.scene" --bogus -o "$O";   expect "unknown option" 2 "unknown option '--bogus'"
+no_output "unknown option" "$O"
+run "$S/good.scene" -x -o "$O";        expect "unknown short option" 2 "unknown option '-x'"
+run "$S/good.scene" -o;                expect "-o without value" 2 "needs a value"
+run "$S/good.scene" -o "$O" --band;    expect "--band without value" 2 "needs a value"
+no_output "--band without value" "$O"
+run "$S/good.scene" -o "$O" --band abc; expect "--band abc" 2 "bad number 'abc'"
+run "$S/good.scene" -o "$O" --band 16x; expect "--band 16x" 2 "bad number"
+run "$S/good.scene" -o "$O" --band -3;  expect "--band -3" 2 "bad number"
+run "$S/good.scene" -o "$O" --band "";  expect "--band ''" 2 "bad number"
+run "$S/good.scene" -o "$O" --band 99999999999; expect "--band huge" 2 "bad number"
+run "$S/good.scene" -o "$O" --shading wire; expect "--shading wire" 2 "--shading must be"
+run "$S/good.scene" -o "$O" --format bgr;   expect "--format bgr" 2 "--format must be"
+run "$S/good.scene" -o "$O" --quiet=1;      expect "--quiet=1" 2 "takes no value"
+run "$S/good.scene";                   expect "missing -o" 2 "no output file"
+run "$S/good.scene" "$S/bad.scene" -o "$O"; expect "two scenes" 2 "more than one scene"
+no_output "usage errors" "$O"
+
+# errors: exit 1, "FILE: ..." or "FILE:LINE: ...", no file
+run "$tmp/nope.scene" -o "$O"
+expect "missing scene" 1 "$tmp/nope.scene: No such file or directory"
+no_output "missing scene" "$O"
+run "$S" -o "$O"
+expect "scene is a directory" 1 "$S: "
+run "$S/bad.scene" -o "$O"
+expect "parse error" 1 "$S/bad.scene:3: "
+no_output "parse error" "$O"
+run "$S/nomesh.scene" -o "$O"
+expect "missing mesh" 1 "missing.obj"
+if grep -q 'No such file or directory' "$tmp/err"; then ok; else bad "missing mesh: no errno text"; fi
+no_output "missing mesh" "$O"
+
+# an existing output file survives a failed run untouched
+echo old >"$O"
+run "$S/bad.scene" -o "$O"
+if [ $status -eq 1 ] && [ "$(cat "$O")" = old ] && [ ! -e "$O.tmp" ]; then ok; else bad "existing output kept"; fi
+rm -f "$O"
+
+# --band range needs the scene's height (30)
+run "$S/good.scene" -o "$O" --band 0;  expect "--band 0" 2 "--band must be 1..30"
+run "$S/good.scene" -o "$O" --band 31; expect "--band 31" 2 "--band must be 1..30"
+no_output "--band range" "$O"
+
+# writing into a missing directory or over a directory fails cleanly
+run "$S/good.scene" -o "$tmp/no/such/dir/o.png"
+expect "output dir missing" 1 "No such file or directory"
+no_output "output dir missing" "$tmp/no/such/dir/o.png"
+mkdir "$tmp/isdir.png"
+run "$S/good.scene" -o "$tmp/isdir.png"
+expect "output is a directory" 1 "isdir.png"
+if [ -d "$tmp/isdir.png" ] && [ ! -e "$tmp/isdir.png.tmp" ]; then ok; else bad "output is a directory: left a file"; fi
+
+# success: the summary line, a PNG, mesh found beside the scene from another cwd
+run "$S/good.scene" -o "$O"
+expect "render" 0
+if grep -qxF "fixel-sim: wrote $O (40x30, 2 bands)" "$tmp/out"; then ok; else bad "summary line"; fi
+if [ "$(head -c 4 "$O" 2>/dev/null | od -An -tx1 | tr -d ' \n')" = 89504e47 ]; then
+    ok
+else
+    bad "render: not a PNG"
+fi
+[ -e "$O.tmp" ] && bad "render: left $O.tmp" || ok
+
+run "$S/good.scene" -o "$tmp/o.ppm" --band=30 --format=rgb565 --quiet --shading phong
+expect "render rgb565 ppm" 0
+if [ ! -s "$tmp/out" ]; then ok; else bad "--quiet printed something"; fi
+if [ "$(head -c 2 "$tmp/o.ppm" 2>/dev/null)" = P6 ]; then ok; else bad "not a PPM"; fi
+
+run "$S/good.scene" -o "$tmp/o1.png" --band 1 --shading flat -q
+expect "--band 1" 0
+
+echo "$passed passed, $failed failed"
+[ "$failed" -eq 0 ]

@@ -1,0 +1,121 @@
+#!/bin/sh
+# fixel's whole test suite (make test). Each stage reports "N passed, N failed";
+# this script adds them up and ends with the total on its last line, exiting
+# non-zero on any failure.
+#
+# Stages: build; unit tests; program tests (fixel-sim, fixel-meshgen,
+# fixel-ref/diff); the unit tests again under ASan+UBSan; the library built
+# for Cortex-M0 and M3 with no soft-float routine referenced; a matrix of
+# configurations (sub-pixel bits, depth bits, affine spans, Gouraud only).
+set -u
+MAKE=${MAKE:-make}
+JOBS=${JOBS:--j2}
+LOG=build/test-logs
+mkdir -p "$LOG"
+total_pass=0
+total_fail=0
+
+note() { printf '%s\n' "$*"; }
+
+# add_counts NAME LOGFILE: read the stage's last "N passed, N failed" line.
+add_counts() {
+    _a_line=$(grep -E '^[0-9]+ passed, [0-9]+ failed' "$2" | tail -n 1)
+    if [ -z "$_a_line" ]; then
+        note "[$1] no result line (see $2)"
+        total_fail=$((total_fail + 1))
+        return
+    fi
+    _a_p=${_a_line%% passed*}
+    _a_f=${_a_line#*passed, }
+    _a_f=${_a_f%% failed*}
+    note "[$1] $_a_line"
+    total_pass=$((total_pass + _a_p))
+    total_fail=$((total_fail + _a_f))
+}
+
+# check NAME CMD...: one pass or one failure.
+# (function variables are global in sh: they carry a _c_/_s_ prefix)
+check() {
+    _c_name=$1
+    shift
+    if "$@" >"$LOG/$_c_name.log" 2>&1; then
+        total_pass=$((total_pass + 1))
+        note "[$_c_name] ok"
+    else
+        total_fail=$((total_fail + 1))
+        note "[$_c_name] FAILED (log: $LOG/$_c_name.log)"
+        tail -n 20 "$LOG/$_c_name.log"
+    fi
+}
+
+# stage NAME CMD...: run a command that prints its own counts.
+stage() {
+    _s_name=$1
+    shift
+    "$@" >"$LOG/$_s_name.log" 2>&1
+    _s_rc=$?
+    grep -E '^FAIL' "$LOG/$_s_name.log" | head -n 20
+    add_counts "$_s_name" "$LOG/$_s_name.log"
+    if [ $_s_rc -ne 0 ] && ! grep -qE '^[0-9]+ passed, [1-9][0-9]* failed' "$LOG/$_s_name.log"; then
+        # exited non-zero without counting a failure (crash, sanitizer report)
+        total_fail=$((total_fail + 1))
+        note "[$_s_name] exited with status $_s_rc"
+        tail -n 20 "$LOG/$_s_name.log"
+    fi
+}
+
+for tool in cc make; do
+    command -v $tool >/dev/null 2>&1 || { note "missing $tool: apt-get install build-essential"; exit 1; }
+done
+
+# 1. Build everything (warnings are errors here).
+check build $MAKE $JOBS B=build CFLAGS="-Werror" all build/fixel-tests
+if [ ! -x build/fixel-tests ]; then
+    note "0 passed, $((total_fail)) failed"
+    exit 1
+fi
+
+# 2. Unit tests.
+stage unit env FIXEL_TEST_DIR=tests build/fixel-tests
+
+# 3. Program tests.
+for t in cli meshgen ref; do
+    [ -f tests/$t.sh ] || continue
+    case $t in
+    cli) stage cli sh tests/cli.sh build/fixel-sim ;;
+    meshgen) stage meshgen sh tests/meshgen.sh build/fixel-meshgen ;;
+    ref) stage ref sh tests/ref.sh build ;;
+    esac
+done
+
+# 4. Sanitizers: the unit tests and the simulator built with ASan+UBSan.
+check asan-build $MAKE $JOBS B=build/asan SAN=1 build/asan/fixel-tests build/asan/fixel-sim
+if [ -x build/asan/fixel-tests ]; then
+    stage asan env FIXEL_TEST_DIR=tests ASAN_OPTIONS=detect_leaks=1 \
+        UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 build/asan/fixel-tests
+    [ -f tests/cli.sh ] && stage asan-cli sh tests/cli.sh build/asan/fixel-sim
+fi
+
+# 5. Integer only: the library for Cortex-M0 (and M3) references no soft-float routine.
+if command -v arm-none-eabi-gcc >/dev/null 2>&1; then
+    for cpu in cortex-m0 cortex-m3; do
+        check "softfloat-$cpu" sh tests/softfloat.sh "$cpu"
+    done
+else
+    note "[softfloat] arm-none-eabi-gcc not found: apt-get install gcc-arm-none-eabi libnewlib-arm-none-eabi"
+    total_fail=$((total_fail + 1))
+fi
+
+# 6. Configuration matrix: the unit tests in other configurations (golden
+#    images are for the default configuration only).
+for cfg in "sub8:-DFX_SUBPIXEL_BITS=8" "depth32:-DFX_DEPTH_BITS=32" "affine:-DFX_PERSPECTIVE=0" \
+           "gouraud-only:-DFX_ENABLE_FLAT=0 -DFX_ENABLE_PHONG=0"; do
+    name=${cfg%%:*}
+    flags=${cfg#*:}
+    check "cfg-$name-build" $MAKE $JOBS B=build/cfg-$name CPPFLAGS="$flags" build/cfg-$name/fixel-tests
+    [ -x build/cfg-$name/fixel-tests ] &&
+        stage "cfg-$name" env FIXEL_TEST_DIR=tests FIXEL_CONFIG="$name" build/cfg-$name/fixel-tests --skip golden
+done
+
+note "$total_pass passed, $total_fail failed"
+[ "$total_fail" -eq 0 ]

@@ -1,0 +1,57 @@
+/*
+ * Golden images: bundled scenes rendered and compared byte for byte with
+ * the PNG files in tests/golden/. They change only through `make update-golden`
+ * (FIXEL_UPDATE_GOLDEN=1), which rewrites them; review the new images
+ * before committing them.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "../sim/load.h"
+#include "../sim/png.h"
+#include "harness.h"
+#include "testutil.h"
+
+static void golden(const char *scene_rel, int shading, const char *name)
+{
+    char path[512], gpath[512], err[512];
+    fx_scene_t s;
+    sim_scene_mem_t mem;
+    uint8_t *rgb, *want = NULL;
+    int w = 0, h = 0;
+    img_error_t ierr;
+
+    memset(&mem, 0, sizeof mem);
+    snprintf(path, sizeof path, "%s/../scenes/%s", fx_test_dir, scene_rel);
+    snprintf(gpath, sizeof gpath, "%s/golden/%s.png", fx_test_dir, name);
+    if (sim_load_scene(path, &s, &mem, err, sizeof err) < 0) {
+        CHECK_MSG(0, "%s", err);
+        return;
+    }
+    rgb = calloc((size_t)s.width * (size_t)s.height, 3);
+    CHECK_EQ(tu_render(&s, shading, 16, FX_FORMAT_RGB888, rgb, NULL), 0);
+    if (getenv("FIXEL_UPDATE_GOLDEN")) {
+        CHECK_MSG(img_write(gpath, rgb, s.width, s.height, &ierr) == 0, "%s", ierr.message);
+        printf("updated %s\n", gpath);
+    } else if (img_read(gpath, &want, &w, &h, &ierr) < 0) {
+        CHECK_MSG(0, "%s (run make update-golden to create it)", ierr.message);
+    } else {
+        size_t n = (size_t)s.width * (size_t)s.height * 3, diff = 0;
+        CHECK_EQ(w, s.width);
+        CHECK_EQ(h, s.height);
+        if (w == s.width && h == s.height)
+            for (size_t i = 0; i < n; i++)
+                diff += rgb[i] != want[i];
+        CHECK_MSG(diff == 0, "%s: %zu bytes differ from %s", name, diff, gpath);
+    }
+    free(want);
+    free(rgb);
+    sim_scene_free(&mem);
+}
+
+FX_TEST(golden_sphere_flat) { golden("peer/sphere.scene", FX_SHADE_FLAT, "sphere-flat"); }
+FX_TEST(golden_sphere_gouraud) { golden("peer/sphere.scene", FX_SHADE_GOURAUD, "sphere-gouraud"); }
+FX_TEST(golden_sphere_phong) { golden("peer/sphere.scene", FX_SHADE_PHONG, "sphere-phong"); }
+FX_TEST(golden_trio) { golden("peer/trio.scene", -1, "trio"); }
+FX_TEST(golden_demo) { golden("demo.scene", -1, "demo"); }

@@ -1,0 +1,400 @@
+/*
+ * Rasterizer: exact coverage (fill rule against a brute-force reference,
+ * watertight random triangulations), perspective-correct interpolation and
+ * the depth test.
+ */
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fixel/raster.h"
+#include "harness.h"
+
+#define W 64
+#define H 48
+#define S FX_SUBPIXEL_BITS
+#define ONE (1 << S)
+
+static uint8_t pixels[W * H * 3];
+static fx_depth_t depth[W * H];
+static int count[W * H];
+
+static uint32_t rng_state = 12345u;
+static uint32_t rng(void)
+{
+    rng_state ^= rng_state << 13;
+    rng_state ^= rng_state >> 17;
+    rng_state ^= rng_state << 5;
+    return rng_state;
+}
+static int32_t rng_range(int32_t lo, int32_t hi) { return lo + (int32_t)(rng() % (uint32_t)(hi - lo + 1)); }
+
+static fx_band_t full_band(void)
+{
+    fx_band_t b;
+    b.y0 = 0;
+    b.lines = H;
+    b.width = W;
+    b.format = FX_FORMAT_RGB888;
+    b.pixels = pixels;
+    b.depth = depth;
+    return b;
+}
+
+/* Coverage tests draw in one colour: flat where it is compiled in, else
+ * Gouraud with white at every vertex. */
+#define COVER_MODE (FX_ENABLE_FLAT ? FX_SHADE_FLAT : FX_SHADE_GOURAUD)
+
+static fx_vert_t vert(int32_t sx, int32_t sy)
+{
+    fx_vert_t v;
+    memset(&v, 0, sizeof v);
+    v.sx = sx;
+    v.sy = sy;
+    v.q = 1u << 29;
+    v.attr[0] = v.attr[1] = v.attr[2] = Q16_ONE;
+    return v;
+}
+
+/* Rasterize one flat triangle alone and add its pixels to count[]. */
+static void cover(fx_vert_t a, fx_vert_t b, fx_vert_t c)
+{
+    static const uint8_t white[3] = {255, 255, 255};
+    fx_plan_t plan;
+    fx_band_t band = full_band();
+    memset(&plan, 0, sizeof plan);
+    memset(pixels, 0, sizeof pixels);
+    memset(depth, 0, sizeof depth);
+    fx_raster_vertices(&plan, &band, &a, &b, &c, COVER_MODE, white, NULL);
+    for (int i = 0; i < W * H; i++)
+        count[i] += pixels[3 * i] == 255;
+}
+
+/* Brute-force reference of the rule in raster.h: per pixel centre, each edge
+ * function > 0, or == 0 on a top or left edge. */
+static int ref_inside(const int64_t X[3], const int64_t Y[3], int64_t px, int64_t py)
+{
+    int64_t area2 = (X[1] - X[0]) * (Y[2] - Y[0]) - (X[2] - X[0]) * (Y[1] - Y[0]);
+    int o[3] = {0, 1, 2};
+    if (area2 == 0)
+        return 0;
+    if (area2 < 0) {
+        o[1] = 2;
+        o[2] = 1;
+    }
+    for (int k = 0; k < 3; k++) {
+        int64_t xa = X[o[k]], ya = Y[o[k]], xb = X[o[(k + 1) % 3]], yb = Y[o[(k + 1) % 3]];
+        int64_t e = (xb - xa) * (py - ya) - (yb - ya) * (px - xa);
+        int top_left = (ya > yb) || (ya == yb && xb > xa);
+        if (e < 0 || (e == 0 && !top_left))
+            return 0;
+    }
+    return 1;
+}
+
+static int check_against_ref(const int32_t X[3], const int32_t Y[3])
+{
+    int64_t x64[3] = {X[0], X[1], X[2]}, y64[3] = {Y[0], Y[1], Y[2]};
+    int bad = 0;
+    memset(count, 0, sizeof count);
+    cover(vert(X[0], Y[0]), vert(X[1], Y[1]), vert(X[2], Y[2]));
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++) {
+            int64_t cx = (int64_t)x * ONE + ONE / 2, cy = (int64_t)y * ONE + ONE / 2;
+            bad += count[y * W + x] != ref_inside(x64, y64, cx, cy);
+        }
+    return bad;
+}
+
+/* Pixel-centre aligned square from (1.5, 1.5) to (4.5, 4.5): left and top
+ * edges in, right and bottom out -> exactly pixels 1..3 x 1..3. */
+FX_TEST(raster_fill_rule_square_through_centres)
+{
+    int32_t a = ONE + ONE / 2, b = 4 * ONE + ONE / 2;
+    memset(count, 0, sizeof count);
+    cover(vert(a, a), vert(a, b), vert(b, b)); /* any winding */
+    cover(vert(a, a), vert(b, b), vert(b, a));
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++) {
+            int want = x >= 1 && x <= 3 && y >= 1 && y <= 3;
+            CHECK_MSG(count[y * W + x] == want, "pixel %d,%d count %d want %d", x, y,
+                      count[y * W + x], want);
+        }
+}
+
+/* Horizontal top edge and bottom edge through centres. */
+FX_TEST(raster_fill_rule_horizontal_edges)
+{
+    int32_t h = ONE / 2;
+    /* top edge y = 1.5 from x 1.5 to 5.5, apex below: row 1 is included */
+    int32_t X1[3] = {ONE + h, 5 * ONE + h, 3 * ONE + h}, Y1[3] = {ONE + h, ONE + h, 5 * ONE + h};
+    /* bottom edge y = 5.5, apex above: row 5 excluded */
+    int32_t X2[3] = {3 * ONE + h, ONE + h, 5 * ONE + h}, Y2[3] = {ONE + h, 5 * ONE + h, 5 * ONE + h};
+    CHECK_EQ(check_against_ref(X1, Y1), 0);
+    CHECK_EQ(check_against_ref(X2, Y2), 0);
+    memset(count, 0, sizeof count);
+    cover(vert(X1[0], Y1[0]), vert(X1[1], Y1[1]), vert(X1[2], Y1[2]));
+    CHECK_EQ(count[1 * W + 1], 1); /* on the top edge: in */
+    CHECK_EQ(count[1 * W + 4], 1);
+    CHECK_EQ(count[1 * W + 5], 0); /* the right vertex: out */
+    memset(count, 0, sizeof count);
+    cover(vert(X2[0], Y2[0]), vert(X2[1], Y2[1]), vert(X2[2], Y2[2]));
+    for (int x = 0; x < W; x++)
+        CHECK_EQ(count[5 * W + x], 0); /* on the bottom edge: out */
+    CHECK_EQ(count[4 * W + 3], 1);
+}
+
+/* Random triangles on a coarse grid (many exact hits on centres and edges)
+ * and at random sub-pixel positions, against the brute-force rule. */
+FX_TEST(raster_fill_rule_random_vs_reference)
+{
+    int bad = 0;
+    for (int i = 0; i < 3000; i++) {
+        int32_t X[3], Y[3];
+        int grid = i % 2; /* odd: any sub-pixel position; even: the half-pixel grid, which hits centres exactly */
+        for (int k = 0; k < 3; k++) {
+            if (grid) {
+                X[k] = rng_range(-8 * ONE, (W + 8) * ONE);
+                Y[k] = rng_range(-8 * ONE, (H + 8) * ONE);
+            } else {
+                X[k] = rng_range(-16, 2 * W + 16) * (ONE / 2);
+                Y[k] = rng_range(-16, 2 * H + 16) * (ONE / 2);
+            }
+        }
+        bad += check_against_ref(X, Y) != 0;
+    }
+    CHECK_EQ(bad, 0);
+}
+
+/* A triangulation of a square larger than the image, refined by splitting
+ * the triangle that contains each new random point into three (slivers
+ * included): every pixel must be covered exactly once. */
+#define MAXT 800
+static int point_in(const int64_t *X, const int64_t *Y, int64_t px, int64_t py)
+{
+    int64_t s = 0;
+    int sign = 0;
+    for (int k = 0; k < 3; k++) {
+        int64_t xa = X[k], ya = Y[k], xb = X[(k + 1) % 3], yb = Y[(k + 1) % 3];
+        int64_t e = (xb - xa) * (py - ya) - (yb - ya) * (px - xa);
+        if (e == 0)
+            return 0;
+        int sg = e > 0 ? 1 : -1;
+        if (sign && sg != sign)
+            return 0;
+        sign = sg;
+        s += e;
+    }
+    return 1;
+}
+
+static void watertight_run(int npoints, int rotate, int *twice, int *missed)
+{
+    static int64_t tx[MAXT][3], ty[MAXT][3];
+    int nt = 2;
+    double ang = rotate ? (double)(rng() % 6283) / 1000.0 : 0.0;
+    double ca = cos(ang), sa = sin(ang);
+    /* square of half-size 2 * W around the image centre, rotated */
+    double cxm = W / 2.0, cym = H / 2.0, r = 2.0 * W;
+    double sqx[4] = {-r, r, r, -r}, sqy[4] = {-r, -r, r, r};
+    int64_t qx[4], qy[4];
+    for (int k = 0; k < 4; k++) {
+        qx[k] = (int64_t)llround((cxm + ca * sqx[k] - sa * sqy[k]) * ONE);
+        qy[k] = (int64_t)llround((cym + sa * sqx[k] + ca * sqy[k]) * ONE);
+    }
+    tx[0][0] = qx[0], ty[0][0] = qy[0], tx[0][1] = qx[1], ty[0][1] = qy[1], tx[0][2] = qx[2], ty[0][2] = qy[2];
+    tx[1][0] = qx[0], ty[1][0] = qy[0], tx[1][1] = qx[2], ty[1][1] = qy[2], tx[1][2] = qx[3], ty[1][2] = qy[3];
+    for (int p = 0; p < npoints && nt + 2 <= MAXT; p++) {
+        int64_t px = rng_range(-4 * ONE, (W + 4) * ONE), py = rng_range(-4 * ONE, (H + 4) * ONE);
+        for (int t = 0; t < nt; t++) {
+            if (!point_in(tx[t], ty[t], px, py))
+                continue;
+            int64_t ax = tx[t][0], ay = ty[t][0], bx = tx[t][1], by = ty[t][1], cx = tx[t][2],
+                    cy = ty[t][2];
+            tx[t][2] = px, ty[t][2] = py;                       /* a b p */
+            tx[nt][0] = bx, ty[nt][0] = by, tx[nt][1] = cx, ty[nt][1] = cy;
+            tx[nt][2] = px, ty[nt][2] = py;                     /* b c p */
+            nt++;
+            tx[nt][0] = cx, ty[nt][0] = cy, tx[nt][1] = ax, ty[nt][1] = ay;
+            tx[nt][2] = px, ty[nt][2] = py;                     /* c a p */
+            nt++;
+            break;
+        }
+    }
+    memset(count, 0, sizeof count);
+    for (int t = 0; t < nt; t++) {
+        fx_vert_t a = vert((int32_t)tx[t][0], (int32_t)ty[t][0]);
+        fx_vert_t b = vert((int32_t)tx[t][1], (int32_t)ty[t][1]);
+        fx_vert_t c = vert((int32_t)tx[t][2], (int32_t)ty[t][2]);
+        if (rng() & 1)
+            cover(a, c, b); /* winding must not matter */
+        else
+            cover(a, b, c);
+    }
+    for (int i = 0; i < W * H; i++) {
+        *twice += count[i] > 1;
+        *missed += count[i] == 0;
+    }
+}
+
+FX_TEST(raster_watertight_random_triangulations)
+{
+    for (int run = 0; run < 12; run++) {
+        int twice = 0, missed = 0;
+        watertight_run(40 + run * 20, run > 0, &twice, &missed);
+        CHECK_MSG(twice == 0 && missed == 0, "run %d: %d pixels twice, %d missed", run, twice, missed);
+    }
+}
+
+/* A rotated grid of quads with jittered shared vertices. */
+FX_TEST(raster_watertight_jittered_grid)
+{
+    enum { N = 12 };
+    for (int run = 0; run < 8; run++) {
+        static int32_t gx[N + 1][N + 1], gy[N + 1][N + 1];
+        double ang = (double)run * 0.37, ca = cos(ang), sa = sin(ang);
+        int twice = 0, missed = 0;
+        for (int j = 0; j <= N; j++)
+            for (int i = 0; i <= N; i++) {
+                double u = (i - N / 2.0) * 14.0, v = (j - N / 2.0) * 14.0;
+                double jx = (i > 0 && i < N) ? (double)rng_range(-40, 40) / 10.0 : 0.0;
+                double jy = (j > 0 && j < N) ? (double)rng_range(-40, 40) / 10.0 : 0.0;
+                gx[j][i] = (int32_t)llround((W / 2.0 + ca * (u + jx) - sa * (v + jy)) * ONE);
+                gy[j][i] = (int32_t)llround((H / 2.0 + sa * (u + jx) + ca * (v + jy)) * ONE);
+            }
+        memset(count, 0, sizeof count);
+        for (int j = 0; j < N; j++)
+            for (int i = 0; i < N; i++) {
+                fx_vert_t a = vert(gx[j][i], gy[j][i]), b = vert(gx[j][i + 1], gy[j][i + 1]);
+                fx_vert_t c = vert(gx[j + 1][i + 1], gy[j + 1][i + 1]), d = vert(gx[j + 1][i], gy[j + 1][i]);
+                if ((i + j) & 1) {
+                    cover(a, b, c);
+                    cover(a, c, d);
+                } else {
+                    cover(a, b, d);
+                    cover(b, c, d);
+                }
+            }
+        for (int i = 0; i < W * H; i++) {
+            twice += count[i] > 1;
+            missed += count[i] == 0;
+        }
+        CHECK_MSG(twice == 0 && missed == 0, "grid run %d: %d twice, %d missed", run, twice, missed);
+    }
+}
+
+/* Gouraud colours with different depths per vertex: every pixel within one
+ * 8-bit step of the exact perspective-correct value (of the exact affine
+ * value when built with FX_PERSPECTIVE 0). */
+FX_TEST(raster_perspective_correct_gouraud)
+{
+    fx_plan_t plan;
+    fx_band_t band = full_band();
+    fx_vert_t v[3];
+    double q[3] = {1.0, 0.25, 0.05};
+    double col[3] = {0.0, 1.0, 0.5};
+    int32_t X[3] = {2 * ONE, 60 * ONE, 10 * ONE}, Y[3] = {3 * ONE, 8 * ONE, 45 * ONE};
+    int worst = 0, checked = 0;
+
+    memset(&plan, 0, sizeof plan);
+    memset(pixels, 0, sizeof pixels);
+    memset(depth, 0, sizeof depth);
+    for (int k = 0; k < 3; k++) {
+        v[k] = vert(X[k], Y[k]);
+        v[k].q = (uint32_t)llround(q[k] * (1 << 30));
+        v[k].attr[0] = v[k].attr[1] = v[k].attr[2] = (int32_t)llround(col[k] * 65536.0);
+    }
+    fx_raster_vertices(&plan, &band, &v[0], &v[1], &v[2], FX_SHADE_GOURAUD, NULL, NULL);
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++) {
+            double px = (x + 0.5) * ONE, py = (y + 0.5) * ONE, l[3], sum = 0, c = 0;
+            double area = (double)(X[1] - X[0]) * (Y[2] - Y[0]) - (double)(X[2] - X[0]) * (Y[1] - Y[0]);
+            int64_t x64[3] = {X[0], X[1], X[2]}, y64[3] = {Y[0], Y[1], Y[2]};
+            if (!ref_inside(x64, y64, (int64_t)px, (int64_t)py))
+                continue;
+            for (int k = 0; k < 3; k++) {
+                int a = (k + 1) % 3, b = (k + 2) % 3;
+                l[k] = ((X[b] - X[a]) * (py - Y[a]) - (Y[b] - Y[a]) * (px - X[a])) / area;
+                sum += l[k] * q[k];
+            }
+            for (int k = 0; k < 3; k++)
+                c += (FX_PERSPECTIVE ? l[k] * q[k] / sum : l[k]) * col[k];
+            int want = (int)floor(255.0 * c + 0.5), got = pixels[3 * (y * W + x)];
+            int err = abs(want - got);
+            worst = err > worst ? err : worst;
+            checked++;
+        }
+    CHECK(checked > 500);
+    CHECK_MSG(worst <= 1, "max error %d LSB", worst);
+}
+
+/* The nearer of two overlapping triangles wins whatever the draw order;
+ * equal depth keeps the first drawn. */
+static void paint(fx_vert_t *v, const uint8_t rgb[3])
+{
+    for (int k = 0; k < 3; k++)
+        for (int c = 0; c < 3; c++)
+            v[k].attr[c] = rgb[c] ? Q16_ONE : 0;
+}
+
+FX_TEST(raster_depth_test_order_independent)
+{
+    static const uint8_t red[3] = {255, 0, 0}, blue[3] = {0, 0, 255};
+    fx_plan_t plan;
+    fx_band_t band = full_band();
+    fx_vert_t a[3] = {vert(0, 0), vert(40 * ONE, 0), vert(0, 40 * ONE)};
+    fx_vert_t b[3] = {vert(10 * ONE, 10 * ONE), vert(60 * ONE, 10 * ONE), vert(10 * ONE, 46 * ONE)};
+    memset(&plan, 0, sizeof plan);
+    paint(a, red);
+    paint(b, blue);
+    for (int k = 0; k < 3; k++)
+        b[k].q = 1u << 28; /* farther */
+    for (int order = 0; order < 2; order++) {
+        memset(pixels, 0, sizeof pixels);
+        memset(depth, 0, sizeof depth);
+        if (order == 0) {
+            fx_raster_vertices(&plan, &band, &a[0], &a[1], &a[2], COVER_MODE, red, NULL);
+            fx_raster_vertices(&plan, &band, &b[0], &b[1], &b[2], COVER_MODE, blue, NULL);
+        } else {
+            fx_raster_vertices(&plan, &band, &b[0], &b[1], &b[2], COVER_MODE, blue, NULL);
+            fx_raster_vertices(&plan, &band, &a[0], &a[1], &a[2], COVER_MODE, red, NULL);
+        }
+        CHECK_EQ(pixels[3 * (15 * W + 15)], 255);     /* overlap: red (nearer) */
+        CHECK_EQ(pixels[3 * (15 * W + 15) + 2], 0);
+        CHECK_EQ(pixels[3 * (12 * W + 50) + 2], 255); /* blue only */
+    }
+    /* equal depth: first drawn stays */
+    memset(pixels, 0, sizeof pixels);
+    memset(depth, 0, sizeof depth);
+    for (int k = 0; k < 3; k++)
+        b[k].q = a[k].q;
+    fx_raster_vertices(&plan, &band, &a[0], &a[1], &a[2], COVER_MODE, red, NULL);
+    paint(a, blue);
+    fx_raster_vertices(&plan, &band, &a[0], &a[1], &a[2], COVER_MODE, blue, NULL);
+    CHECK_EQ(pixels[3 * (5 * W + 5)], 255);
+}
+
+/* A band only receives its own rows, at the right offset. */
+FX_TEST(raster_band_offset)
+{
+    static const uint8_t white[3] = {255, 255, 255};
+    fx_plan_t plan;
+    fx_band_t band = full_band();
+    fx_vert_t a = vert(0, 0), b = vert(W * ONE, 0), c = vert(0, W * ONE);
+    memset(&plan, 0, sizeof plan);
+    memset(pixels, 0, sizeof pixels);
+    memset(depth, 0, sizeof depth);
+    band.y0 = 10;
+    band.lines = 5;
+    fx_raster_vertices(&plan, &band, &a, &b, &c, COVER_MODE, white, NULL);
+    /* row 10 of the image is row 0 of the band; the hypotenuse x + y = 64 is
+     * a right edge: at y = 10.5, centre 52.5 is in, 53.5 (on it) is out */
+    CHECK_EQ(pixels[3 * (0 * W + 0)], 255);
+    CHECK_EQ(pixels[3 * (0 * W + 52)], 255);
+    CHECK_EQ(pixels[3 * (0 * W + 53)], 0);
+    CHECK_EQ(pixels[3 * (4 * W + 48)], 255); /* y = 14.5: 48.5 in */
+    CHECK_EQ(pixels[3 * (4 * W + 49)], 0);
+    for (int i = 5 * W; i < W * H; i++)
+        CHECK_EQ(pixels[3 * i], 0); /* nothing beyond the band */
+}

@@ -1,0 +1,392 @@
+/*
+ * The whole renderer on small hand-built scenes, with the expected pixels
+ * computed by hand from SCENE-FORMAT.md's formulas.
+ */
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fixel/render.h"
+#include "harness.h"
+#include "testutil.h"
+
+#define MAXW 64
+static uint8_t img[MAXW * MAXW * 3], img2[MAXW * MAXW * 3];
+
+static fx_material_t mat_plain(double amb, double dif, double spec)
+{
+    fx_material_t m;
+    memset(&m, 0, sizeof m);
+    strcpy(m.name, "m");
+    m.ambient = tu_rgb(amb, amb, amb);
+    m.diffuse = tu_rgb(dif, dif, dif);
+    m.specular = tu_rgb(spec, spec, spec);
+    m.shininess = tu_q16(16);
+    return m;
+}
+
+static fx_object_t object_default(void)
+{
+    fx_object_t o;
+    memset(&o, 0, sizeof o);
+    o.shading = FX_SHADE_GOURAUD;
+    o.scale = tu_vec(1, 1, 1);
+    o.cull_back = 1;
+    o.cast = 1;
+    return o;
+}
+
+static int count_rgb(const uint8_t *im, int n, int r, int g, int b)
+{
+    int c = 0;
+    for (int i = 0; i < n; i++)
+        c += im[3 * i] == r && im[3 * i + 1] == g && im[3 * i + 2] == b;
+    return c;
+}
+
+/* Ambient only: I_a rho_a = (0.5, 0.4, 0.2) * (1, 0.5, 1) = (0.5, 0.2, 0.2)
+ * -> round(255 c) = (128, 51, 51) on every pixel, in every shading mode. */
+FX_TEST(render_ambient_only_quad_fills_view)
+{
+    fx_scene_t s;
+    tu_quad_mesh_t q;
+    fx_material_t m = mat_plain(0, 0, 0);
+    fx_object_t o = object_default();
+    tu_scene(&s, 40, 30, 2.0);
+    tu_quad(&q, 10.0);
+    m.ambient = tu_rgb(1, 0.5, 1);
+    s.ambient = tu_rgb(0.5, 0.4, 0.2);
+    s.meshes = &q.mesh, s.nmeshes = 1;
+    s.materials = &m, s.nmaterials = 1;
+    s.objects = &o, s.nobjects = 1;
+    for (int mode = 0; mode < 3; mode++) {
+        if (!tu_mode_enabled(mode))
+            continue;
+        CHECK_EQ(tu_render(&s, mode, 8, FX_FORMAT_RGB888, img, NULL), 0);
+        CHECK_EQ(count_rgb(img, 40 * 30, 128, 51, 51), 40 * 30);
+    }
+}
+
+/* Directional light, rho_d = 0.5, I_d = 0.8, no ambient, no specular.
+ * Straight on: s.m = 1 -> 0.4 -> 102. At 60 degrees: s.m = 0.5 -> 0.2 -> 51. */
+FX_TEST(render_directional_diffuse_by_hand)
+{
+    fx_scene_t s;
+    tu_quad_mesh_t q;
+    fx_material_t m = mat_plain(0, 0.5, 0);
+    fx_object_t o = object_default();
+    tu_scene(&s, 24, 24, 2.0);
+    tu_quad(&q, 10.0);
+    s.meshes = &q.mesh, s.nmeshes = 1;
+    s.materials = &m, s.nmaterials = 1;
+    s.objects = &o, s.nobjects = 1;
+    s.nlights = 1;
+    memset(&s.lights[0], 0, sizeof s.lights[0]);
+    s.lights[0].type = FX_LIGHT_DIRECTIONAL;
+    s.lights[0].dir = tu_vec(0, 0, -1);
+    s.lights[0].diffuse = tu_rgb(0.8, 0.8, 0.8);
+    s.lights[0].kc = Q16_ONE;
+    for (int mode = 0; mode < 3; mode++) {
+        if (!tu_mode_enabled(mode))
+            continue;
+        CHECK_EQ(tu_render(&s, mode, 5, FX_FORMAT_RGB888, img, NULL), 0);
+        CHECK_EQ(count_rgb(img, 24 * 24, 102, 102, 102), 24 * 24);
+    }
+    /* dir = -(sin 60, 0, cos 60) */
+    s.lights[0].dir = tu_vec(-0.8660254037844386, 0, -0.5);
+    for (int mode = 0; mode < 3; mode++) {
+        if (!tu_mode_enabled(mode))
+            continue;
+        CHECK_EQ(tu_render(&s, mode, 5, FX_FORMAT_RGB888, img, NULL), 0);
+        CHECK_EQ(count_rgb(img, 24 * 24, 51, 51, 51), 24 * 24);
+    }
+}
+
+/* Point light at the eye (0, 0, 2), atten 1 0 1: at the image centre
+ * p = (0, 0, 0), d = 2, factor 1 / (1 + 4) = 0.2; diffuse 1 * 1 * 1 -> 0.2;
+ * blinn: v = s = (0, 0, 1), h.m = 1, I_s rho_s = 0.4 -> 0.08; sum 0.28 -> 71.4 -> 71.
+ * A 33 x 33 image puts pixel (16, 16)'s centre on the axis. */
+FX_TEST(render_point_light_attenuation_by_hand)
+{
+    if (!FX_ENABLE_PHONG) {
+        CHECK_EQ(tu_mode_enabled(FX_SHADE_PHONG), 0); /* nothing to draw with */
+        return;
+    }
+    fx_scene_t s;
+    tu_quad_mesh_t q;
+    fx_material_t m = mat_plain(0, 1, 0.4);
+    fx_object_t o = object_default();
+    tu_scene(&s, 33, 33, 2.0);
+    tu_quad(&q, 10.0);
+    s.meshes = &q.mesh, s.nmeshes = 1;
+    s.materials = &m, s.nmaterials = 1;
+    s.objects = &o, s.nobjects = 1;
+    s.nlights = 1;
+    memset(&s.lights[0], 0, sizeof s.lights[0]);
+    s.lights[0].type = FX_LIGHT_POINT;
+    s.lights[0].pos = tu_vec(0, 0, 2);
+    s.lights[0].diffuse = tu_rgb(1, 1, 1);
+    s.lights[0].specular = tu_rgb(1, 1, 1);
+    s.lights[0].kc = Q16_ONE;
+    s.lights[0].kq = Q16_ONE;
+    CHECK_EQ(tu_render(&s, FX_SHADE_PHONG, 33, FX_FORMAT_RGB888, img, NULL), 0);
+    CHECK_EQ(img[3 * (16 * 33 + 16)], 71);
+    /* phong reflection model gives the same here: r = s, r.v = 1 */
+    s.specular_model = FX_SPECULAR_PHONG;
+    CHECK_EQ(tu_render(&s, FX_SHADE_PHONG, 33, FX_FORMAT_RGB888, img, NULL), 0);
+    CHECK_EQ(img[3 * (16 * 33 + 16)], 71);
+    /* farther from the axis the light falls off: the corner is darker */
+    CHECK(img[0] < 71);
+}
+
+/* Spot light at the eye pointing at the quad, cutoff 10 degrees, exponent 0:
+ * the centre is lit (factor 1: diffuse 0.5 -> 128 with rho_d 1, I_d 0.5;
+ * 127.5 rounds up), the corners are outside the cone (radius 2 tan 10 = 0.35
+ * at z = 0, the view's half-width there is 2 tan 30 = 1.15): black. */
+FX_TEST(render_spot_cone_by_hand)
+{
+    if (!FX_ENABLE_PHONG) {
+        CHECK_EQ(tu_mode_enabled(FX_SHADE_PHONG), 0);
+        return;
+    }
+    fx_scene_t s;
+    tu_quad_mesh_t q;
+    fx_material_t m = mat_plain(0, 1, 0);
+    fx_object_t o = object_default();
+    tu_scene(&s, 33, 33, 2.0);
+    tu_quad(&q, 10.0);
+    s.meshes = &q.mesh, s.nmeshes = 1;
+    s.materials = &m, s.nmaterials = 1;
+    s.objects = &o, s.nobjects = 1;
+    s.nlights = 1;
+    memset(&s.lights[0], 0, sizeof s.lights[0]);
+    s.lights[0].type = FX_LIGHT_SPOT;
+    s.lights[0].pos = tu_vec(0, 0, 2);
+    s.lights[0].dir = tu_vec(0, 0, -1);
+    s.lights[0].cutoff_deg = tu_q16(10);
+    s.lights[0].diffuse = tu_rgb(0.4, 0.4, 0.4);
+    s.lights[0].kc = Q16_ONE;
+    CHECK_EQ(tu_render(&s, FX_SHADE_PHONG, 4, FX_FORMAT_RGB888, img, NULL), 0);
+    CHECK_EQ(img[3 * (16 * 33 + 16)], 102); /* 0.4 -> 102 */
+    CHECK_EQ(img[0], 0);
+    CHECK_EQ(img[3 * (33 * 33 - 1)], 0);
+}
+
+/* A ground plane under a level camera crosses the near plane: clipped, not
+ * dropped or warped, it covers the whole lower half and nothing above the
+ * horizon. */
+FX_TEST(render_ground_plane_crossing_near)
+{
+    fx_scene_t s;
+    tu_quad_mesh_t q;
+    fx_material_t m = mat_plain(1, 0, 0);
+    fx_object_t o = object_default();
+    int w = 48, h = 32, bad_low = 0, bad_high = 0;
+    tu_scene(&s, w, h, 0);
+    s.camera.eye = tu_vec(0, 1, 0);
+    s.camera.target = tu_vec(0, 1, -10);
+    s.camera.far_z = tu_q16(1000);
+    s.ambient = tu_rgb(1, 1, 1);
+    tu_quad(&q, 200.0);
+    o.rotate_deg = tu_vec(-90, 0, 0); /* normal +z -> +y */
+    s.meshes = &q.mesh, s.nmeshes = 1;
+    s.materials = &m, s.nmaterials = 1;
+    s.objects = &o, s.nobjects = 1;
+    CHECK_EQ(tu_render(&s, FX_SHADE_GOURAUD, 7, FX_FORMAT_RGB888, img, NULL), 0);
+    /* The horizon of an infinite plane is the middle row; the plane ends at
+     * z = -200, 1 / 200 of the half-height below it. */
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            int lit = img[3 * (y * w + x)] == 255;
+            if (y >= h / 2 + 1 && !lit)
+                bad_low++;
+            if (y < h / 2 - 1 && lit)
+                bad_high++;
+        }
+    CHECK_EQ(bad_low, 0);
+    CHECK_EQ(bad_high, 0);
+}
+
+/* A quad far larger than the guard band, partly beside and around the
+ * camera's view: it still covers every pixel. */
+FX_TEST(render_huge_off_screen_triangles)
+{
+    fx_scene_t s;
+    tu_quad_mesh_t q;
+    fx_material_t m = mat_plain(1, 0, 0);
+    fx_object_t o = object_default();
+    tu_scene(&s, 31, 23, 0.5);
+    s.ambient = tu_rgb(1, 1, 1);
+    tu_quad(&q, 20000.0);
+    o.translate = tu_vec(15000, -9000, 0);
+    s.meshes = &q.mesh, s.nmeshes = 1;
+    s.materials = &m, s.nmaterials = 1;
+    s.objects = &o, s.nobjects = 1;
+    CHECK_EQ(tu_render(&s, FX_ENABLE_FLAT ? FX_SHADE_FLAT : FX_SHADE_GOURAUD, 23, FX_FORMAT_RGB888, img, NULL), 0);
+    CHECK_EQ(count_rgb(img, 31 * 23, 255, 255, 255), 31 * 23);
+}
+
+/* A quad turned away: culled with `cull back`, drawn with `cull none`. */
+FX_TEST(render_back_face_culling)
+{
+    fx_scene_t s;
+    tu_quad_mesh_t q;
+    fx_material_t m = mat_plain(1, 0, 0);
+    fx_object_t o = object_default();
+    tu_scene(&s, 20, 20, 2.0);
+    s.ambient = tu_rgb(1, 1, 1);
+    s.background = tu_rgb(0, 0, 1);
+    tu_quad(&q, 0.5);
+    o.rotate_deg = tu_vec(0, 180, 0);
+    s.meshes = &q.mesh, s.nmeshes = 1;
+    s.materials = &m, s.nmaterials = 1;
+    s.objects = &o, s.nobjects = 1;
+    CHECK_EQ(tu_render(&s, -1, 20, FX_FORMAT_RGB888, img, NULL), 0);
+    CHECK_EQ(count_rgb(img, 400, 0, 0, 255), 400);
+    o.cull_back = 0;
+    CHECK_EQ(tu_render(&s, -1, 20, FX_FORMAT_RGB888, img, NULL), 0);
+    CHECK(count_rgb(img, 400, 255, 255, 255) > 20);
+    o.rotate_deg = tu_vec(0, 0, 0);
+    o.cull_back = 1;
+    CHECK_EQ(tu_render(&s, -1, 20, FX_FORMAT_RGB888, img, NULL), 0);
+    CHECK(count_rgb(img, 400, 255, 255, 255) > 20);
+}
+
+/* Several overlapping, rotated objects in three shading modes. */
+static void busy_scene(fx_scene_t *s, tu_quad_mesh_t *q, fx_material_t *m, fx_object_t o[4])
+{
+    tu_scene(s, 61, 47, 3.0);
+    tu_quad(q, 1.0);
+    *m = mat_plain(0.2, 0.7, 0.5);
+    s->ambient = tu_rgb(0.3, 0.3, 0.3);
+    s->background = tu_rgb(0.1, 0.2, 0.3);
+    s->nlights = 2;
+    memset(s->lights, 0, sizeof s->lights);
+    s->lights[0].type = FX_LIGHT_POINT;
+    s->lights[0].pos = tu_vec(1, 2, 3);
+    s->lights[0].diffuse = tu_rgb(0.9, 0.8, 0.7);
+    s->lights[0].specular = tu_rgb(1, 1, 1);
+    s->lights[0].kc = Q16_ONE;
+    s->lights[0].kl = tu_q16(0.1);
+    s->lights[1].type = FX_LIGHT_DIRECTIONAL;
+    s->lights[1].dir = tu_vec(1, -1, -1);
+    s->lights[1].diffuse = tu_rgb(0.3, 0.3, 0.5);
+    s->lights[1].kc = Q16_ONE;
+    for (int i = 0; i < 4; i++) {
+        o[i] = object_default();
+        o[i].shading = tu_mode_enabled(i % 3) ? (fx_shading_t)(i % 3) : FX_SHADE_GOURAUD;
+        o[i].rotate_deg = tu_vec(20.0 * i - 30, 35.0 * i - 40, 10.0 * i);
+        o[i].translate = tu_vec(-1.2 + 0.8 * i, 0.3 * i - 0.5, -0.4 * i);
+        o[i].cull_back = 0;
+    }
+    s->meshes = &q->mesh, s->nmeshes = 1;
+    s->materials = m, s->nmaterials = 1;
+    s->objects = o, s->nobjects = 4;
+}
+
+FX_TEST(render_identical_for_every_band_height)
+{
+    fx_scene_t s;
+    tu_quad_mesh_t q;
+    fx_material_t m;
+    fx_object_t o[4];
+    static const int bands[] = {1, 7, 16, 47, 2, 46};
+    tu_render_t info;
+    busy_scene(&s, &q, &m, o);
+    CHECK_EQ(tu_render(&s, -1, 47, FX_FORMAT_RGB888, img, NULL), 0);
+    for (size_t i = 0; i < sizeof bands / sizeof bands[0]; i++) {
+        memset(&info, 0, sizeof info);
+        CHECK_EQ(tu_render(&s, -1, bands[i], FX_FORMAT_RGB888, img2, &info), 0);
+        CHECK_MSG(memcmp(img, img2, 61 * 47 * 3) == 0, "band %d differs", bands[i]);
+        CHECK_EQ(info.bands, (47 + bands[i] - 1) / bands[i]);
+        CHECK(info.order_ok);
+        CHECK_EQ(info.next_y, 47);
+    }
+}
+
+/* RGB565 is RGB888 truncated to 5/6/5 bits, big-endian on the wire. */
+FX_TEST(render_rgb565_matches_rgb888)
+{
+    fx_scene_t s;
+    tu_quad_mesh_t q;
+    fx_material_t m;
+    fx_object_t o[4];
+    int bad = 0;
+    busy_scene(&s, &q, &m, o);
+    CHECK_EQ(tu_render(&s, -1, 9, FX_FORMAT_RGB888, img, NULL), 0);
+    CHECK_EQ(tu_render(&s, -1, 9, FX_FORMAT_RGB565, img2, NULL), 0);
+    for (int i = 0; i < 61 * 47; i++)
+        bad += img2[3 * i] != (img[3 * i] & 0xF8) || img2[3 * i + 1] != (img[3 * i + 1] & 0xFC) ||
+               img2[3 * i + 2] != (img[3 * i + 2] & 0xF8);
+    CHECK_EQ(bad, 0);
+}
+
+static int flush_nothing(void *ctx, int y0, int lines, const uint8_t *px)
+{
+    (void)ctx, (void)y0, (void)lines, (void)px;
+    return 0;
+}
+
+FX_TEST(render_rejects_bad_arguments)
+{
+    fx_scene_t s;
+    tu_quad_mesh_t q;
+    fx_material_t m;
+    fx_object_t o[4];
+    fx_render_opts_t opts;
+    fx_target_t t;
+    static uint8_t line[61 * 47 * 3];
+    static fx_depth_t z[61 * 47];
+    static uint64_t work[8192];
+    size_t ws;
+    tu_render_t info;
+
+    busy_scene(&s, &q, &m, o);
+    ws = fx_render_work_size(&s);
+    CHECK(ws > 0 && ws <= sizeof work);
+    fx_render_opts_default(&opts);
+    memset(&t, 0, sizeof t);
+    t.line_buf = line;
+    t.depth_buf = z;
+    t.format = FX_FORMAT_RGB888;
+    t.band_lines = 0;
+    t.flush = NULL;
+    CHECK_EQ(fx_render(&s, &opts, work, ws, &t), -EINVAL); /* no flush */
+    CHECK_EQ(fx_render(NULL, &opts, work, ws, &t), -EINVAL);
+    CHECK_EQ(fx_render(&s, NULL, work, ws, &t), -EINVAL);
+    CHECK_EQ(fx_render(&s, &opts, work, ws, NULL), -EINVAL);
+    /* band heights outside 1..H, a bad format, a bad override, too little work */
+    memset(&info, 0, sizeof info);
+    CHECK_EQ(tu_render(&s, -1, 0, FX_FORMAT_RGB888, img, &info), -EINVAL);
+    CHECK_EQ(tu_render(&s, -1, 48, FX_FORMAT_RGB888, img, &info), -EINVAL);
+    CHECK_EQ(tu_render(&s, -1, 4, (fx_format_t)7, img, &info), -EINVAL);
+    CHECK_EQ(tu_render(&s, 3, 4, FX_FORMAT_RGB888, img, &info), -EINVAL);
+    CHECK_EQ(info.bands, 0);
+    t.band_lines = 4;
+    t.flush = flush_nothing;
+    CHECK_EQ(fx_render(&s, &opts, work, ws - 8, &t), -ENOMEM);
+    CHECK_EQ(fx_render(&s, &opts, work, ws, &t), 0);
+    CHECK_EQ(fx_render(&s, &opts, (char *)work + 1, ws, &t), -EINVAL); /* misaligned */
+    /* a bad scene */
+    s.width = 0;
+    CHECK_EQ(fx_render_work_size(&s), 0);
+    s.width = 61;
+    s.camera.near_z = 0;
+    CHECK_EQ(fx_render_work_size(&s), 0);
+}
+
+
+/* A negative flush return stops the frame and is returned. */
+FX_TEST(render_flush_error_stops_frame)
+{
+    fx_scene_t s;
+    tu_quad_mesh_t q;
+    fx_material_t m;
+    fx_object_t o[4];
+    tu_render_t info;
+    busy_scene(&s, &q, &m, o);
+    memset(&info, 0, sizeof info);
+    info.stop_after = 2;
+    CHECK_EQ(tu_render(&s, -1, 10, FX_FORMAT_RGB888, img, &info), -EIO);
+    CHECK_EQ(info.bands, 2);
+}

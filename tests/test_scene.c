@@ -1,0 +1,186 @@
+/*
+ * Tests of src/scene.c: the SCENE-FORMAT.md defaults and fx_scene_validate
+ * on scenes built by hand (every range, every index).
+ */
+#include <errno.h>
+#include <string.h>
+
+#include "fixel/scene.h"
+#include "harness.h"
+
+static const fx_vec3_t tri_pos[3] = { { 0, 0, 0 }, { Q16_ONE, 0, 0 }, { 0, Q16_ONE, 0 } };
+static const fx_vec3_t tri_nrm[3] = { { 0, 0, Q16_ONE }, { 0, 0, Q16_ONE }, { 0, 0, Q16_ONE } };
+static const uint16_t tri_idx[3] = { 0, 1, 2 };
+
+/* Integer vector in Q16.16 (the library's fx_vec3 lives in src/vecmat.c). */
+static fx_vec3_t v3i(int32_t x, int32_t y, int32_t z)
+{
+    fx_vec3_t v = { x * Q16_ONE, y * Q16_ONE, z * Q16_ONE };
+    return v;
+}
+
+static fx_material_t mats[1];
+static fx_mesh_t meshes[1];
+static fx_object_t objs[1];
+static fx_vec3_t nrm[3];
+static uint16_t idx[3];
+
+/* A valid scene using every kind of light, then mutated by the tests. */
+static void good_scene(fx_scene_t *s)
+{
+    fx_scene_defaults(s);
+    s->width = 64;
+    s->height = 48;
+    s->camera.eye = v3i(0, 0, 5);
+    s->camera.up = v3i(0, 1, 0);
+    s->camera.fov_deg = Q16_INT(60);
+    s->camera.near_z = Q16_ONE / 10;
+    s->camera.far_z = Q16_INT(100);
+
+    s->nlights = 3;
+    memset(s->lights, 0, sizeof s->lights);
+    s->lights[0].type = FX_LIGHT_DIRECTIONAL;
+    s->lights[0].dir = v3i(0, -1, 0);
+    s->lights[0].diffuse.r = Q16_ONE;
+    s->lights[1].type = FX_LIGHT_POINT;
+    s->lights[1].kc = Q16_ONE;
+    s->lights[1].shadow = 1;
+    s->lights[2].type = FX_LIGHT_SPOT;
+    s->lights[2].dir = v3i(0, 0, -1);
+    s->lights[2].kq = Q16_ONE;
+    s->lights[2].cutoff_deg = Q16_INT(90);
+    s->lights[2].exponent = 0;
+
+    memset(mats, 0, sizeof mats);
+    strcpy(mats[0].name, "m");
+    mats[0].shininess = Q16_ONE;
+    mats[0].specular.g = Q16_ONE;
+    memcpy(nrm, tri_nrm, sizeof nrm);
+    memcpy(idx, tri_idx, sizeof idx);
+    memset(meshes, 0, sizeof meshes);
+    strcpy(meshes[0].name, "tri");
+    meshes[0].nverts = 3;
+    meshes[0].ntris = 1;
+    meshes[0].pos = tri_pos;
+    meshes[0].normal = nrm;
+    meshes[0].tris = idx;
+    memset(objs, 0, sizeof objs);
+    objs[0].shading = FX_SHADE_PHONG;
+    objs[0].scale = v3i(1, -1, 2);
+    objs[0].cull_back = 1;
+    objs[0].cast = 1;
+    s->nmaterials = 1;
+    s->materials = mats;
+    s->nmeshes = 1;
+    s->meshes = meshes;
+    s->nobjects = 1;
+    s->objects = objs;
+}
+
+FX_TEST(scene_defaults)
+{
+    fx_scene_t s;
+    memset(&s, 0x77, sizeof s);
+    fx_scene_defaults(&s);
+    CHECK_EQ(s.width, 0);
+    CHECK_EQ(s.height, 0);
+    CHECK_EQ(s.background.r, 0);
+    CHECK_EQ(s.background.b, 0);
+    CHECK_EQ(s.ambient.g, 0);
+    CHECK_EQ(s.specular_model, FX_SPECULAR_BLINN);
+    CHECK_EQ(s.shadow_mode, FX_SHADOWS_NONE);
+    CHECK_EQ(s.shadow_size, 64);
+    CHECK_EQ(s.shadow_bias, 0);
+    CHECK_EQ(s.shadow_bias_set, 0);
+    CHECK_EQ(s.nlights, 0);
+    CHECK_EQ(s.nmaterials, 0);
+    CHECK_EQ(s.nmeshes, 0);
+    CHECK_EQ(s.nobjects, 0);
+    CHECK(s.materials == NULL && s.meshes == NULL && s.objects == NULL);
+    /* size and camera unset: not valid until given */
+    CHECK_EQ(fx_scene_validate(&s), -EINVAL);
+    CHECK_EQ(fx_scene_validate(NULL), -EINVAL);
+}
+
+FX_TEST(scene_validate_good)
+{
+    fx_scene_t s;
+    good_scene(&s);
+    CHECK_EQ(fx_scene_validate(&s), 0);
+    /* boundary values that are allowed */
+    s.width = s.height = 2048;
+    s.background.r = Q16_ONE;
+    s.camera.fov_deg = Q16_INT(180) - 1;
+    s.shadow_mode = FX_SHADOWS_BUFFER;
+    s.shadow_size = 8;
+    mats[0].shininess = Q16_INT(1024);
+    s.lights[2].cutoff_deg = 1;
+    s.nlights = 0; /* lights are optional */
+    CHECK_EQ(fx_scene_validate(&s), 0);
+    s.nobjects = 0; /* an empty scene renders its background */
+    s.objects = NULL;
+    CHECK_EQ(fx_scene_validate(&s), 0);
+}
+
+enum { NMUT = 44 };
+
+/* Apply mutation i (each makes the scene invalid). */
+static void mutate(fx_scene_t *s, int i)
+{
+    switch (i) {
+    case 0: s->width = 0; break;
+    case 1: s->height = 2049; break;
+    case 2: s->background.g = -1; break;
+    case 3: s->ambient.b = Q16_ONE + 1; break;
+    case 4: s->camera.fov_deg = 0; break;
+    case 5: s->camera.fov_deg = Q16_INT(180); break;
+    case 6: s->camera.near_z = 0; break;
+    case 7: s->camera.far_z = s->camera.near_z; break;
+    case 8: s->camera.target = s->camera.eye; break;
+    case 9: s->camera.up = v3i(0, 0, -3); break; /* parallel to the view */
+    case 10: s->camera.up = v3i(0, 0, 0); break;
+    case 11: s->specular_model = (fx_specular_model_t)2; break;
+    case 12: s->shadow_mode = (fx_shadow_mode_t)3; break;
+    case 13: s->shadow_mode = FX_SHADOWS_BUFFER; s->shadow_size = 7; break;
+    case 14: s->shadow_mode = FX_SHADOWS_BUFFER; s->shadow_size = 513; break;
+    case 15: s->shadow_mode = FX_SHADOWS_PLANE; break; /* plane 0 0 0 0 */
+    case 16: s->nlights = FX_MAX_LIGHTS + 1; break;
+    case 17: s->nlights = -1; break;
+    case 18: s->lights[0].dir = v3i(0, 0, 0); break;
+    case 19: s->lights[2].dir = v3i(0, 0, 0); break;
+    case 20: s->lights[1].kc = 0; break; /* atten all zero */
+    case 21: s->lights[1].kl = -1; break;
+    case 22: s->lights[2].cutoff_deg = 0; break;
+    case 23: s->lights[2].cutoff_deg = Q16_INT(90) + 1; break;
+    case 24: s->lights[2].exponent = -1; break;
+    case 25: s->lights[0].diffuse.r = Q16_ONE + 1; break;
+    case 26: s->lights[1].specular.g = -1; break;
+    case 27: s->lights[0].type = (fx_light_type_t)3; break;
+    case 28: mats[0].shininess = Q16_ONE - 1; break;
+    case 29: mats[0].shininess = Q16_INT(1024) + 1; break;
+    case 30: mats[0].diffuse.r = -1; break;
+    case 31: memset(mats[0].name, 'x', FX_NAME_MAX); break; /* no NUL */
+    case 32: objs[0].mesh = 1; break;
+    case 33: objs[0].material = 1; break;
+    case 34: objs[0].scale.y = 0; break;
+    case 35: objs[0].shading = (fx_shading_t)3; break;
+    case 36: objs[0].cull_back = 2; break;
+    case 37: idx[2] = 3; break; /* index past nverts */
+    case 38: meshes[0].nverts = 0; break;
+    case 39: meshes[0].ntris = 0; break;
+    case 40: nrm[1] = v3i(0, 0, 0); break; /* not a unit normal */
+    case 41: nrm[1].z = 2 * Q16_ONE; break;
+    case 42: s->materials = NULL; break;
+    default: meshes[0].normal = NULL; break;
+    }
+}
+
+FX_TEST(scene_validate_rejects_each_range)
+{
+    for (int i = 0; i < NMUT; i++) {
+        fx_scene_t s;
+        good_scene(&s);
+        mutate(&s, i);
+        CHECK_MSG(fx_scene_validate(&s) == -EINVAL, "mutation %d accepted", i);
+    }
+}

@@ -1,0 +1,118 @@
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "testutil.h"
+
+typedef struct ctx {
+    const fx_scene_t *scene;
+    fx_format_t format;
+    uint8_t *rgb;
+    tu_render_t *info;
+} ctx_t;
+
+static int flush(void *p, int y0, int lines, const uint8_t *px)
+{
+    ctx_t *c = p;
+    int w = c->scene->width;
+    c->info->bands++;
+    if (y0 != c->info->next_y || lines < 1 || y0 + lines > c->scene->height)
+        c->info->order_ok = 0;
+    c->info->next_y = y0 + lines;
+    for (int i = 0; i < lines * w; i++) {
+        uint8_t *o = c->rgb + ((size_t)y0 * (size_t)w + (size_t)i) * 3u;
+        if (c->format == FX_FORMAT_RGB565) {
+            unsigned v = (unsigned)px[2 * i] << 8 | px[2 * i + 1];
+            o[0] = (uint8_t)(v >> 8 & 0xF8);
+            o[1] = (uint8_t)(v >> 3 & 0xFC);
+            o[2] = (uint8_t)(v << 3 & 0xF8);
+        } else {
+            memcpy(o, px + 3 * i, 3);
+        }
+    }
+    if (c->info->stop_after > 0 && c->info->bands == c->info->stop_after)
+        return -EIO;
+    return 0;
+}
+
+int tu_render(const fx_scene_t *scene, int shading_override, int band_lines, fx_format_t format,
+              uint8_t *rgb, tu_render_t *info)
+{
+    tu_render_t local;
+    fx_render_opts_t opts;
+    fx_target_t t;
+    ctx_t c;
+    size_t ws = fx_render_work_size(scene);
+    void *work = malloc(ws ? ws : 8);
+    int rc;
+
+    if (!info) {
+        memset(&local, 0, sizeof local);
+        info = &local;
+    }
+    info->bands = 0;
+    info->next_y = 0;
+    info->order_ok = 1;
+    fx_render_opts_default(&opts);
+    opts.shading_override = shading_override;
+    t.band_lines = band_lines;
+    t.format = format;
+    t.line_buf = malloc((size_t)band_lines * (size_t)scene->width * 3u + 1u);
+    t.depth_buf = malloc((size_t)band_lines * (size_t)scene->width * sizeof(fx_depth_t) + 1u);
+    t.flush = flush;
+    c.scene = scene;
+    c.format = format;
+    c.rgb = rgb;
+    c.info = info;
+    t.flush_ctx = &c;
+    rc = fx_render(scene, &opts, work, ws, &t);
+    free(work);
+    free(t.line_buf);
+    free(t.depth_buf);
+    return rc;
+}
+
+q16_16_t tu_q16(double v) { return (q16_16_t)llround(v * 65536.0); }
+fx_vec3_t tu_vec(double x, double y, double z)
+{
+    fx_vec3_t v = {tu_q16(x), tu_q16(y), tu_q16(z)};
+    return v;
+}
+fx_rgb_t tu_rgb(double r, double g, double b)
+{
+    fx_rgb_t c = {tu_q16(r), tu_q16(g), tu_q16(b)};
+    return c;
+}
+
+void tu_quad(tu_quad_mesh_t *q, double h)
+{
+    static const uint16_t tris[6] = {0, 1, 2, 0, 2, 3};
+    q->pos[0] = tu_vec(-h, -h, 0);
+    q->pos[1] = tu_vec(h, -h, 0);
+    q->pos[2] = tu_vec(h, h, 0);
+    q->pos[3] = tu_vec(-h, h, 0);
+    for (int i = 0; i < 4; i++)
+        q->normal[i] = tu_vec(0, 0, 1);
+    memcpy(q->tris, tris, sizeof tris);
+    memset(&q->mesh, 0, sizeof q->mesh);
+    strcpy(q->mesh.name, "quad");
+    q->mesh.nverts = 4;
+    q->mesh.ntris = 2;
+    q->mesh.pos = q->pos;
+    q->mesh.normal = q->normal;
+    q->mesh.tris = q->tris;
+}
+
+void tu_scene(fx_scene_t *s, int w, int h, double dist)
+{
+    fx_scene_defaults(s);
+    s->width = w;
+    s->height = h;
+    s->camera.eye = tu_vec(0, 0, dist);
+    s->camera.target = tu_vec(0, 0, 0);
+    s->camera.up = tu_vec(0, 1, 0);
+    s->camera.fov_deg = tu_q16(60);
+    s->camera.near_z = tu_q16(0.1);
+    s->camera.far_z = tu_q16(100);
+}
