@@ -105,3 +105,6 @@ clean:
 
 # Cortex-M firmware (QEMU mps2-an385) and the scene-to-C tool.
 -include port/cortex-m/firmware.mk
+
+# Benchmark: run time against error (make bench).
+-include tools/bench/bench.mk

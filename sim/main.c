@@ -3,16 +3,28 @@
  * band through the line buffer, and save the frame as PNG or PPM.
  *
  *   fixel-sim SCENE -o OUT.png [--shading flat|gouraud|phong] [--band B]
- *             [--format rgb888|rgb565] [--quiet]
+ *             [--format rgb888|rgb565] [--ids OUT.ids] [--stats] [--quiet]
+ *   fixel-sim SCENE --stats [--band B] [--format F]     (buffer sizes only)
  *
  * The flush callback plays the panel: it decodes each band's bytes (RGB888
  * as they are; RGB565 big-endian, as SPI panels take it) into a full RGB
  * frame and checks that every row arrives exactly once.
  *
+ * --ids writes the triangle ID of every pixel in the FXID format of
+ * tools/ref/ref_ids.h (0 = background, else 1 + the global triangle index),
+ * which fixel-diff compares with fixel-ref's to measure coverage. Only a
+ * core built with -DFX_TRACK_IDS=1 has the id band (fx_target_t.id_buf);
+ * other builds reject the option. --stats prints the RAM the frame needs as
+ * one line: "fixel-sim: ram line=L depth=D work=W total=T" (bytes; total =
+ * L + D + W; an ID build appends " ids=N", the id band, which a product
+ * does not have and which is not in the total).
+ *
  * Exit status: 0 written; 1 the scene could not be read or parsed, the
  * render or the write failed; 2 usage error (unknown option, missing or
- * bad value, --band outside 1..height). On any failure no output file is
- * created (an existing one is left as it was).
+ * bad value, --band outside 1..height, --ids in a build without IDs). On
+ * any failure no output file is created (an existing one is left as it
+ * was; when the ID file cannot be renamed into place after the image was
+ * written, the image is removed again).
  */
 #include <errno.h>
 #include <stdarg.h>
@@ -21,6 +33,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "../tools/ref/ref_ids.h"
 #include "fixel/parse.h"
 #include "fixel/render.h"
 #include "fixel/scene.h"
@@ -43,11 +56,21 @@ static const char usage_text[] =
     "  --band B            band height in lines, 1..image height\n"
     "                      (default 16, at most the image height)\n"
     "  --format FMT        line buffer pixel format: rgb888 (default) or rgb565\n"
+    "  --ids OUT.ids       write each pixel's triangle ID (FXID format of\n"
+    "                      tools/ref/ref_ids.h: 0 background, else 1 + global\n"
+    "                      triangle index); needs a build with\n"
+    "                      CPPFLAGS=-DFX_TRACK_IDS=1\n"
+    "  --stats             print the RAM the frame needs, one line:\n"
+    "                      \"fixel-sim: ram line=L depth=D work=W total=T\" (bytes);\n"
+    "                      without -o nothing is rendered\n"
     "  -q, --quiet         do not print the summary line\n"
     "  -h, --help          show this text\n"
     "\n"
     "Exit status: 0 success; 1 unreadable or invalid scene, render or write\n"
     "failure; 2 usage error. No output file is created on failure.\n";
+
+#define NO_IDS_MESSAGE \
+    "this build does not track triangle IDs; build with CPPFLAGS=-DFX_TRACK_IDS=1"
 
 static int usage_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 
@@ -84,6 +107,10 @@ typedef struct frame {
     uint8_t *row_seen;      /* height: rows flushed so far */
     int width, height, band_lines;
     fx_format_t format;
+#if FX_TRACK_IDS
+    uint32_t *ids;          /* width * height: the whole frame's triangle IDs */
+    const uint32_t *id_band; /* the target's id band, filled when flush is called */
+#endif
     int bands;              /* flush calls */
     char error[160];        /* set when a flush was refused */
 } frame_t;
@@ -109,6 +136,9 @@ static int flush_band(void *vctx, int y0, int lines, const uint8_t *pixels)
     }
     size_t n = (size_t)lines * (size_t)f->width;
     uint8_t *o = f->rgb + (size_t)y0 * (size_t)f->width * 3;
+#if FX_TRACK_IDS
+    memcpy(f->ids + (size_t)y0 * (size_t)f->width, f->id_band, n * sizeof *f->ids);
+#endif
     if (f->format == FX_FORMAT_RGB888) {
         memcpy(o, pixels, n * 3);
     } else {
@@ -123,6 +153,48 @@ static int flush_band(void *vctx, int y0, int lines, const uint8_t *pixels)
     return 0;
 }
 
+#if FX_TRACK_IDS
+/* Write the FXID file to "PATH.tmp" (renamed into place by the caller once
+ * the image is written). Returns the malloc'd temporary name, or NULL with
+ * a message in msg (nothing left behind). */
+static char *ids_write_tmp(const char *path, int w, int h, const uint32_t *ids, char *msg,
+                           size_t msglen)
+{
+    size_t len = 0, plen = strlen(path);
+    uint8_t *data = ref_map_encode(REF_MAP_MAGIC_IDS, (uint32_t)w, (uint32_t)h, ids, &len);
+    char *tmp = malloc(plen + 5);
+    FILE *f = NULL;
+    int e = 0;
+
+    if (!data || !tmp) {
+        snprintf(msg, msglen, "%s: out of memory", path);
+        goto fail;
+    }
+    memcpy(tmp, path, plen);
+    memcpy(tmp + plen, ".tmp", 5);
+    f = fopen(tmp, "wb");
+    if (!f) {
+        snprintf(msg, msglen, "%s: %s", tmp, strerror(errno));
+        goto fail;
+    }
+    if (fwrite(data, 1, len, f) != len)
+        e = errno ? errno : EIO;
+    if (fclose(f) != 0 && e == 0)
+        e = errno ? errno : EIO;
+    if (e != 0) {
+        snprintf(msg, msglen, "%s: %s", tmp, strerror(e));
+        remove(tmp);
+        goto fail;
+    }
+    free(data);
+    return tmp;
+fail:
+    free(data);
+    free(tmp);
+    return NULL;
+}
+#endif
+
 /* The value of option argv[*i]: after '=' in "--opt=value", else the next
  * argument. NULL when missing. */
 static const char *option_value(int argc, char **argv, int *i, const char *eq)
@@ -136,8 +208,8 @@ static const char *option_value(int argc, char **argv, int *i, const char *eq)
 
 int main(int argc, char **argv)
 {
-    const char *scene_path = NULL, *out_path = NULL;
-    int shading = -1, band = 0, band_given = 0, quiet = 0;
+    const char *scene_path = NULL, *out_path = NULL, *ids_path = NULL;
+    int shading = -1, band = 0, band_given = 0, quiet = 0, stats = 0;
     fx_format_t format = FX_FORMAT_RGB888;
     int only_positional = 0;
 
@@ -164,7 +236,8 @@ int main(int argc, char **argv)
 
         int is_help = !strcmp(name, "-h") || !strcmp(name, "--help");
         int is_quiet = !strcmp(name, "-q") || !strcmp(name, "--quiet");
-        if ((is_help || is_quiet) && eq)
+        int is_stats = !strcmp(name, "--stats");
+        if ((is_help || is_quiet || is_stats) && eq)
             return usage_error("option '%s' takes no value", name);
         if (is_help) {
             fputs(usage_text, stdout);
@@ -174,9 +247,15 @@ int main(int argc, char **argv)
             quiet = 1;
             continue;
         }
+        if (is_stats) {
+            stats = 1;
+            continue;
+        }
+        if (!strcmp(name, "--ids") && !FX_TRACK_IDS)
+            return usage_error("--ids: " NO_IDS_MESSAGE);
         int is_out = !strcmp(name, "-o") || !strcmp(name, "--output");
         if (!is_out && strcmp(name, "--shading") && strcmp(name, "--band") &&
-            strcmp(name, "--format"))
+            strcmp(name, "--format") && strcmp(name, "--ids"))
             return usage_error("unknown option '%s'", a);
         const char *v = option_value(argc, argv, &i, eq);
         if (!v)
@@ -194,6 +273,10 @@ int main(int argc, char **argv)
                 shading = FX_SHADE_PHONG;
             else
                 return usage_error("--shading must be flat, gouraud or phong, not '%s'", v);
+        } else if (!strcmp(name, "--ids")) {
+            if (!*v)
+                return usage_error("%s: empty file name", name);
+            ids_path = v;
         } else if (!strcmp(name, "--band")) {
             if (parse_int(v, &band))
                 return usage_error("--band: bad number '%s'", v);
@@ -209,8 +292,10 @@ int main(int argc, char **argv)
     }
     if (!scene_path)
         return usage_error("no scene file given");
-    if (!out_path)
+    if (!out_path && (ids_path || !stats))
         return usage_error("no output file given (-o OUT.png)");
+    if (out_path && ids_path && !strcmp(out_path, ids_path))
+        return usage_error("--ids and -o name the same file ('%s')", out_path);
 
     fx_scene_t scene;
     sim_scene_mem_t mem;
@@ -241,8 +326,22 @@ int main(int argc, char **argv)
         return EXIT_ERROR;
     }
     size_t px = (size_t)w * (size_t)band;   /* <= 2048 * 2048: no overflow */
-    uint8_t *line_buf = malloc(px * (size_t)fx_format_bpp(format));
-    fx_depth_t *depth_buf = malloc(px * sizeof *depth_buf);
+    size_t line_bytes = px * (size_t)fx_format_bpp(format);
+    size_t depth_bytes = px * sizeof(fx_depth_t);
+    if (stats) {
+        printf("fixel-sim: ram line=%zu depth=%zu work=%zu total=%zu", line_bytes, depth_bytes,
+               work_size, line_bytes + depth_bytes + work_size);
+#if FX_TRACK_IDS
+        printf(" ids=%zu", px * sizeof(uint32_t));
+#endif
+        putchar('\n');
+        if (!out_path) {
+            sim_scene_free(&mem);
+            return fflush(stdout) == 0 ? EXIT_OK : EXIT_ERROR;
+        }
+    }
+    uint8_t *line_buf = malloc(line_bytes);
+    fx_depth_t *depth_buf = malloc(depth_bytes);
     void *work = malloc(work_size);
     frame_t frame = {0};
     frame.rgb = malloc((size_t)w * (size_t)h * 3);
@@ -252,7 +351,14 @@ int main(int argc, char **argv)
     frame.band_lines = band;
     frame.format = format;
     int status = EXIT_OK;
-    if (!line_buf || !depth_buf || !work || !frame.rgb || !frame.row_seen) {
+    int ids_ok = 1;
+#if FX_TRACK_IDS
+    uint32_t *id_band = malloc(px * sizeof *id_band);
+    frame.ids = calloc((size_t)w * (size_t)h, sizeof *frame.ids);
+    frame.id_band = id_band;
+    ids_ok = id_band && frame.ids;
+#endif
+    if (!line_buf || !depth_buf || !work || !frame.rgb || !frame.row_seen || !ids_ok) {
         fprintf(stderr, "fixel-sim: out of memory\n");
         status = EXIT_ERROR;
     }
@@ -262,7 +368,17 @@ int main(int argc, char **argv)
         fx_render_opts_default(&opts);
         if (shading >= 0)
             opts.shading_override = shading;
-        fx_target_t target = {line_buf, depth_buf, band, format, flush_band, &frame};
+        fx_target_t target = {
+            .line_buf = line_buf,
+            .depth_buf = depth_buf,
+            .band_lines = band,
+            .format = format,
+            .flush = flush_band,
+            .flush_ctx = &frame,
+#if FX_TRACK_IDS
+            .id_buf = id_band,
+#endif
+        };
         int rc = fx_render(&scene, &opts, work, work_size, &target);
         if (rc != 0) {
             if (frame.error[0])
@@ -281,16 +397,39 @@ int main(int argc, char **argv)
         }
     }
 
+    char *ids_tmp = NULL;
+#if FX_TRACK_IDS
+    if (status == EXIT_OK && ids_path) {
+        ids_tmp = ids_write_tmp(ids_path, w, h, frame.ids, msg, sizeof msg);
+        if (!ids_tmp) {
+            fprintf(stderr, "fixel-sim: %s\n", msg);
+            status = EXIT_ERROR;
+        }
+    }
+#endif
     if (status == EXIT_OK) {
         img_error_t err;
         if (img_write(out_path, frame.rgb, w, h, &err) != 0) {
             fprintf(stderr, "fixel-sim: %s\n", err.message);
+            status = EXIT_ERROR;
+        } else if (ids_tmp && rename(ids_tmp, ids_path) != 0) {
+            fprintf(stderr, "fixel-sim: %s: %s\n", ids_path, strerror(errno));
+            remove(out_path);   /* all outputs or none */
             status = EXIT_ERROR;
         } else if (!quiet) {
             printf("fixel-sim: wrote %s (%dx%d, %d band%s)\n", out_path, w, h, frame.bands,
                    frame.bands == 1 ? "" : "s");
         }
     }
+    if (ids_tmp) {
+        if (status != EXIT_OK)
+            remove(ids_tmp);   /* gone already when the rename succeeded */
+        free(ids_tmp);
+    }
+#if FX_TRACK_IDS
+    free(id_band);
+    free(frame.ids);
+#endif
     free(line_buf);
     free(depth_buf);
     free(work);

@@ -125,19 +125,16 @@ static void flat_colour(const fx_frame_t *f, const fx_object_t *obj, const fx_ve
     rgb[2] = fx_channel8(c.b);
 }
 
-/* Transform one object's vertices into the frame's vertex array. */
-static void transform_object(fx_frame_t *f, const fx_object_t *obj, fx_shading_t shading,
+/* Transform one object's vertices into the frame's vertex array: clip
+ * space, screen position, outcode and world position (attr[0..2]). */
+static void transform_object(fx_frame_t *f, const fx_object_t *obj, const fx_mat4_t *model,
                              fx_vert_t *out)
 {
     const fx_mesh_t *mesh = &f->scene->meshes[obj->mesh];
-    const fx_shade_mat_t *mat = &f->mats[obj->material];
-    fx_mat4_t model, normal;
 
-    fx_mat4_object(&model, obj->scale, obj->rotate_deg, obj->translate);
-    fx_mat4_normal(&normal, obj->scale, obj->rotate_deg);
     for (uint32_t i = 0; i < mesh->nverts; i++) {
         fx_vert_t *v = &out[i];
-        fx_vec4_t w4 = fx_mat4_apply(&model, mesh->pos[i]);
+        fx_vec4_t w4 = fx_mat4_apply(model, mesh->pos[i]);
         fx_vec3_t p = fx_vec3(w4.x, w4.y, w4.z);
         fx_vec4_t c = fx_mat4_apply(&f->plan->viewproj, p);
 
@@ -148,29 +145,40 @@ static void transform_object(fx_frame_t *f, const fx_object_t *obj, fx_shading_t
             fx_geometry_project(f->plan, v);
         else
             v->sx = v->sy = 0, v->q = 0;
-        if (shading == FX_SHADE_GOURAUD) {
-            fx_vec3_t n = fx_vec3_normalize(fx_mat4_apply_dir(&normal, mesh->normal[i]));
-            fx_rgb_t col = fx_shade_point(&f->plan->shade, mat, p, n);
-            v->attr[0] = col.r;
-            v->attr[1] = col.g;
-            v->attr[2] = col.b;
-        } else if (shading == FX_SHADE_PHONG) {
-            fx_vec3_t n = fx_vec3_normalize(fx_mat4_apply_dir(&normal, mesh->normal[i]));
-            v->attr[0] = p.x;
-            v->attr[1] = p.y;
-            v->attr[2] = p.z;
-            v->attr[3] = n.x;
-            v->attr[4] = n.y;
-            v->attr[5] = n.z;
-        }
+        v->outcode = (uint8_t)fx_clip_outcode(f->plan, v);
+        v->lit = 0;
+        v->attr[0] = p.x;
+        v->attr[1] = p.y;
+        v->attr[2] = p.z;
     }
 }
 
-/* World position of a mesh vertex (flat shading needs the corners). */
-static fx_vec3_t world_pos(const fx_mat4_t *model, const fx_mesh_t *mesh, uint32_t i)
+/* Final attributes of a vertex a drawn triangle uses: gouraud lights it
+ * (so hidden and culled vertices are never lit), phong adds its normal. */
+static void light_vertex(fx_frame_t *f, const fx_object_t *obj, const fx_mat4_t *normal,
+                         fx_shading_t shading, fx_vert_t *v, uint32_t i)
 {
-    fx_vec4_t w4 = fx_mat4_apply(model, mesh->pos[i]);
-    return fx_vec3(w4.x, w4.y, w4.z);
+    const fx_mesh_t *mesh = &f->scene->meshes[obj->mesh];
+    fx_vec3_t n, p;
+    fx_rgb_t col;
+
+    if (v->lit)
+        return;
+    v->lit = 1;
+    if (shading == FX_SHADE_FLAT)
+        return;
+    n = fx_vec3_normalize(fx_mat4_apply_dir(normal, mesh->normal[i]));
+    if (shading == FX_SHADE_PHONG) {
+        v->attr[3] = n.x;
+        v->attr[4] = n.y;
+        v->attr[5] = n.z;
+        return;
+    }
+    p = fx_vec3(v->attr[0], v->attr[1], v->attr[2]);
+    col = fx_shade_point(&f->plan->shade, &f->mats[obj->material], p, n);
+    v->attr[0] = col.r;
+    v->attr[1] = col.g;
+    v->attr[2] = col.b;
 }
 
 int fx_geometry_run(fx_frame_t *f, const fx_scene_t *scene, const fx_plan_t *plan, void *work,
@@ -178,6 +186,9 @@ int fx_geometry_run(fx_frame_t *f, const fx_scene_t *scene, const fx_plan_t *pla
 {
     unsigned char *p = work;
     uint32_t vbase = 0;
+#if FX_TRACK_IDS
+    uint32_t tbase = 0;
+#endif
     size_t need = fx_geometry_work_size(scene, plan);
 
     if (work_size < need || (!work && need))
@@ -198,16 +209,15 @@ int fx_geometry_run(fx_frame_t *f, const fx_scene_t *scene, const fx_plan_t *pla
         const fx_mesh_t *mesh = &scene->meshes[obj->mesh];
         fx_shading_t shading = fx_plan_shading(plan, obj);
         fx_vert_t *vs = &f->verts[vbase];
-        fx_mat4_t model;
+        fx_mat4_t model, normal;
 
-        transform_object(f, obj, shading, vs);
-        if (shading == FX_SHADE_FLAT)
-            fx_mat4_object(&model, obj->scale, obj->rotate_deg, obj->translate);
+        fx_mat4_object(&model, obj->scale, obj->rotate_deg, obj->translate);
+        fx_mat4_normal(&normal, obj->scale, obj->rotate_deg);
+        transform_object(f, obj, &model, vs);
         for (uint32_t t = 0; t < mesh->ntris; t++) {
             const uint16_t *idx = &mesh->tris[3 * t];
-            const fx_vert_t *a = &vs[idx[0]], *b = &vs[idx[1]], *c = &vs[idx[2]];
-            unsigned oa = fx_clip_outcode(plan, a), ob = fx_clip_outcode(plan, b),
-                     oc = fx_clip_outcode(plan, c);
+            fx_vert_t *a = &vs[idx[0]], *b = &vs[idx[1]], *c = &vs[idx[2]];
+            unsigned oa = a->outcode, ob = b->outcode, oc = c->outcode;
             fx_tri_t *tri = &f->tris[f->ntris];
             int64_t area2 = 0;
             int32_t ymin, ymax, xmin, xmax;
@@ -259,14 +269,24 @@ int fx_geometry_run(fx_frame_t *f, const fx_scene_t *scene, const fx_plan_t *pla
             tri->object = (uint16_t)oi;
             tri->shading = (uint8_t)shading;
             tri->next = 0;
+#if FX_TRACK_IDS
+            tri->id = tbase + t + 1;
+#endif
             if (shading == FX_SHADE_FLAT) {
-                fx_vec3_t w[3] = {world_pos(&model, mesh, idx[0]), world_pos(&model, mesh, idx[1]),
-                                  world_pos(&model, mesh, idx[2])};
+                fx_vec3_t w[3] = {fx_vec3(a->attr[0], a->attr[1], a->attr[2]),
+                                  fx_vec3(b->attr[0], b->attr[1], b->attr[2]),
+                                  fx_vec3(c->attr[0], c->attr[1], c->attr[2])};
                 flat_colour(f, obj, w, tri->flat_rgb);
             }
+            light_vertex(f, obj, &normal, shading, a, idx[0]);
+            light_vertex(f, obj, &normal, shading, b, idx[1]);
+            light_vertex(f, obj, &normal, shading, c, idx[2]);
             f->ntris++;
         }
         vbase += mesh->nverts;
+#if FX_TRACK_IDS
+        tbase += mesh->ntris;
+#endif
     }
     f->nverts = vbase;
     return 0;

@@ -53,148 +53,238 @@ static inline void walk_step(edge_walk_t *w)
     }
 }
 
-/* E * 2^-s (s > 0: rounded down; s <= 0: exact). */
-static inline int64_t scale_e(int64_t e, int s)
-{
-    return s > 0 ? fx_asr64(e, (unsigned)s) : e * ((int64_t)1 << -s);
-}
+static int bitlen64(uint64_t x) { return 64 - fx_clz64(x); }
 
-static inline int32_t pos0(int32_t v) { return v < 0 ? 0 : v; }
+/*
+ * Interpolated quantities. Each is an affine function of the screen
+ * position, set up once per triangle as a plane: its value at vertex 0 and
+ * its gradients per sub-pixel unit, all in Q.PLANE_F (int64; row starts are
+ * evaluated with wrapping uint64 arithmetic, which is exact wherever the
+ * true value fits, i.e. at every pixel centre inside the triangle). Along a
+ * span they step in 32 bits: every quantity stays below 2^31 inside the
+ * triangle and a step is rounded by at most 1/2, so a 2048-pixel span drifts
+ * by at most 1024 units of values near 2^30 (2^-20 relative).
+ *
+ *   Z          depth, q * 2^31 with q = near / w (global: comparable between
+ *              triangles); the depth band keeps its top FX_DEPTH_BITS bits
+ *   P          q * 2^(30 - bitlen(q_max)): q normalised per triangle, max in [2^29, 2^30)
+ *   A_j        v_j * P * 2^-sh (v_j the vertex attribute, sh its group's
+ *              bit length, so |A_j| < 2^30)
+ *
+ * Perspective-correct attribute: v = A * 2^sh / P. 1/P comes from a
+ * division at the span's first pixel and one or two Newton steps per pixel
+ * after it (the relative error after a step is the square of the one before
+ * plus the pixel's relative change of P: one step when P changes by less
+ * than 1/64 per pixel, two otherwise; the error stays below 2^-24).
+ */
+#define PLANE_F 16
+#define NQ (3 + FX_MAX_ATTR)       /* Z, P, attributes */
 
-static inline int32_t clamp_unit(int32_t c) { return c < 0 ? 0 : c > Q16_ONE ? Q16_ONE : c; }
+typedef struct plane {
+    uint64_t v0;                /* value at vertex 0, Q.PLANE_F */
+    int64_t gx, gy;             /* per sub-pixel unit, Q.PLANE_F */
+    int32_t step;               /* per pixel, integer units */
+} plane_t;
 
-/* Everything a span loop needs about its triangle. */
 typedef struct setup {
-    int32_t total;              /* doubled area scaled into [2^29, 2^30) */
-    int s;                      /* that scale: e = E * 2^-s */
-    uint32_t qq[3];             /* q_i * 2^-tq, the largest in [2^14, 2^15) */
-    int tq;
-    uint32_t kd;                /* 2^45 / total, in (2^15, 2^16] */
-    /* interpolation: a = a0 + (b1 d1 + b2 d2) * 2^(ds - 14) */
-    int32_t a0[FX_MAX_ATTR], d1[FX_MAX_ATTR], d2[FX_MAX_ATTR];
-    int ds[2];                  /* per group: colour or position (0), normal (1) */
+    int nq;                     /* planes in use: Z, P and the attributes */
+    plane_t pl[NQ];
+    int32_t x0, y0;             /* vertex 0, sub-pixel units */
+    int sh[2];                  /* attribute group shifts: colour or position, normal */
+    int32_t base[FX_MAX_ATTR];  /* phong: vertex 0's attribute (positions are deltas) */
     const uint8_t *rgb;
     const fx_shade_mat_t *mat;
     const fx_plan_t *plan;
+#if FX_TRACK_IDS
+    uint32_t *ids, id;          /* id band and this triangle's id */
+    const fx_depth_t *zbase;    /* depth band start: pixel index = zb - zbase */
+#endif
 } setup_t;
 
-static inline fx_depth_t pixel_depth(const setup_t *st, uint32_t sum)
+enum { Q_Z = 0, Q_P = 1, Q_A = 2 };
+
+/* g = num * 2^PLANE_F / den for den > 0, without overflow for |num| < 2^62
+ * (quotient and remainder scaled separately; rem < den < 2^45). Saturates
+ * for slivers whose gradient cannot be represented (they cover at most a
+ * pixel or two, whose values are then clamped). */
+static int64_t grad(int64_t num, int64_t den)
+{
+    int64_t q = num / den, r = num % den;
+    if (q > (INT64_MAX >> (PLANE_F + 1)) || q < -(INT64_MAX >> (PLANE_F + 1)))
+        return q > 0 ? INT64_MAX >> 1 : -(INT64_MAX >> 1);
+    return q * ((int64_t)1 << PLANE_F) + (r * ((int64_t)1 << PLANE_F)) / den;
+}
+
+static void plane_init(plane_t *pl, const fx_vert_t *const v[3], int64_t area2, int64_t f0,
+                       int64_t f1, int64_t f2)
+{
+    int64_t d1 = f1 - f0, d2 = f2 - f0;
+    int64_t x1 = (int64_t)v[1]->sx - v[0]->sx, y1 = (int64_t)v[1]->sy - v[0]->sy;
+    int64_t x2 = (int64_t)v[2]->sx - v[0]->sx, y2 = (int64_t)v[2]->sy - v[0]->sy;
+    const int64_t lim = INT64_MAX >> (FX_SUBPIXEL_BITS + 1);
+    int64_t g;
+
+    /* |d| < 2^33, |x|, |y| < 2^23: each product < 2^56. */
+    pl->v0 = (uint64_t)f0 << PLANE_F;
+    pl->gx = grad(d1 * y2 - d2 * y1, area2);
+    pl->gy = grad(d2 * x1 - d1 * x2, area2);
+    g = pl->gx > lim ? lim : pl->gx < -lim ? -lim : pl->gx;
+    pl->step = fx_sat32(fx_rshift_round64(g * ((int64_t)1 << FX_SUBPIXEL_BITS), PLANE_F));
+}
+
+/* Value of a plane at sub-pixel position (x, y), rounded to an integer. */
+static inline int64_t plane_at(const plane_t *pl, int64_t dx, int64_t dy)
+{
+    uint64_t v = pl->v0 + (uint64_t)pl->gx * (uint64_t)dx + (uint64_t)pl->gy * (uint64_t)dy;
+    return fx_asr64((int64_t)(v + ((uint64_t)1 << (PLANE_F - 1))), PLANE_F);
+}
+
+/* Depth band value of Z. Z >= 2^15 inside every triangle (vertex values
+ * are clamped there at set-up), so the value is never 0, the cleared band's
+ * "nothing drawn"; Z = 2^31 (a point on the near plane) maps to the top. */
+static inline fx_depth_t depth_of(uint32_t z)
 {
 #if FX_DEPTH_BITS == 16
-    /* depth = q * 2^16 = sum * 2^(tq + 1) / total (see the derivation in
-     * raster.h's conventions: sum ~ total * q / 2^(tq + 15) * 2^15). */
-    uint32_t d = ((sum >> 15) * st->kd) >> (29 - st->tq);
-    return (fx_depth_t)(d > 0xFFFFu ? 0xFFFFu : d == 0 ? 1u : d);
+    uint32_t d = z >> 15;
+    return (fx_depth_t)(d - (d >> 16));
 #else
-    uint64_t d = ((uint64_t)sum * st->kd) >> (30 - st->tq);
-    return (fx_depth_t)(d > 0xFFFFFFFFu ? 0xFFFFFFFFu : d == 0 ? 1u : d);
+    return (fx_depth_t)z;
 #endif
 }
+#define Z_MIN ((int64_t)1 << 15)
 
-/* Perspective-correct (or affine) barycentrics of vertices 1 and 2 in Q14. */
-static FX_ALWAYS_INLINE void bary(const setup_t *st, int32_t e1, int32_t e2, uint32_t w1,
-                                  uint32_t w2, uint32_t sum, int32_t *b1, int32_t *b2)
+static inline uint8_t channel(int32_t v16)
 {
-#if FX_PERSPECTIVE
-    /* b = w / sum: sum << k in [2^31, 2^32), r ~ 2^63 / (sum << k);
-     * ((w << k) >> 16) * (r >> 16) < 2^32 since w <= sum. */
-    int k = fx_clz32(sum);
-    uint32_t rh = fx_recip_norm(sum << k) >> 16;
-    (void)st;
-    (void)e1;
-    (void)e2;
-    *b1 = (int32_t)((((w1 << k) >> 16) * rh) >> 17);
-    *b2 = (int32_t)((((w2 << k) >> 16) * rh) >> 17);
-#else
-    /* b = e / total = (e >> 15) * (2^45 / total) >> 16. */
-    (void)w1;
-    (void)w2;
-    (void)sum;
-    *b1 = (int32_t)(((uint32_t)pos0(e1) >> 15) * st->kd >> 16);
-    *b2 = (int32_t)(((uint32_t)pos0(e2) >> 15) * st->kd >> 16);
-#endif
+    /* v16: 255 c in Q16, off [0, 255 * 2^16] by rounding only */
+    int32_t c = fx_asr32(v16 + 32768, 16);
+    return (uint8_t)(c < 0 ? 0 : c > 255 ? 255 : c);
 }
 
-static inline int32_t interp(const setup_t *st, int i, int group, int32_t b1, int32_t b2)
+/* One Newton step of r ~ 2^60 / p: r (2 - p r / 2^60). */
+static inline int64_t newton(int64_t r, int64_t p)
 {
-    /* |b1 d1 + b2 d2| <= (b1 + b2) * 2^16 <= 2^30. */
-    int32_t v = b1 * st->d1[i] + b2 * st->d2[i];
-    int ds = st->ds[group];
-    if (ds <= 14)
-        return st->a0[i] + fx_asr32(v, (unsigned)(14 - ds));
-    return fx_sat32((int64_t)st->a0[i] + (int64_t)v * ((int64_t)1 << (ds - 14)));
+    int64_t u = ((int64_t)1 << 61) - p * r;  /* p r ~ 2^60 */
+    return (r * fx_asr64(u, 30)) >> 30;      /* r < 2^32, u / 2^30 < 2^32: fits */
 }
 
 static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
-                                  fx_format_t fmt, int32_t e1, int32_t e2, int32_t de1,
-                                  int32_t de2, const int mode)
+                                  const fx_format_t fmt, int64_t dx, int64_t dy, const int mode)
 {
     const int bpp = fx_format_bpp(fmt);
+    uint32_t z = (uint32_t)plane_at(&st->pl[Q_Z], dx, dy);
+    const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
+
+    if (mode == FX_SHADE_FLAT) {
+        for (;;) {
+            fx_depth_t d = depth_of(z);
+            if (d > *zb) {
+                *zb = d;
+#if FX_TRACK_IDS
+                st->ids[zb - st->zbase] = st->id;
+#endif
+                fx_pixel_put(px, fmt, st->rgb[0], st->rgb[1], st->rgb[2]);
+            }
+            if (--n == 0)
+                break;
+            z += dz;
+            px += bpp;
+            zb++;
+        }
+        return;
+    }
+
+    /* Gouraud and Phong: perspective-correct attributes. */
+    int32_t a[FX_MAX_ATTR], da[FX_MAX_ATTR];
+    const int na = mode == FX_SHADE_GOURAUD ? 3 : 6;
+    int64_t p = plane_at(&st->pl[Q_P], dx, dy);
+    int64_t dp = st->pl[Q_P].step;
+    int64_t pend = p + dp * (n - 1), pmin = p < pend ? p : pend;
+    int k, steps;
+    int64_t r;
+
+    for (int j = 0; j < na; j++) {
+        a[j] = (int32_t)plane_at(&st->pl[Q_A + j], dx, dy);
+        da[j] = st->pl[Q_A + j].step;
+    }
+    if (pmin < 1)
+        pmin = 1;
+    /* Scale P so that its smallest value on the span is in [2^29, 2^30). */
+    k = 30 - bitlen64((uint64_t)pmin);
+    if (k < 0)
+        k = 0;
+    p = p < 1 ? 1 : p;
+    p *= (int64_t)1 << k;
+    dp *= (int64_t)1 << k;
+    steps = (dp < 0 ? -dp : dp) * 64 > (pmin << k) ? 2 : 1;
+    r = ((int64_t)1 << 60) / p;
 
     for (;;) {
-        int32_t e0 = st->total - e1 - e2;
-        uint32_t w0 = ((uint32_t)pos0(e0) >> 15) * st->qq[0];
-        uint32_t w1 = ((uint32_t)pos0(e1) >> 15) * st->qq[1];
-        uint32_t w2 = ((uint32_t)pos0(e2) >> 15) * st->qq[2];
-        uint32_t sum = (w0 + w1 + w2) | 1u;
-        fx_depth_t z = pixel_depth(st, sum);
-
-        if (z > *zb) {
-            *zb = z;
-            if (mode == FX_SHADE_FLAT) {
-                fx_pixel_put(px, fmt, st->rgb[0], st->rgb[1], st->rgb[2]);
+        fx_depth_t d = depth_of(z);
+        if (d > *zb) {
+            *zb = d;
+#if FX_TRACK_IDS
+            st->ids[zb - st->zbase] = st->id;
+#endif
+            if (mode == FX_SHADE_GOURAUD) {
+                /* channel = round(v / 2^16), v = base + A 2^sh / P
+                 * = base + A r 2^(sh + k - 60); a constant colour has A = 0
+                 * and comes out exact. */
+                const unsigned s = (unsigned)(60 - st->sh[0] - k);
+                fx_pixel_put(px, fmt, channel(st->base[0] + (int32_t)fx_asr64(a[0] * r, s)),
+                             channel(st->base[1] + (int32_t)fx_asr64(a[1] * r, s)),
+                             channel(st->base[2] + (int32_t)fx_asr64(a[2] * r, s)));
             } else {
-                int32_t b1, b2;
-                bary(st, e1, e2, w1, w2, sum, &b1, &b2);
-                if (mode == FX_SHADE_GOURAUD) {
-                    fx_pixel_put(px, fmt, fx_channel8(clamp_unit(interp(st, 0, 0, b1, b2))),
-                                 fx_channel8(clamp_unit(interp(st, 1, 0, b1, b2))),
-                                 fx_channel8(clamp_unit(interp(st, 2, 0, b1, b2))));
-                } else {
-                    fx_vec3_t p = fx_vec3(interp(st, 0, 0, b1, b2), interp(st, 1, 0, b1, b2),
-                                          interp(st, 2, 0, b1, b2));
-                    fx_vec3_t nrm = fx_vec3(interp(st, 3, 1, b1, b2), interp(st, 4, 1, b1, b2),
-                                            interp(st, 5, 1, b1, b2));
-                    fx_rgb_t c = fx_shade_point(&st->plan->shade, st->mat, p, nrm);
-                    fx_pixel_put(px, fmt, fx_channel8(c.r), fx_channel8(c.g), fx_channel8(c.b));
-                }
+                const int s0 = 60 - st->sh[0] - k, s1 = 60 - st->sh[1] - k;
+                fx_vec3_t pos = fx_vec3(st->base[0] + (int32_t)fx_asr64(a[0] * r, (unsigned)s0),
+                                        st->base[1] + (int32_t)fx_asr64(a[1] * r, (unsigned)s0),
+                                        st->base[2] + (int32_t)fx_asr64(a[2] * r, (unsigned)s0));
+                fx_vec3_t nrm = fx_vec3((int32_t)fx_asr64(a[3] * r, (unsigned)s1),
+                                        (int32_t)fx_asr64(a[4] * r, (unsigned)s1),
+                                        (int32_t)fx_asr64(a[5] * r, (unsigned)s1));
+                fx_rgb_t c = fx_shade_point(&st->plan->shade, st->mat, pos, nrm);
+                fx_pixel_put(px, fmt, fx_channel8(c.r), fx_channel8(c.g), fx_channel8(c.b));
             }
         }
         if (--n == 0)
             break;
-        /* Only reached when the span has another pixel, so |de| <= total. */
-        e1 += de1;
-        e2 += de2;
+        z += dz;
+        p += dp;
+        for (int j = 0; j < na; j++)
+            a[j] += da[j];
+        r = newton(r, p);
+        if (steps > 1)
+            r = newton(r, p);
         px += bpp;
         zb++;
     }
 }
 
-static int bitlen64(uint64_t x) { return 64 - fx_clz64(x); }
-
-/* Deltas of one attribute group, shifted so they stay below 2^16. */
-static void setup_group(setup_t *st, const fx_vert_t *v[3], int first, int count, int group)
+/* Attribute group j0 .. j0+count-1: A = v * P * 2^-sh with sh the bit
+ * length of the largest |v|; positions (phong) relative to vertex 0. */
+static void setup_group(setup_t *st, const fx_vert_t *const v[3], const int64_t P[3], int64_t area2,
+                        int j0, int count, int group, int relative)
 {
-    int64_t d1[3], d2[3];
-    uint64_t m = 0;
-    int ds = 0;
+    int64_t val[3][3];
+    uint64_t m = 1;
+    int sh;
 
     for (int i = 0; i < count; i++) {
-        int j = first + i;
-        st->a0[j] = v[0]->attr[j];
-        d1[i] = (int64_t)v[1]->attr[j] - v[0]->attr[j];
-        d2[i] = (int64_t)v[2]->attr[j] - v[0]->attr[j];
-        uint64_t a1 = d1[i] < 0 ? (uint64_t)-d1[i] : (uint64_t)d1[i];
-        uint64_t a2 = d2[i] < 0 ? (uint64_t)-d2[i] : (uint64_t)d2[i];
-        m |= a1 | a2;
+        int j = j0 + i;
+        st->base[j] = relative ? v[0]->attr[j] : 0;
+        for (int k = 0; k < 3; k++) {
+            val[k][i] = (int64_t)v[k]->attr[j] - st->base[j];
+            m |= val[k][i] < 0 ? (uint64_t)-val[k][i] : (uint64_t)val[k][i];
+        }
     }
-    if (m >= ((uint64_t)1 << 16))
-        ds = bitlen64(m) - 16;
+    sh = bitlen64(m);
+    st->sh[group] = sh;
     for (int i = 0; i < count; i++) {
-        st->d1[first + i] = (int32_t)fx_asr64(d1[i], (unsigned)ds);
-        st->d2[first + i] = (int32_t)fx_asr64(d2[i], (unsigned)ds);
+        /* |v| < 2^sh, P <= 2^30: |A| < 2^30; |v P| < 2^63 */
+        int64_t A0 = fx_asr64(val[0][i] * P[0], (unsigned)sh);
+        int64_t A1 = fx_asr64(val[1][i] * P[1], (unsigned)sh);
+        int64_t A2 = fx_asr64(val[2][i] * P[2], (unsigned)sh);
+        plane_init(&st->pl[Q_A + j0 + i], v, area2, A0, A1, A2);
     }
-    st->ds[group] = ds;
 }
 
 void fx_raster_vertices(const fx_plan_t *plan, const fx_band_t *band, const fx_vert_t *v0,
@@ -235,25 +325,54 @@ void fx_raster_vertices(const fx_plan_t *plan, const fx_band_t *band, const fx_v
     if (r0 > r1)
         return;
 
-    memset(&st, 0, sizeof st);
     st.plan = plan;
+#if FX_TRACK_IDS
+    st.ids = band->ids;
+    st.id = band->id;
+    st.zbase = band->depth;
+#endif
     st.rgb = rgb;
     st.mat = mat;
-    st.s = bitlen64((uint64_t)area2) - 30;
-    st.total = (int32_t)scale_e(area2, st.s);
+    st.x0 = v[0]->sx;
+    st.y0 = v[0]->sy;
+    st.nq = 1;
     {
-        uint32_t qmax = v[0]->q > v[1]->q ? v[0]->q : v[1]->q;
-        qmax = v[2]->q > qmax ? v[2]->q : qmax;
-        st.tq = qmax >= (1u << 15) ? 32 - fx_clz32(qmax) - 15 : 0;
+        int64_t z[3];
         for (int i = 0; i < 3; i++)
-            st.qq[i] = v[i]->q >> st.tq;
-        st.kd = (uint32_t)(((uint64_t)1 << 45) / (uint64_t)st.total);
+            z[i] = (int64_t)v[i]->q << 1 < Z_MIN ? Z_MIN : (int64_t)v[i]->q << 1;
+        plane_init(&st.pl[Q_Z], v, area2, z[0], z[1], z[2]);
     }
-    if (shading == FX_SHADE_GOURAUD) {
-        setup_group(&st, v, 0, 3, 0);
-    } else if (shading == FX_SHADE_PHONG) {
-        setup_group(&st, v, 0, 3, 0);
-        setup_group(&st, v, 3, 3, 1);
+    if (shading != FX_SHADE_FLAT) {
+        uint32_t qmax = v[0]->q > v[1]->q ? v[0]->q : v[1]->q;
+        int64_t P[3];
+        int up;
+        qmax = v[2]->q > qmax ? v[2]->q : qmax;
+        /* q <= 2^30, so up >= -1 */
+        up = 30 - bitlen64(qmax | 1u);
+        for (int i = 0; i < 3; i++)
+            P[i] = up >= 0 ? (int64_t)v[i]->q << up : (int64_t)(v[i]->q >> 1);
+        /* P > 2^12 at the vertices keeps it positive on every span despite
+         * rounding (< 2^11 units over 2048 pixels); q_max / q_min > 2^17
+         * within one triangle is beyond the 16-bit depth band anyway. */
+        for (int i = 0; i < 3; i++)
+            P[i] = P[i] < 4096 ? 4096 : P[i];
+        plane_init(&st.pl[Q_P], v, area2, P[0], P[1], P[2]);
+        if (shading == FX_SHADE_GOURAUD) {
+            /* colours scaled by 255: the channel is their rounded Q16 value */
+            fx_vert_t c[3];
+            const fx_vert_t *cv[3] = {&c[0], &c[1], &c[2]};
+            for (int i = 0; i < 3; i++) {
+                c[i] = *v[i];
+                for (int j = 0; j < 3; j++)
+                    c[i].attr[j] = v[i]->attr[j] * 255;
+            }
+            setup_group(&st, cv, P, area2, 0, 3, 0, 1);
+            st.nq = Q_A + 3;
+        } else {
+            setup_group(&st, v, P, area2, 0, 3, 0, 1);
+            setup_group(&st, v, P, area2, 3, 3, 1, 0);
+            st.nq = Q_A + 6;
+        }
     }
 
     /* Edge k is opposite vertex k, from v[k+1] to v[k+2]:
@@ -300,35 +419,36 @@ void fx_raster_vertices(const fx_plan_t *plan, const fx_band_t *band, const fx_v
             }
         }
         if (row_ok && xl <= xr) {
-            int64_t xc = xl * SUB_ONE + SUB_HALF, yc = py * SUB_ONE + SUB_HALF;
-            int32_t e1 = (int32_t)scale_e(A[1] * xc + B[1] * yc + C[1], st.s);
-            int32_t e2 = (int32_t)scale_e(A[2] * xc + B[2] * yc + C[2], st.s);
-            int32_t de1 = fx_sat32(scale_e(A[1] * SUB_ONE, st.s));
-            int32_t de2 = fx_sat32(scale_e(A[2] * SUB_ONE, st.s));
+            int64_t dx = xl * SUB_ONE + SUB_HALF - st.x0, dy = py * SUB_ONE + SUB_HALF - st.y0;
             size_t off = (size_t)(py - band->y0) * (size_t)band->width + (size_t)xl;
             uint8_t *px = band->pixels + off * (size_t)bpp;
             fx_depth_t *zb = band->depth + off;
             int n = (int)(xr - xl + 1);
 
+            /* One specialised span loop per shading mode and pixel format. */
+#define SPAN(mode)                                                                         \
+    (band->format == FX_FORMAT_RGB565 ? span(&st, px, zb, n, FX_FORMAT_RGB565, dx, dy, mode) \
+                                      : span(&st, px, zb, n, FX_FORMAT_RGB888, dx, dy, mode))
             switch (shading) {
 #if FX_ENABLE_FLAT
             case FX_SHADE_FLAT:
-                span(&st, px, zb, n, band->format, e1, e2, de1, de2, FX_SHADE_FLAT);
+                SPAN(FX_SHADE_FLAT);
                 break;
 #endif
 #if FX_ENABLE_GOURAUD
             case FX_SHADE_GOURAUD:
-                span(&st, px, zb, n, band->format, e1, e2, de1, de2, FX_SHADE_GOURAUD);
+                SPAN(FX_SHADE_GOURAUD);
                 break;
 #endif
 #if FX_ENABLE_PHONG
             case FX_SHADE_PHONG:
-                span(&st, px, zb, n, band->format, e1, e2, de1, de2, FX_SHADE_PHONG);
+                SPAN(FX_SHADE_PHONG);
                 break;
 #endif
             default:
                 break;
             }
+#undef SPAN
         }
         for (int k = 0; k < 3; k++) {
             if (kind[k])
@@ -348,6 +468,9 @@ void fx_raster_triangle(const fx_frame_t *f, const fx_band_t *band, const fx_tri
 
     if (tri->row_max < band->y0 || tri->row_min >= band->y0 + band->lines)
         return;
+#if FX_TRACK_IDS
+    ((fx_band_t *)band)->id = tri->id;
+#endif
     if (tri->flags & FX_TRI_CLIP) {
         fx_vert_t poly[FX_CLIP_MAX_VERTS];
         int n = fx_clip_triangle(f->plan, a, b, c, fx_attr_count(shading), poly);

@@ -51,6 +51,11 @@ int fx_render(const fx_scene_t *scene, const fx_render_opts_t *opts, void *work,
 
     if (!scene || !opts || !t || !t->line_buf || !t->depth_buf || !t->flush)
         return -EINVAL;
+#if FX_TRACK_IDS
+    if (!t->id_buf)
+        return -EINVAL;
+    band.ids = t->id_buf;
+#endif
     if (t->format != FX_FORMAT_RGB888 && t->format != FX_FORMAT_RGB565)
         return -EINVAL;
     if (!work || work_size_ < align8(sizeof(fx_plan_t)))
@@ -83,6 +88,9 @@ int fx_render(const fx_scene_t *scene, const fx_render_opts_t *opts, void *work,
         uint32_t npx = (uint32_t)band.lines * (uint32_t)band.width;
         fx_pixel_fill(band.pixels, band.format, npx, plan->bg_rgb);
         memset(band.depth, 0, (size_t)npx * sizeof(fx_depth_t));
+#if FX_TRACK_IDS
+        memset(band.ids, 0, (size_t)npx * sizeof(uint32_t));
+#endif
         fx_bins_enter(&bins, &frame, b);
         for (uint32_t i = bins.active; i; i = frame.tris[i - 1].next)
             fx_raster_triangle(&frame, &band, &frame.tris[i - 1]);

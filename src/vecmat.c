@@ -247,8 +247,10 @@ static inline int32_t mul30(int32_t a, int32_t b)
  *   [ cz cy   cz sy sx - sz cx   cz sy cx + sz sx ]
  *   [ sz cy   sz sy sx + cz cx   sz sy cx - cz sx ]
  *   [ -sy     cy sx              cy cx            ]
- * Each entry is within 2 LSB of Q2.30 of the exact rotation of the
- * rounded sines and cosines. */
+ * sin/cos are within 1 LSB of Q2.30 and every product rounds once (the
+ * inner cz sy / sz sy too): each entry is within 7 LSB of Q2.30 of the
+ * exact rotation (3 factors of 1 LSB + 0.5 + 0.5, plus 2 + 0.5 for the
+ * second term; measured 1.3). */
 static void rotation_q30(fx_vec3_t deg, int32_t r[3][3])
 {
     q2_30_t sx, cx, sy, cy, sz, cz;
@@ -325,23 +327,17 @@ int fx_mat4_look_at(fx_mat4_t *out, fx_vec3_t eye, fx_vec3_t target, fx_vec3_t u
     const int32_t *rows[3] = {s, v, f};
     fx_mat4_identity(out);
     for (int i = 0; i < 3; i++) {
-        int neg = i == 2; /* third row is -f */
         acc_t acc = acc_zero();
         for (int j = 0; j < 3; j++) {
-            int32_t e = rows[i][j];
-            out->m[i][j] = neg ? -q30_to_q16(e) : q30_to_q16(e);
+            q16_16_t e = q30_to_q16(rows[i][j]);
+            out->m[i][j] = i == 2 ? -e : e; /* third row is -f */
         }
-        /* translation: -row . eye (Q30 * Q16 -> Q16); for -f it is +f . eye */
-        if (neg) {
-            acc_mac(&acc, rows[i][0], eye.x);
-            acc_mac(&acc, rows[i][1], eye.y);
-            acc_mac(&acc, rows[i][2], eye.z);
-        } else {
-            acc_msub(&acc, rows[i][0], eye.x);
-            acc_msub(&acc, rows[i][1], eye.y);
-            acc_msub(&acc, rows[i][2], eye.z);
-        }
-        out->m[i][3] = acc_round(acc, 30);
+        /* translation -R eye with the rounded rows R actually stored, so
+         * that M eye is exactly the origin (one rounding, <= 0.5 LSB) */
+        acc_msub(&acc, out->m[i][0], eye.x);
+        acc_msub(&acc, out->m[i][1], eye.y);
+        acc_msub(&acc, out->m[i][2], eye.z);
+        out->m[i][3] = acc_round(acc, 16);
     }
     return 0;
 }

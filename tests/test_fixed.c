@@ -661,3 +661,32 @@ FX_TEST(fixed_pow_unit)
     CHECK_EQ(fx_pow_unit(UINT32_MAX, Q16_INT(3)), 65536);
     CHECK_EQ(fx_pow_unit(1000, -Q16_ONE), 65536);
 }
+
+/* fx_asr32/fx_asr64 (the compiler's arithmetic shift where it defines one)
+ * and the portable branch-free forms are both floor(v / 2^s). */
+FX_TEST(fixed_asr_matches_portable_and_floor)
+{
+    static const int64_t vals[] = {0, 1, -1, 2, -2, 3, -3, 255, -255, 65536, -65537,
+                                   INT32_MAX, INT32_MIN, INT32_MIN + 1};
+    for (size_t i = 0; i < sizeof vals / sizeof vals[0]; i++)
+        for (unsigned s = 0; s < 32; s++) {
+            int32_t v = (int32_t)vals[i];
+            int32_t want = (int32_t)floor((double)v / ldexp(1.0, (int)s));
+            CHECK_EQ(fx_asr32(v, s), want);
+            CHECK_EQ(fx_asr32_portable(v, s), want);
+        }
+    for (int i = 0; i < 2000; i++) {
+        int64_t v = (int64_t)(((uint64_t)rand() << 42) ^ ((uint64_t)rand() << 21) ^ (uint64_t)rand());
+        if (i & 1)
+            v = -v;
+        for (unsigned s = 0; s < 63; s += 7) {
+            int64_t q = v / ((int64_t)1 << s);
+            if (v % ((int64_t)1 << s) != 0 && v < 0)
+                q--;
+            CHECK_EQ(fx_asr64(v, s), q);
+            CHECK_EQ(fx_asr64_portable(v, s), q);
+        }
+    }
+    CHECK_EQ(fx_asr64(INT64_MIN, 63), -1);
+    CHECK_EQ(fx_asr64_portable(INT64_MIN, 63), -1);
+}

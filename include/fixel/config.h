@@ -33,6 +33,14 @@
 #define FX_PERSPECTIVE 1
 #endif
 
+/* Triangle IDs per pixel, for measuring coverage against a reference:
+ * 1 = the target carries an id band (4 bytes per pixel of the band) that
+ * receives 1 + the global triangle index of each pixel written (0 where
+ * only background is). Costs a store per pixel; off in products. */
+#ifndef FX_TRACK_IDS
+#define FX_TRACK_IDS 0
+#endif
+
 /* Shading models compiled in (1 = present, 0 = removed). At least one. */
 #ifndef FX_ENABLE_FLAT
 #define FX_ENABLE_FLAT 1

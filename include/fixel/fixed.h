@@ -34,17 +34,32 @@ typedef int16_t q2_14_t;    /* unit vector components in shading: 1.0 = 16384 */
 /* Integer constant in Q16.16 (compile-time). */
 #define Q16_INT(n) ((q16_16_t)((n) * 65536))
 
-/* floor(v / 2^s), s in 0..31. */
-static inline int32_t fx_asr32(int32_t v, unsigned s)
+/* floor(v / 2^s), s in 0..31. GCC and Clang define >> of a negative value
+ * as an arithmetic shift (sign extension), which is floor; elsewhere a
+ * branch-free form: bias into the unsigned range, shift, unbias (exact since
+ * 2^31 is a multiple of 2^s). tests/test_fixed.c checks both agree. */
+static inline int32_t fx_asr32_portable(int32_t v, unsigned s)
 {
-    return v >= 0 ? (int32_t)((uint32_t)v >> s) : (int32_t)~(~(uint32_t)v >> s);
+    if (s == 0)
+        return v;
+    return (int32_t)(((uint32_t)v + 0x80000000u) >> s) - (int32_t)(0x80000000u >> s);
 }
 
 /* floor(v / 2^s), s in 0..63. */
-static inline int64_t fx_asr64(int64_t v, unsigned s)
+static inline int64_t fx_asr64_portable(int64_t v, unsigned s)
 {
-    return v >= 0 ? (int64_t)((uint64_t)v >> s) : (int64_t)~(~(uint64_t)v >> s);
+    if (s == 0)
+        return v;
+    return (int64_t)(((uint64_t)v + ((uint64_t)1 << 63)) >> s) - (int64_t)(((uint64_t)1 << 63) >> s);
 }
+
+#if defined(__GNUC__)
+static inline int32_t fx_asr32(int32_t v, unsigned s) { return v >> s; }
+static inline int64_t fx_asr64(int64_t v, unsigned s) { return v >> s; }
+#else
+static inline int32_t fx_asr32(int32_t v, unsigned s) { return fx_asr32_portable(v, s); }
+static inline int64_t fx_asr64(int64_t v, unsigned s) { return fx_asr64_portable(v, s); }
+#endif
 
 /* Clamp a 64-bit value into int32. */
 static inline int32_t fx_sat32(int64_t v)
@@ -89,24 +104,37 @@ q16_16_t fx_sqrt(q16_16_t x);
 
 /* Normalised reciprocal, no divide instruction (table + Newton):
  * m in [2^31, 2^32) -> r ~ 2^63 / m, clamped to <= 2^32 - 1.
- * Error: |r - 2^63/m| <= 2 (stated and checked in the test). */
+ * Error: |r - min(2^63/m, 2^32 - 1)| < 0.6 (max 0.581 over all 2^31
+ * inputs; < 1 against the unclamped 2^63/m). Method: 256 x 16-bit table,
+ * then one order-4 correction from the exactly computed residual; no
+ * division and no 64-bit arithmetic (7 MULS). m < 2^31 is a caller error
+ * (FX_ASSERT; with asserts off the result is that of m | 2^31). */
 uint32_t fx_recip_norm(uint32_t m);
 
 /* Normalised reciprocal square root, no divide (table + Newton):
  * m in [2^30, 2^32) -> r ~ 2^47 / sqrt(m), clamped to <= 2^32 - 1.
- * Error: |r - 2^47/sqrt(m)| <= 4. */
+ * Error: |r - min(2^47/sqrt(m), 2^32 - 1)| < 0.6 (max 0.562 over all
+ * 3 * 2^30 inputs). Same method as fx_recip_norm (two-octave 256 x 16-bit
+ * table, order-5 correction, 11 MULS, no 64-bit arithmetic). m < 2^30 is a
+ * caller error (FX_ASSERT; with asserts off, the result of m | 2^30). */
 uint32_t fx_rsqrt_norm(uint32_t m);
 
 /* 1/x in Q16.16 for x != 0, saturated (x == 0 gives Q16_MAX).
- * Error: <= 1 LSB + 2^-31 relative. Built on fx_recip_norm, no divide. */
+ * Error: < 0.5 + 0.6 * 2^-k LSB with k = 31 - clz(|x|) (k >= 1 wherever
+ * the result is not saturated): < 0.8 LSB everywhere (exhaustive max 0.667,
+ * at |x| = 3), < 0.5 + 2^-16 LSB for |x| >= 1.0. Built on fx_recip_norm,
+ * no divide. */
 q16_16_t fx_recip(q16_16_t x);
 
-/* 1/sqrt(x) in Q16.16 for x > 0 (x <= 0 gives Q16_MAX).
- * Error: <= 1 LSB + 2^-30 relative. Built on fx_rsqrt_norm, no divide. */
+/* 1/sqrt(x) in Q16.16 for x > 0 (x <= 0 gives Q16_MAX); never saturates.
+ * Error: < 0.503 LSB (0.5 + 0.6 * 2^-8; exhaustive max 0.500001).
+ * Built on fx_rsqrt_norm, no divide. */
 q16_16_t fx_rsqrt(q16_16_t x);
 
 /* sin and cos of an angle in degrees (Q16.16, any value), result in Q2.30.
- * Error: <= 4 LSB of Q2.30 (~4e-9). */
+ * Error: < 1 LSB of Q2.30 (exhaustive over all 2^32 inputs: max 0.944).
+ * Exact at multiples of 90 degrees; sin(-x) = -sin(x), cos(-x) = cos(x)
+ * exactly. Uses one 32-bit division (the reduction modulo 360). */
 q2_30_t fx_sin_deg(q16_16_t deg);
 q2_30_t fx_cos_deg(q16_16_t deg);
 /* Both at once (one reduction); results identical to fx_sin_deg/fx_cos_deg. */
@@ -117,7 +145,12 @@ void fx_sincos_half_deg(q16_16_t deg, q2_30_t *sin_out, q2_30_t *cos_out);
 
 /* x^a for x in [0, 1] as Q16 (0..65536) and exponent a >= 0 in Q16.16,
  * result in Q16 (0..65536). Used by the specular term; a is typically
- * 1..1024. Error: <= 2 LSB of Q16 over the whole range of x and a in 0..1024. */
+ * 1..1024. Error: <= 0.6 LSB of Q16 over the whole range of x and any
+ * a >= 0 (measured max 0.549: all x for every a in 0..1024 in steps of
+ * 1009 raw and for every a in [0, 70000] raw, plus random a up to Q16_MAX).
+ * x^1 = x exactly; a <= 0 gives 65536 (x^0 = 1, also 0^0); x >= 65536
+ * gives 65536; x = 0 with a > 0 gives 0. 2^-(a log2 x) with 64-entry log
+ * and exp tables; no division, two 32x32->64 products. */
 uint32_t fx_pow_unit(uint32_t x_q16, q16_16_t a);
 
 #endif /* FIXEL_FIXED_H */

@@ -18,9 +18,10 @@
 
 #include "fixel/plan.h"
 
-/* Attributes carried per vertex: gouraud uses attr[0..2] = colour (Q16,
- * [0, 1]); phong uses attr[0..2] = world position (Q16.16) and
- * attr[3..5] = world normal (Q16.16, unit at the mesh vertices). */
+/* Attributes carried per vertex: attr[0..2] = world position (Q16.16)
+ * after the transform; once lit, gouraud replaces it by the colour (Q16,
+ * [0, 1]) and phong adds attr[3..5] = world normal (Q16.16, unit at the
+ * mesh vertices). */
 #define FX_MAX_ATTR 6
 
 typedef struct fx_vert {
@@ -28,6 +29,8 @@ typedef struct fx_vert {
     int32_t sx, sy;             /* screen, sub-pixel units (valid when projected) */
     uint32_t q;                 /* near / w in Q2.30 (valid when projected) */
     int32_t attr[FX_MAX_ATTR];
+    uint8_t outcode;            /* fx_clip_outcode, computed once per vertex */
+    uint8_t lit;                /* attributes final (vertices are lit only when a drawn triangle uses them) */
 } fx_vert_t;
 
 enum {
@@ -43,6 +46,9 @@ typedef struct fx_tri {
     uint8_t flat_rgb[3];        /* flat: the triangle's colour, 8-bit */
     uint8_t pad;
     uint32_t next;              /* band lists (fixel/bin.h) */
+#if FX_TRACK_IDS
+    uint32_t id;                /* 1 + global index: objects in scene order, then mesh order */
+#endif
 } fx_tri_t;
 
 typedef struct fx_frame {

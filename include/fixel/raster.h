@@ -29,6 +29,10 @@ typedef struct fx_band {
     fx_format_t format;
     uint8_t *pixels;        /* lines * width * bpp */
     fx_depth_t *depth;      /* lines * width */
+#if FX_TRACK_IDS
+    uint32_t *ids;          /* lines * width */
+    uint32_t id;            /* of the triangle being drawn */
+#endif
 } fx_band_t;
 
 /* Draw the part of a recorded triangle that falls in the band. */

@@ -44,6 +44,9 @@ typedef struct fx_target {
     fx_format_t format;
     fx_flush_fn flush;
     void *flush_ctx;
+#if FX_TRACK_IDS
+    uint32_t *id_buf;       /* band_lines * width: triangle IDs of the band being flushed */
+#endif
 } fx_target_t;
 
 typedef struct fx_render_opts {
