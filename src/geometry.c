@@ -27,15 +27,36 @@ static int64_t div_round(int64_t n, int64_t d)
     return n >= 0 ? (n + d / 2) / d : -((-n + d / 2) / d);
 }
 
+/* x / w in Q2.30 from the reciprocal 2^63 / (w 2^c), saturated at +-2^40
+ * (vertices that far out belong to triangles the clipper re-projects). */
+static int64_t ndc_q30(int32_t x, uint32_t rm, int c)
+{
+    int64_t t = fx_asr64((int64_t)x * rm, (unsigned)(33 - c)); /* |x rm| < 2^63 */
+    const int64_t lim = (int64_t)1 << 40;
+    return t > lim ? lim : t < -lim ? -lim : t;
+}
+
+/* Perspective divide without a division (one per vertex would be three
+ * 64-bit library divisions on Cortex-M): 1/w from fx_recip_norm (relative
+ * error < 2^-31), so screen positions are within 2^-10 sub-pixel of the
+ * exact quotient before rounding. */
 void fx_geometry_project(const fx_plan_t *plan, fx_vert_t *v)
 {
     int64_t hw = (int64_t)plan->width * SUB_HALF, hh = (int64_t)plan->height * SUB_HALF;
-    int64_t w = v->cw;
+    uint32_t w = (uint32_t)v->cw;
+    int c;
+    uint32_t rm;
+    uint64_t q;
 
-    FX_ASSERT(w >= plan->near_z && w > 0);
-    v->sx = (int32_t)(hw + div_round((int64_t)v->cx * hw, w));
-    v->sy = (int32_t)(hh - div_round((int64_t)v->cy * hh, w));
-    v->q = (uint32_t)div_round((int64_t)plan->near_z << 30, w);
+    FX_ASSERT(v->cw >= plan->near_z && v->cw > 0);
+    c = fx_clz32(w);
+    rm = fx_recip_norm(w << c); /* ~ 2^63 / (w 2^c) */
+    v->sx = (int32_t)(hw + fx_rshift_round64(ndc_q30(v->cx, rm, c) * hw, 30));
+    v->sy = (int32_t)(hh - fx_rshift_round64(ndc_q30(v->cy, rm, c) * hh, 30));
+    /* q = near 2^30 / w = near rm 2^(c - 33) rounded (within 1 of the exact
+     * quotient), at most 2^30 since w >= near */
+    q = ((uint64_t)(uint32_t)plan->near_z * rm + ((uint64_t)1 << (32 - c))) >> (33 - c);
+    v->q = (uint32_t)(q > ((uint64_t)1 << 30) ? (uint64_t)1 << 30 : q);
 }
 
 /* ceil(a / 2^s) and floor(a / 2^s) for any sign. */
@@ -107,17 +128,27 @@ static fx_vec3_t face_normal(fx_vec3_t a, fx_vec3_t b, fx_vec3_t c)
     return fx_vec3_normalize(out);
 }
 
+/* round((a + b + c) / 3) = a + round((b - a + c - a) / 3): the difference
+ * is small for a scene's triangles, so the division is usually 32-bit (a
+ * 64-bit one is a long library loop on Cortex-M). */
+static q16_16_t centroid1(q16_16_t a, q16_16_t b, q16_16_t c)
+{
+    int64_t d = (int64_t)b - a + ((int64_t)c - a);
+    if (d >= INT32_MIN + 1 && d <= INT32_MAX - 1) {
+        int32_t d32 = (int32_t)d;
+        return (q16_16_t)(a + (d32 >= 0 ? (d32 + 1) / 3 : -((-d32 + 1) / 3)));
+    }
+    return (q16_16_t)(a + div_round(d, 3));
+}
+
 static void flat_colour(const fx_frame_t *f, const fx_object_t *obj, const fx_vec3_t w[3],
                         uint8_t rgb[3])
 {
     fx_vec3_t centroid, n;
     fx_rgb_t c;
-    int64_t sx = (int64_t)w[0].x + w[1].x + w[2].x;
-    int64_t sy = (int64_t)w[0].y + w[1].y + w[2].y;
-    int64_t sz = (int64_t)w[0].z + w[1].z + w[2].z;
 
-    centroid = fx_vec3((q16_16_t)div_round(sx, 3), (q16_16_t)div_round(sy, 3),
-                       (q16_16_t)div_round(sz, 3));
+    centroid = fx_vec3(centroid1(w[0].x, w[1].x, w[2].x), centroid1(w[0].y, w[1].y, w[2].y),
+                       centroid1(w[0].z, w[1].z, w[2].z));
     n = face_normal(w[0], w[1], w[2]);
     c = fx_shade_point(&f->plan->shade, &f->mats[obj->material], centroid, n);
     rgb[0] = fx_channel8(c.r);

@@ -19,9 +19,14 @@
 #define FX_ALWAYS_INLINE inline
 #endif
 
-/* floor(n / d), d > 0. */
+/* floor(n / d), d > 0. A 64-bit division is a long library loop on
+ * Cortex-M0 (and M3), so operands that fit in 32 bits take the 32-bit one. */
 static int64_t floor_div(int64_t n, int64_t d)
 {
+    if (n >= INT32_MIN && n <= INT32_MAX && d <= INT32_MAX) {
+        int32_t n32 = (int32_t)n, d32 = (int32_t)d, q32 = n32 / d32;
+        return q32 - (n32 % d32 != 0 && n32 < 0);
+    }
     int64_t q = n / d;
     if (n % d != 0 && n < 0)
         q--;
@@ -34,11 +39,14 @@ typedef struct edge_walk {
     int64_t f, r, d, dq, dr;
 } edge_walk_t;
 
-static void walk_init(edge_walk_t *w, int64_t m, int64_t d, int64_t step)
+/* bound = off + floor(m / d); m is kept small (relative to the edge's own
+ * vertex) so the division usually fits in 32 bits. */
+static void walk_init(edge_walk_t *w, int64_t off, int64_t m, int64_t d, int64_t step)
 {
+    int64_t q = floor_div(m, d);
     w->d = d;
-    w->f = floor_div(m, d);
-    w->r = m - w->f * d;
+    w->f = off + q;
+    w->r = m - q * d;
     w->dq = floor_div(step, d);
     w->dr = step - w->dq * d;
 }
@@ -103,20 +111,49 @@ typedef struct setup {
 
 enum { Q_Z = 0, Q_P = 1, Q_A = 2 };
 
-/* g = num * 2^PLANE_F / den for den > 0, without overflow for |num| < 2^62
- * (quotient and remainder scaled separately; rem < den < 2^45). Saturates
- * for slivers whose gradient cannot be represented (they cover at most a
- * pixel or two, whose values are then clamped). */
-static int64_t grad(int64_t num, int64_t den)
+/* 1 / area2 as m / 2^sh (m a 32-bit mantissa from the division-free
+ * fx_recip_norm: relative error < 2^-30), once per triangle. */
+typedef struct inv_area {
+    uint32_t m;
+    int sh;
+} inv_area_t;
+
+static inv_area_t inv_area(int64_t area2)
 {
-    int64_t q = num / den, r = num % den;
-    if (q > (INT64_MAX >> (PLANE_F + 1)) || q < -(INT64_MAX >> (PLANE_F + 1)))
-        return q > 0 ? INT64_MAX >> 1 : -(INT64_MAX >> 1);
-    return q * ((int64_t)1 << PLANE_F) + (r * ((int64_t)1 << PLANE_F)) / den;
+    inv_area_t r;
+    int c = fx_clz64((uint64_t)area2);                         /* area2 < 2^45: c >= 19 */
+    uint32_t top = (uint32_t)(((uint64_t)area2 << c) >> 32);   /* [2^31, 2^32) */
+    r.m = fx_recip_norm(top);                                  /* ~ 2^63 / top */
+    r.sh = 95 - c;                                             /* area2 ~ top 2^(32 - c) */
+    return r;
 }
 
-static void plane_init(plane_t *pl, const fx_vert_t *const v[3], int64_t area2, int64_t f0,
-                       int64_t f1, int64_t f2)
+/* g = num * 2^PLANE_F / area2 for |num| < 2^56, by multiplying with the
+ * reciprocal (two 32x32->64 products, no 64-bit division). Saturates for
+ * slivers whose gradient cannot be represented (they cover at most a pixel
+ * or two, whose values are then clamped). */
+static int64_t grad(int64_t num, const inv_area_t *ia)
+{
+    uint64_t u = num < 0 ? (uint64_t)-num : (uint64_t)num;
+    uint64_t hi = (u >> 32) * ia->m, lo = (u & 0xFFFFFFFFu) * ia->m;
+    int t = ia->sh - PLANE_F; /* 16 .. 60 */
+    uint64_t g;
+
+    if (t >= 32) {
+        g = (hi + (lo >> 32)) >> (t - 32);
+    } else {
+        if (hi >> (29 + t) != 0) /* hi << (32 - t) would pass 2^61 */
+            g = (uint64_t)1 << 61;  /* saturated */
+        else
+            g = (hi << (32 - t)) + (lo >> t);
+    }
+    if (g > ((uint64_t)1 << 61))
+        g = (uint64_t)1 << 61;
+    return num < 0 ? -(int64_t)g : (int64_t)g;
+}
+
+static void plane_init(plane_t *pl, const fx_vert_t *const v[3], const inv_area_t *area2,
+                       int64_t f0, int64_t f1, int64_t f2)
 {
     int64_t d1 = f1 - f0, d2 = f2 - f0;
     int64_t x1 = (int64_t)v[1]->sx - v[0]->sx, y1 = (int64_t)v[1]->sy - v[0]->sy;
@@ -167,6 +204,64 @@ static inline int64_t newton(int64_t r, int64_t p)
     return (r * fx_asr64(u, 30)) >> 30;      /* r < 2^32, u / 2^30 < 2^32: fits */
 }
 
+/*
+ * Gouraud span in 32-bit arithmetic only (Cortex-M0 has no 32x32->64
+ * multiply), used when P stays within [2^29, 2^31) after scaling (changes
+ * by less than 2x along the span) and by less than 1/64 per pixel, which
+ * is all but extreme spans:
+ *   P16 = P >> 15 in [2^14, 2^16), r ~ 2^30 / P16 in (2^14, 2^16],
+ *   Newton: e = 2^30 - P16 r, r += r (e >> 12) >> 18 (a relative error
+ *   below 1/32 keeps |e| < 2^25 and the product below 2^29); relative
+ *   error ~2^-16 after a step;
+ *   colour: A16 = A >> 15 (|A16| < 2^15), A16 r < 2^31, and
+ *   v = base + A 2^sh / P = base + A16 r 2^(sh + k - 30).
+ * The result is within 1/2^14 of the colour range of the 64-bit path.
+ */
+static FX_ALWAYS_INLINE int32_t shift_signed(int32_t v, int s)
+{
+    return s >= 0 ? fx_asr32(v, (unsigned)s) : v * (1 << -s);
+}
+
+static FX_ALWAYS_INLINE void gouraud_span32(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
+                                            const fx_format_t fmt, uint32_t z, uint32_t dz,
+                                            int32_t p, int32_t dp, int k, const int32_t *a0,
+                                            const int32_t *da)
+{
+    const int bpp = fx_format_bpp(fmt);
+    const int s = 30 - st->sh[0] - k;
+    int32_t a[3] = {a0[0], a0[1], a0[2]};
+    uint32_t p16 = (uint32_t)p >> 15;
+    int c = fx_clz32(p16);
+    int32_t r = (int32_t)(fx_recip_norm(p16 << c) >> (33 - c));
+
+    for (;;) {
+        fx_depth_t d = depth_of(z);
+        if (d > *zb) {
+            *zb = d;
+#if FX_TRACK_IDS
+            st->ids[zb - st->zbase] = st->id;
+#endif
+            fx_pixel_put(px, fmt, channel(st->base[0] + shift_signed(fx_asr32(a[0], 15) * r, s)),
+                         channel(st->base[1] + shift_signed(fx_asr32(a[1], 15) * r, s)),
+                         channel(st->base[2] + shift_signed(fx_asr32(a[2], 15) * r, s)));
+        }
+        if (--n == 0)
+            break;
+        z += dz;
+        p += dp;
+        a[0] += da[0];
+        a[1] += da[1];
+        a[2] += da[2];
+        p16 = (uint32_t)p >> 15;
+        {
+            int32_t e = (int32_t)((1u << 30) - p16 * (uint32_t)r);
+            r += fx_asr32(r * fx_asr32(e, 12), 18);
+        }
+        px += bpp;
+        zb++;
+    }
+}
+
 static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
                                   const fx_format_t fmt, int64_t dx, int64_t dy, const int mode)
 {
@@ -215,7 +310,19 @@ static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb
     p = p < 1 ? 1 : p;
     p *= (int64_t)1 << k;
     dp *= (int64_t)1 << k;
-    steps = (dp < 0 ? -dp : dp) * 64 > (pmin << k) ? 2 : 1;
+    {
+        /* Newton steps per pixel from the relative change of P per pixel:
+         * < 1/64: one (error < 2^-12 squared), < 1/8: two, else a division. */
+        int64_t adp = dp < 0 ? -dp : dp, pm = pmin << k;
+        steps = adp * 64 < pm ? 1 : adp * 8 < pm ? 2 : 0;
+    }
+#if FX_PERSPECTIVE
+    if (mode == FX_SHADE_GOURAUD && steps == 1 && (pend << k) < ((int64_t)1 << 31) &&
+        p < ((int64_t)1 << 31)) {
+        gouraud_span32(st, px, zb, n, fmt, z, dz, (int32_t)p, (int32_t)dp, k, a, da);
+        return;
+    }
+#endif
     r = ((int64_t)1 << 60) / p;
 
     for (;;) {
@@ -251,9 +358,17 @@ static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb
         p += dp;
         for (int j = 0; j < na; j++)
             a[j] += da[j];
-        r = newton(r, p);
-        if (steps > 1)
+#if FX_PERSPECTIVE
+        if (steps == 0) {
+            r = ((int64_t)1 << 60) / p;
+        } else {
             r = newton(r, p);
+            if (steps > 1)
+                r = newton(r, p);
+        }
+#else
+        (void)steps;
+#endif
         px += bpp;
         zb++;
     }
@@ -261,7 +376,8 @@ static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb
 
 /* Attribute group j0 .. j0+count-1: A = v * P * 2^-sh with sh the bit
  * length of the largest |v|; positions (phong) relative to vertex 0. */
-static void setup_group(setup_t *st, const fx_vert_t *const v[3], const int64_t P[3], int64_t area2,
+static void setup_group(setup_t *st, const fx_vert_t *const v[3], const int64_t P[3],
+                        const inv_area_t *area2,
                         int j0, int count, int group, int relative)
 {
     int64_t val[3][3];
@@ -296,6 +412,7 @@ void fx_raster_vertices(const fx_plan_t *plan, const fx_band_t *band, const fx_v
     edge_walk_t walk[3];
     int kind[3]; /* 1 lower bound, -1 upper bound, 0 horizontal */
     int64_t area2;
+    inv_area_t ia;
     setup_t st;
     int32_t ymin, ymax;
     int64_t r0, r1;
@@ -336,11 +453,12 @@ void fx_raster_vertices(const fx_plan_t *plan, const fx_band_t *band, const fx_v
     st.x0 = v[0]->sx;
     st.y0 = v[0]->sy;
     st.nq = 1;
+    ia = inv_area(area2);
     {
         int64_t z[3];
         for (int i = 0; i < 3; i++)
             z[i] = (int64_t)v[i]->q << 1 < Z_MIN ? Z_MIN : (int64_t)v[i]->q << 1;
-        plane_init(&st.pl[Q_Z], v, area2, z[0], z[1], z[2]);
+        plane_init(&st.pl[Q_Z], v, &ia, z[0], z[1], z[2]);
     }
     if (shading != FX_SHADE_FLAT) {
         uint32_t qmax = v[0]->q > v[1]->q ? v[0]->q : v[1]->q;
@@ -356,7 +474,13 @@ void fx_raster_vertices(const fx_plan_t *plan, const fx_band_t *band, const fx_v
          * within one triangle is beyond the 16-bit depth band anyway. */
         for (int i = 0; i < 3; i++)
             P[i] = P[i] < 4096 ? 4096 : P[i];
-        plane_init(&st.pl[Q_P], v, area2, P[0], P[1], P[2]);
+#if !FX_PERSPECTIVE
+        /* affine: the same weight at every vertex, so v = A 2^sh / P is
+         * linear in screen space and 1/P a constant (no Newton steps) */
+        for (int i = 0; i < 3; i++)
+            P[i] = (int64_t)1 << 29;
+#endif
+        plane_init(&st.pl[Q_P], v, &ia, P[0], P[1], P[2]);
         if (shading == FX_SHADE_GOURAUD) {
             /* colours scaled by 255: the channel is their rounded Q16 value */
             fx_vert_t c[3];
@@ -366,11 +490,11 @@ void fx_raster_vertices(const fx_plan_t *plan, const fx_band_t *band, const fx_v
                 for (int j = 0; j < 3; j++)
                     c[i].attr[j] = v[i]->attr[j] * 255;
             }
-            setup_group(&st, cv, P, area2, 0, 3, 0, 1);
+            setup_group(&st, cv, P, &ia, 0, 3, 0, 1);
             st.nq = Q_A + 3;
         } else {
-            setup_group(&st, v, P, area2, 0, 3, 0, 1);
-            setup_group(&st, v, P, area2, 3, 3, 1, 0);
+            setup_group(&st, v, P, &ia, 0, 3, 0, 1);
+            setup_group(&st, v, P, &ia, 3, 3, 1, 0);
             st.nq = Q_A + 6;
         }
     }
@@ -380,26 +504,33 @@ void fx_raster_vertices(const fx_plan_t *plan, const fx_band_t *band, const fx_v
     for (int k = 0; k < 3; k++) {
         const fx_vert_t *a = v[(k + 1) % 3], *b = v[(k + 2) % 3];
         int64_t yc = r0 * SUB_ONE + SUB_HALF;
-        int64_t bias, K;
+        int64_t bias, K, xa, qx, rx;
         A[k] = (int64_t)a->sy - b->sy;
         B[k] = (int64_t)b->sx - a->sx;
         C[k] = -(A[k] * a->sx + B[k] * a->sy);
         /* Top-left rule: samples on a top or left edge are inside. */
         bias = (A[k] > 0 || (A[k] == 0 && B[k] > 0)) ? 0 : 1;
-        K = B[k] * yc + C[k] - bias; /* inside when A Xc + K >= 0 */
+        /* Inside when A Xc + K >= 0 with K = B yc + C - bias, i.e. with
+         * Xc = px 2^S + h and xa - h = qx 2^S + rx (0 <= rx < 2^S):
+         *   A 2^S (px - qx) >= A rx - B (yc - ya) + bias =: N,
+         * whose terms are bounded by the triangle's own extent. */
+        xa = (int64_t)a->sx - SUB_HALF;
+        qx = fx_asr64(xa, FX_SUBPIXEL_BITS);
+        rx = xa - qx * SUB_ONE;
+        K = A[k] * rx - B[k] * (yc - a->sy) + bias;
         if (A[k] > 0) {
-            /* px >= ceil((-K - A h) / (A 2^S)) */
+            /* px >= qx + ceil(N / (A 2^S)) */
             int64_t d = A[k] * SUB_ONE;
             kind[k] = 1;
-            walk_init(&walk[k], -K - A[k] * SUB_HALF + d - 1, d, -B[k] * SUB_ONE);
+            walk_init(&walk[k], qx, K + d - 1, d, -B[k] * SUB_ONE);
         } else if (A[k] < 0) {
-            /* px <= floor((K + A h) / (-A 2^S)) */
+            /* px <= qx + floor(-N / (-A 2^S)) */
             int64_t d = -A[k] * SUB_ONE;
             kind[k] = -1;
-            walk_init(&walk[k], K + A[k] * SUB_HALF, d, B[k] * SUB_ONE);
+            walk_init(&walk[k], qx, -K, d, B[k] * SUB_ONE);
         } else {
             kind[k] = 0;
-            walk[k].f = K;              /* horizontal: inside when K >= 0 */
+            walk[k].f = B[k] * yc + C[k] - bias; /* horizontal: inside when >= 0 */
             walk[k].dq = B[k] * SUB_ONE;
         }
     }

@@ -2,20 +2,29 @@
 # Tests of the fixel-sim command line: exit status, messages, and that no
 # output file (not even a partial or temporary one) is left after a failure.
 #
-#   sh tests/cli.sh build/fixel-sim
+#   sh tests/cli.sh build/fixel-sim [ID-SIM]
+#
+# ID-SIM (optional): a fixel-sim built with CPPFLAGS=-DFX_TRACK_IDS=1, whose
+# --ids output is then checked too; without it, a build that tracks no IDs
+# must refuse --ids. (fixel-sim itself may be either kind: --stats tells.)
 #
 # Prints one line per failure and "N passed, N failed" last; exits 1 on any
 # failure. The cases that render need the real parser and renderer.
 
 SIM=$1
-if [ -z "$SIM" ] || [ ! -x "$SIM" ]; then
-    echo "usage: $0 PATH-TO-fixel-sim" >&2
+IDSIM=${2:-}
+if [ -z "$SIM" ] || [ ! -x "$SIM" ] || { [ -n "$IDSIM" ] && [ ! -x "$IDSIM" ]; }; then
+    echo "usage: $0 PATH-TO-fixel-sim [PATH-TO-ID-TRACKING-fixel-sim]" >&2
     echo "0 passed, 1 failed"
     exit 1
 fi
 case $SIM in
 /*) ;;
 *) SIM=$(pwd)/$SIM ;;
+esac
+case $IDSIM in
+/* | '') ;;
+*) IDSIM=$(pwd)/$IDSIM ;;
 esac
 
 passed=0
@@ -165,6 +174,113 @@ if [ "$(head -c 2 "$tmp/o.ppm" 2>/dev/null)" = P6 ]; then ok; else bad "not a PP
 
 run "$S/good.scene" -o "$tmp/o1.png" --band 1 --shading flat -q
 expect "--band 1" 0
+
+# --stats: one parsable line; without -o nothing is rendered or written
+S_RE='^fixel-sim: ram line=[0-9][0-9]* depth=[0-9][0-9]* work=[0-9][0-9]* total=[0-9][0-9]*( ids=[0-9][0-9]*)?$'
+run "$S/good.scene" --stats
+expect "--stats" 0
+if [ "$(wc -l <"$tmp/out")" -eq 1 ] && grep -qE "$S_RE" "$tmp/out"; then ok; else bad "--stats line"; fi
+# stat_field NAME: the value of NAME=N in the stats line
+stat_field() { sed -n "s/^fixel-sim: ram.* $1=\\([0-9]*\\).*$/\\1/p" "$tmp/out"; }
+l=$(stat_field line) d=$(stat_field depth) wk=$(stat_field work) tot=$(stat_field total)
+# 40x30, band 16: line buffer 40*16*3 bytes; depth band 2 or 4 bytes a pixel
+if [ "$l" = 1920 ] && { [ "$d" = 1280 ] || [ "$d" = 2560 ]; } && [ "${wk:-0}" -gt 0 ] &&
+    [ "$tot" = $((l + d + wk)) ]; then
+    ok
+else
+    bad "--stats values: line=$l depth=$d work=$wk total=$tot"
+fi
+IDS_BUILD=0
+grep -q ' ids=' "$tmp/out" && IDS_BUILD=1
+# an ID build's id band: 40*16 pixels of 4 bytes, not in the total
+if [ $IDS_BUILD -eq 0 ] || [ "$(stat_field ids)" = 2560 ]; then ok; else bad "--stats ids=: $(cat "$tmp/out")"; fi
+run "$S/good.scene" --stats --band 30 --format rgb565 -q
+expect "--stats rgb565 band 30" 0
+l2=$(stat_field line)
+wk2=$(stat_field work)
+if [ "$l2" = 2400 ] && [ "$wk2" = "$wk" ]; then ok; else bad "--stats rgb565: line=$l2 work=$wk2"; fi
+ls "$tmp/cwd" >"$tmp/ls"
+if [ ! -s "$tmp/ls" ]; then ok; else bad "--stats without -o wrote $(cat "$tmp/ls")"; fi
+run "$S/good.scene" --stats -o "$O"
+expect "--stats with -o" 0
+if grep -qE "$S_RE" "$tmp/out" && grep -qF "fixel-sim: wrote $O" "$tmp/out" && [ -s "$O" ]; then
+    ok
+else
+    bad "--stats with -o: stats and summary"
+fi
+rm -f "$O"
+run "$S/good.scene" --stats=yes;       expect "--stats=yes" 2 "takes no value"
+run "$S/bad.scene" --stats;            expect "--stats bad scene" 1 "$S/bad.scene:3: "
+run "$S/good.scene" --stats --band 31; expect "--stats --band 31" 2 "--band must be 1..30"
+
+# --ids in a build without triangle IDs: exit 2, the fix named, no file
+NOIDS='this build does not track triangle IDs; build with CPPFLAGS=-DFX_TRACK_IDS=1'
+if [ $IDS_BUILD -eq 0 ]; then
+    run "$S/good.scene" -o "$O" --ids "$tmp/o.ids"
+    expect "--ids without ID tracking" 2 "$NOIDS"
+    no_output "--ids without ID tracking" "$O"
+    no_output "--ids without ID tracking (ids)" "$tmp/o.ids"
+    run "$S/good.scene" --ids
+    expect "--ids without value, no ID tracking" 2 "$NOIDS"
+fi
+
+# --ids in an ID-tracking build: an FXID file (tools/ref/ref_ids.h)
+# le32 FILE OFFSET: the little-endian uint32 at OFFSET
+le32() { od -An -v -tu1 -j"$2" -N4 "$1" | awk '{ print $1 + 256 * ($2 + 256 * ($3 + 256 * $4)) }'; }
+ids_cases() {
+    SIM=$1
+    run "$S/good.scene" -o "$O" --ids "$tmp/o.ids"
+    expect "--ids ($2)" 0
+    if [ "$(head -c 4 "$tmp/o.ids" 2>/dev/null)" = FXID ] && [ "$(le32 "$tmp/o.ids" 4)" = 40 ] &&
+        [ "$(le32 "$tmp/o.ids" 8)" = 30 ] && [ "$(wc -c <"$tmp/o.ids")" -eq $((12 + 4 * 40 * 30)) ]; then
+        ok
+    else
+        bad "--ids ($2): not a 40x30 FXID file"
+    fi
+    # corner (0,0) is background, the centre (20,15) is the scene's only triangle
+    if [ "$(le32 "$tmp/o.ids" 12)" = 0 ] && [ "$(le32 "$tmp/o.ids" $((12 + 4 * (15 * 40 + 20))))" = 1 ]; then
+        ok
+    else
+        bad "--ids ($2): corner $(le32 "$tmp/o.ids" 12), centre $(le32 "$tmp/o.ids" $((12 + 4 * (15 * 40 + 20))))"
+    fi
+    [ -e "$tmp/o.ids.tmp" ] && bad "--ids ($2): left o.ids.tmp" || ok
+    cp "$tmp/o.ids" "$tmp/b16.ids"
+    run "$S/good.scene" -o "$O" --ids "$tmp/o.ids" --band 1 --format rgb565 -q
+    if [ $status -eq 0 ] && cmp -s "$tmp/o.ids" "$tmp/b16.ids"; then ok; else bad "--ids ($2): band 1 gives other IDs"; fi
+    rm -f "$O" "$tmp/o.ids"
+    run "$S/good.scene" --ids "$tmp/o.ids"
+    expect "--ids without -o ($2)" 2 "no output file"
+    no_output "--ids without -o ($2)" "$tmp/o.ids"
+    run "$S/good.scene" -o "$O" --ids ""
+    expect "--ids '' ($2)" 2 "empty file name"
+    run "$S/good.scene" -o "$O" --ids "$O"
+    expect "--ids same as -o ($2)" 2 "same file"
+    no_output "--ids same as -o ($2)" "$O"
+    # all outputs or none
+    run "$S/good.scene" -o "$O" --ids "$tmp/no/such/o.ids"
+    expect "--ids into a missing dir ($2)" 1 "No such file or directory"
+    no_output "--ids into a missing dir ($2): image" "$O"
+    run "$S/good.scene" -o "$tmp/no/such/o.png" --ids "$tmp/o.ids"
+    expect "-o into a missing dir with --ids ($2)" 1 "No such file or directory"
+    no_output "-o into a missing dir with --ids ($2)" "$tmp/o.ids"
+    run "$S/bad.scene" -o "$O" --ids "$tmp/o.ids"
+    expect "--ids parse error ($2)" 1 "$S/bad.scene:3: "
+    no_output "--ids parse error ($2)" "$tmp/o.ids"
+}
+MAIN_SIM=$SIM
+[ $IDS_BUILD -eq 1 ] && ids_cases "$MAIN_SIM" fixel-sim
+if [ -n "$IDSIM" ]; then
+    # the ID build renders the same image as the build under test
+    run "$S/good.scene" -o "$tmp/plain.ppm" --shading gouraud -q
+    SIM=$IDSIM
+    run "$S/good.scene" -o "$tmp/ids.ppm" --shading gouraud --ids "$tmp/x.ids" -q
+    if [ $status -eq 0 ] && cmp -s "$tmp/plain.ppm" "$tmp/ids.ppm"; then ok; else bad "ID build renders another image"; fi
+    rm -f "$tmp/plain.ppm" "$tmp/ids.ppm" "$tmp/x.ids"
+    run "$S/good.scene" --stats
+    if grep -q ' ids=2560$' "$tmp/out"; then ok; else bad "ID build: --stats lacks ids=2560"; fi
+    ids_cases "$IDSIM" ID-SIM
+    SIM=$MAIN_SIM
+fi
 
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ]

@@ -5,8 +5,9 @@
 #
 # Stages: build; unit tests; program tests (fixel-sim, fixel-meshgen,
 # fixel-ref/diff); the unit tests again under ASan+UBSan; the library built
-# for Cortex-M0 and M3 with no soft-float routine referenced; a matrix of
-# configurations (sub-pixel bits, depth bits, affine spans, Gouraud only).
+# for Cortex-M0 and M3 with no soft-float routine referenced; the bundled
+# scenes under QEMU bit-exact with the host; a matrix of configurations
+# (sub-pixel bits, depth bits, affine spans, Gouraud only).
 set -u
 MAKE=${MAKE:-make}
 JOBS=${JOBS:--j2}
@@ -106,7 +107,11 @@ else
     total_fail=$((total_fail + 1))
 fi
 
-# 6. Configuration matrix: the unit tests in other configurations (golden
+# 6. Bit-exact everywhere: the bundled scenes compiled into Cortex-M0/M3
+#    firmware, run under QEMU, must give fixel-sim's bytes exactly.
+stage qemu sh tests/qemu.sh
+
+# 7. Configuration matrix: the unit tests in other configurations (golden
 #    images are for the default configuration only).
 for cfg in "sub8:-DFX_SUBPIXEL_BITS=8" "depth32:-DFX_DEPTH_BITS=32" "affine:-DFX_PERSPECTIVE=0" \
            "gouraud-only:-DFX_ENABLE_FLAT=0 -DFX_ENABLE_PHONG=0"; do

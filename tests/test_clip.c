@@ -45,7 +45,7 @@ FX_TEST(clip_inside_unchanged)
     /* projected: centre of a 100 x 80 screen for x = y = 0 */
     CHECK_EQ(out[0].sx, 50 << FX_SUBPIXEL_BITS);
     CHECK_EQ(out[0].sy, 40 << FX_SUBPIXEL_BITS);
-    CHECK_EQ(out[0].q, (uint32_t)1 << 28); /* near / w = 0.25 */
+    CHECK_NEAR(out[0].q, (uint32_t)1 << 28, 1); /* near / w = 0.25 in Q2.30, within 1 */
 }
 
 FX_TEST(clip_crossing_near_gives_quad_on_plane)

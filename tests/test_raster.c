@@ -287,15 +287,17 @@ FX_TEST(raster_watertight_jittered_grid)
 /* Gouraud colours with different depths per vertex: every pixel within one
  * 8-bit step of the exact perspective-correct value (of the exact affine
  * value when built with FX_PERSPECTIVE 0). */
-FX_TEST(raster_perspective_correct_gouraud)
+/* Rasterize one Gouraud triangle (grey levels col[k], depths q[k]) and
+ * return the largest error in 8-bit steps against the exact formula. */
+static int gouraud_error(const int32_t X[3], const int32_t Y[3], const double q[3],
+                         const double col[3], int *checked)
 {
     fx_plan_t plan;
     fx_band_t band = full_band();
     fx_vert_t v[3];
-    double q[3] = {1.0, 0.25, 0.05};
-    double col[3] = {0.0, 1.0, 0.5};
-    int32_t X[3] = {2 * ONE, 60 * ONE, 10 * ONE}, Y[3] = {3 * ONE, 8 * ONE, 45 * ONE};
-    int worst = 0, checked = 0;
+    int worst = 0;
+    double area = (double)(X[1] - X[0]) * (Y[2] - Y[0]) - (double)(X[2] - X[0]) * (Y[1] - Y[0]);
+    int64_t x64[3] = {X[0], X[1], X[2]}, y64[3] = {Y[0], Y[1], Y[2]};
 
     memset(&plan, 0, sizeof plan);
     memset(pixels, 0, sizeof pixels);
@@ -309,8 +311,6 @@ FX_TEST(raster_perspective_correct_gouraud)
     for (int y = 0; y < H; y++)
         for (int x = 0; x < W; x++) {
             double px = (x + 0.5) * ONE, py = (y + 0.5) * ONE, l[3], sum = 0, c = 0;
-            double area = (double)(X[1] - X[0]) * (Y[2] - Y[0]) - (double)(X[2] - X[0]) * (Y[1] - Y[0]);
-            int64_t x64[3] = {X[0], X[1], X[2]}, y64[3] = {Y[0], Y[1], Y[2]};
             if (!ref_inside(x64, y64, (int64_t)px, (int64_t)py))
                 continue;
             for (int k = 0; k < 3; k++) {
@@ -320,13 +320,39 @@ FX_TEST(raster_perspective_correct_gouraud)
             }
             for (int k = 0; k < 3; k++)
                 c += (FX_PERSPECTIVE ? l[k] * q[k] / sum : l[k]) * col[k];
-            int want = (int)floor(255.0 * c + 0.5), got = pixels[3 * (y * W + x)];
-            int err = abs(want - got);
+            int want = (int)floor(255.0 * c + 0.5);
+            int err = abs(want - pixels[3 * (y * W + x)]);
             worst = err > worst ? err : worst;
-            checked++;
+            (*checked)++;
         }
+    return worst;
+}
+
+/* Gouraud colours with different depths per vertex: every pixel within one
+ * 8-bit step of the exact perspective-correct value (of the exact affine
+ * value when built with FX_PERSPECTIVE 0): one large triangle, then random
+ * ones from sliver-small to large (small ones take other code paths). */
+FX_TEST(raster_perspective_correct_gouraud)
+{
+    int32_t X[3] = {2 * ONE, 60 * ONE, 10 * ONE}, Y[3] = {3 * ONE, 8 * ONE, 45 * ONE};
+    double q[3] = {1.0, 0.25, 0.05}, col[3] = {0.0, 1.0, 0.5};
+    int checked = 0, worst;
+
+    worst = gouraud_error(X, Y, q, col, &checked);
     CHECK(checked > 500);
-    CHECK_MSG(worst <= 1, "max error %d LSB", worst);
+    CHECK_MSG(worst <= 1, "large triangle: max error %d LSB", worst);
+    for (int i = 0; i < 400; i++) {
+        int size = 1 + (i % 6) * 9; /* pixels */
+        int32_t cx = rng_range(size * ONE, (W - size) * ONE), cy = rng_range(size * ONE, (H - size) * ONE);
+        for (int k = 0; k < 3; k++) {
+            X[k] = cx + rng_range(-size * ONE, size * ONE);
+            Y[k] = cy + rng_range(-size * ONE, size * ONE);
+            q[k] = 0.01 + (double)(rng() % 1000) / 1010.0;
+            col[k] = (double)(rng() % 65537) / 65536.0;
+        }
+        worst = gouraud_error(X, Y, q, col, &checked);
+        CHECK_MSG(worst <= 1, "triangle %d (size %d, q %.3f %.3f %.3f): max error %d LSB", i, size, q[0], q[1], q[2], worst);
+    }
 }
 
 /* The nearer of two overlapping triangles wins whatever the draw order;

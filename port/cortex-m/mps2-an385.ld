@@ -19,7 +19,7 @@ MEMORY
 }
 
 /* Stack reserve; override with -Wl,--defsym=__stack_size=N. The firmware's
- * peak, newlib's stdio included, is about 2 KB (its "stack peak" line). */
+ * peak, newlib's stdio included, is about 2.5 KB (its "stack peak" line). */
 __stack_size = DEFINED(__stack_size) ? __stack_size : 16K;
 
 ENTRY(Reset_Handler)

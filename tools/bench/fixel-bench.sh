@@ -1,0 +1,538 @@
+#!/bin/sh
+# fixel-bench: instructions per frame against error, for every bundled
+# benchmark scene x configuration x shading mode (make bench).
+#
+#   build/fixel-bench [--quick] [--scenes "peer/sphere dense"] [--configs "default sub8"]
+#                     [--jobs N] [--out DIR]
+#
+# Run from the top of the fixel source tree. For each row it measures
+#   host_ir      instructions of fx_render on the host: valgrind callgrind with
+#                --toggle-collect=fx_render, and --toggle-collect=flush_band
+#                too, which switches counting off inside the simulator's flush
+#                callback (the panel), as the firmware's count leaves it out;
+#   m0_insn, m3_insn   the port/cortex-m firmware (-O2) on QEMU mps2-an385
+#                with -icount shift=0: "fixel: frame instructions N";
+#   ram_bytes    fixel-sim --stats: line buffer + depth band + workspace, for
+#                the row's band height; m0_ram_bytes the same with the
+#                workspace the M0 firmware reports it needs;
+#   code_bytes   text + data of the Cortex-M0 -Os firmware minus the scene's
+#                data; fixel_code_bytes only the sections from libfixel.a in
+#                its link map;
+#   psnr_db, max_err, pct_le1, pct_le2   fixel-diff against fixel-ref over
+#                the same-coverage pixels (triangle IDs from both renderers;
+#                the IDs come from a -DFX_TRACK_IDS=1 twin of the build, the
+#                instructions from the build without);
+#   coverage_diff_pct   share of pixels whose triangle ID differs.
+# A tool that is missing (valgrind, qemu-system-arm, arm-none-eabi-gcc) is
+# reported with the apt-get line that installs it and its columns stay
+# empty; so do the columns of anything that failed, with the reason in the
+# report's notes. Nothing is guessed.
+#
+# Every configuration is built in its own directory, $OUT/cfg-NAME (and
+# $OUT/cfg-NAME-ids), with the top-level Makefile and port/cortex-m/firmware.mk.
+# Output: $OUT/results.csv, $OUT/report.md, $OUT/SCENE.svg (fixel-benchplot),
+# logs in $OUT/log, per-row files in $OUT/run. Progress goes to stderr, the
+# targets table to stdout. Exit status: 0 when the results were written
+# (targets met or not), 1 when the benchmark could not run, 2 usage error.
+#
+# Environment: B (the build directory of the host tools, default build),
+# MAKE, FIXEL_CC, FIXEL_CFLAGS, FIXEL_CPPFLAGS (passed on to every build;
+# FIXEL_CPPFLAGS comes before the configuration's -D options), ARM_CC,
+# ARM_SIZE, QEMU, VALGRIND.
+set -u
+
+ME=fixel-bench
+ALL_SCENES="peer/sphere peer/trio demo dense"
+ALL_CONFIGS="default sub8 affine depth32 sub8-depth32 band1 bandfull"
+SHADINGS="flat gouraud phong"
+QUICK_SCENES="peer/sphere"
+QUICK_CONFIGS="default"
+
+# ---- configurations ------------------------------------------------------
+# cfg_flags NAME: the -D options (compile time); cfg_band NAME: lines per
+# band (run time for fixel-sim, FW_BAND for the firmware); cfg_host NAME: the
+# host build whose fixel-sim it uses (band heights share the default's).
+cfg_flags() {
+    case $1 in
+    default | band1 | bandfull) echo "" ;;
+    sub8) echo "-DFX_SUBPIXEL_BITS=8" ;;
+    affine) echo "-DFX_PERSPECTIVE=0" ;;
+    depth32) echo "-DFX_DEPTH_BITS=32" ;;
+    sub8-depth32) echo "-DFX_SUBPIXEL_BITS=8 -DFX_DEPTH_BITS=32" ;;
+    *) return 1 ;;
+    esac
+}
+cfg_band() {
+    case $1 in
+    band1) echo 1 ;;
+    bandfull) echo full ;;
+    *) echo 16 ;;
+    esac
+}
+cfg_host() {
+    case $1 in
+    band1 | bandfull) echo default ;;
+    *) echo "$1" ;;
+    esac
+}
+cfg_what() {
+    case $1 in
+    default) echo "FX_SUBPIXEL_BITS=4, FX_PERSPECTIVE=1, FX_DEPTH_BITS=16, band 16 lines" ;;
+    sub8) echo "8 sub-pixel bits" ;;
+    affine) echo "affine spans (FX_PERSPECTIVE=0)" ;;
+    depth32) echo "32-bit depth band" ;;
+    sub8-depth32) echo "8 sub-pixel bits and a 32-bit depth band" ;;
+    band1) echo "band of 1 line" ;;
+    bandfull) echo "one band of the full image height" ;;
+    esac
+}
+
+usage() {
+    cat <<EOF
+usage: fixel-bench [options]      (from the top of the fixel source tree)
+Measure instructions per frame (host callgrind, Cortex-M0/M3 in QEMU), RAM,
+code size and the error against fixel-ref for every benchmark scene x
+configuration x shading mode; write results.csv, report.md and one SVG per
+scene, and print the targets.
+  --quick            only peer/sphere in the default configuration
+  --scenes "LIST"    scenes below scenes/ without .scene
+                     (default: $ALL_SCENES)
+  --configs "LIST"   configurations (default: $ALL_CONFIGS)
+  --jobs N, -j N     parallel builds and measurements (default 2)
+  --out DIR          output directory (default \$B/bench, B=build)
+  --help             this text
+EOF
+}
+
+die() {
+    echo "$ME: $*" >&2
+    exit 1
+}
+usage_die() {
+    echo "$ME: $*" >&2
+    echo "Try 'fixel-bench --help'." >&2
+    exit 2
+}
+
+B=${B:-build}
+MAKE=${MAKE:-make}
+JOBS=2
+SCENES=$ALL_SCENES
+CONFIGS=$ALL_CONFIGS
+OUT=
+QUICK=0
+while [ $# -gt 0 ]; do
+    case $1 in
+    --help | -h) usage; exit 0 ;;
+    --quick) QUICK=1; SCENES=$QUICK_SCENES; CONFIGS=$QUICK_CONFIGS ;;
+    --scenes | --configs | --jobs | -j | --out)
+        [ $# -ge 2 ] && [ -n "$2" ] || usage_die "$1 needs a value"
+        case $1 in
+        --scenes) SCENES=$2 ;;
+        --configs) CONFIGS=$2 ;;
+        --out) OUT=$2 ;;
+        *) JOBS=$2 ;;
+        esac
+        shift ;;
+    *) usage_die "unknown argument '$1'" ;;
+    esac
+    shift
+done
+case $JOBS in
+'' | *[!0-9]* | 0) usage_die "--jobs must be a positive number, not '$JOBS'" ;;
+esac
+[ -f Makefile ] && [ -f src/render.c ] && [ -d scenes ] ||
+    usage_die "run from the top of the fixel source tree (where the Makefile is)"
+for c in $CONFIGS; do
+    cfg_flags "$c" >/dev/null || usage_die "unknown configuration '$c' (known: $ALL_CONFIGS)"
+done
+for s in $SCENES; do
+    [ -f "scenes/$s.scene" ] || usage_die "no scene scenes/$s.scene"
+done
+[ -n "$CONFIGS" ] && [ -n "$SCENES" ] || usage_die "no scene or no configuration selected"
+
+ROOT=$(pwd -P)
+abs() { case $1 in /*) echo "$1" ;; *) echo "$ROOT/$1" ;; esac; }
+B=$(abs "$B")
+OUT=$(abs "${OUT:-$B/bench}")
+ARM_CC=${ARM_CC:-arm-none-eabi-gcc}
+ARM_SIZE=${ARM_SIZE:-arm-none-eabi-size}
+QEMU=${QEMU:-qemu-system-arm}
+VALGRIND=${VALGRIND:-valgrind}
+FIXEL_CC=${FIXEL_CC:-}
+FIXEL_CFLAGS=${FIXEL_CFLAGS:-}
+FIXEL_CPPFLAGS=${FIXEL_CPPFLAGS:-}
+# The sub-makes are ours, not the caller's: no jobserver or flags of a parent make.
+unset MAKEFLAGS MFLAGS GNUMAKEFLAGS MAKEOVERRIDES MAKELEVEL 2>/dev/null
+
+LOG=$OUT/log
+ST=$OUT/state
+rm -rf "$ST" "$OUT/rows" "$OUT/run"
+mkdir -p "$LOG" "$ST" "$OUT/rows" "$OUT/run" "$OUT/ref" || die "cannot create $OUT"
+: >"$LOG/build.log"
+NOTES=$OUT/notes.txt
+: >"$NOTES"
+T_START=$(date +%s)
+
+progress() { echo "$*" >&2; }
+note() {
+    echo "$*" >>"$NOTES"
+    echo "$ME: $*" >&2
+}
+have() { command -v "$1" >/dev/null 2>&1; }
+# with_timeout SECONDS CMD...: CMD, killed after SECONDS when timeout(1) exists
+with_timeout() {
+    _t=$1
+    shift
+    if have timeout; then timeout "$_t" "$@"; else "$@"; fi
+}
+# mk ARGS...: make from the source tree with the caller's compiler and flags,
+# stopped after MK_TIMEOUT seconds
+MK_TIMEOUT=1800
+mk() {
+    with_timeout "$MK_TIMEOUT" "$MAKE" --no-print-directory ${FIXEL_CC:+"CC=$FIXEL_CC"} \
+        ${FIXEL_CFLAGS:+"CFLAGS=$FIXEL_CFLAGS"} "ARM_CC=$ARM_CC" "ARM_SIZE=$ARM_SIZE" "QEMU=$QEMU" "$@"
+}
+# first_error LOG: the first line of a build log that looks like the cause
+first_error() {
+    grep -E 'error|Error|No rule|Stop\.' "$1" 2>/dev/null | head -n 1 | cut -c 1-200
+}
+src_sum() { cat src/*.c src/*.h include/fixel/*.h port/cortex-m/*.c 2>/dev/null | cksum; }
+
+# ---- tools -----------------------------------------------------------------
+HAVE_VG=0
+HAVE_ARM=0
+HAVE_QEMU=0
+if have "$VALGRIND"; then
+    HAVE_VG=1
+else
+    note "valgrind not found: host_ir left empty. Install: apt-get install -y valgrind"
+fi
+if have "$ARM_CC" && have "$ARM_SIZE" &&
+    case $("$ARM_CC" -print-file-name=rdimon.specs 2>/dev/null) in /*) true ;; *) false ;; esac; then
+    HAVE_ARM=1
+else
+    note "$ARM_CC (with newlib) not found: m0_insn, m3_insn, m0_ram_bytes, code_bytes, fixel_code_bytes left empty. Install: apt-get install -y gcc-arm-none-eabi libnewlib-arm-none-eabi"
+fi
+if [ ! -f port/cortex-m/firmware.mk ]; then
+    HAVE_ARM=0
+    note "port/cortex-m/firmware.mk missing: no firmware, Cortex-M columns left empty"
+fi
+if have "$QEMU"; then
+    HAVE_QEMU=1
+else
+    note "$QEMU not found: m0_insn, m3_insn, m0_ram_bytes left empty. Install: apt-get install -y qemu-system-arm"
+fi
+have cmp || note "cmp not found: frames are not compared (fw_frame_ok empty). Install: apt-get install -y diffutils"
+[ "$QUICK" -eq 1 ] && note "quick run (--quick): $SCENES, configuration $CONFIGS only"
+{
+    printf 'tools: %s' "$(${FIXEL_CC:-cc} --version 2>/dev/null | head -n 1)"
+    [ $HAVE_ARM -eq 1 ] && printf '; %s' "$("$ARM_CC" --version | head -n 1)"
+    [ $HAVE_QEMU -eq 1 ] && printf '; %s' "$("$QEMU" --version | head -n 1)"
+    [ $HAVE_VG -eq 1 ] && printf '; %s' "$("$VALGRIND" --version)"
+    echo
+} >>"$NOTES"
+for c in $CONFIGS; do
+    f=$(cfg_flags "$c")
+    echo "config $c: $(cfg_what "$c")${f:+ ($f)}" >>"$NOTES"
+done
+SUM0=$(src_sum)
+
+# ---- host tools --------------------------------------------------------------
+progress "[setup] host tools: fixel-ref, fixel-diff, fixel-benchplot"
+mk -j"$JOBS" B="$B" "$B/fixel-ref" "$B/fixel-diff" "$B/fixel-benchplot" >"$LOG/tools.log" 2>&1 ||
+    die "could not build the host tools (see $LOG/tools.log): $(first_error "$LOG/tools.log")"
+REF=$B/fixel-ref
+DIFF=$B/fixel-diff
+PLOT=$B/fixel-benchplot
+
+# ---- builds ------------------------------------------------------------------
+HOSTS=
+for c in $CONFIGS; do
+    h=$(cfg_host "$c")
+    case " $HOSTS " in *" $h "*) ;; *) HOSTS="$HOSTS $h" ;; esac
+done
+nb=0
+for _ in $HOSTS; do nb=$((nb + 1)); done
+[ $HAVE_ARM -eq 1 ] && for _ in $CONFIGS; do nb=$((nb + 1)); done
+ib=0
+for h in $HOSTS; do
+    flags=$(cfg_flags "$h")
+    d=$OUT/cfg-$h
+    ib=$((ib + 1))
+    progress "[build $ib/$nb] $h: fixel-sim and its -DFX_TRACK_IDS=1 twin"
+    if mk -j"$JOBS" B="$d" CPPFLAGS="$FIXEL_CPPFLAGS $flags" "$d/fixel-sim" >"$LOG/host-$h.log" 2>&1; then
+        touch "$ST/host-$h.ok"
+    else
+        note "config $h: fixel-sim did not build, host_ir, ram_bytes and the error columns are empty ($LOG/host-$h.log: $(first_error "$LOG/host-$h.log"))"
+    fi
+    if mk -j"$JOBS" B="$d-ids" CPPFLAGS="$FIXEL_CPPFLAGS $flags -DFX_TRACK_IDS=1" "$d-ids/fixel-sim" \
+        >"$LOG/ids-$h.log" 2>&1; then
+        touch "$ST/ids-$h.ok"
+    else
+        note "config $h: the ID-tracking fixel-sim did not build, coverage and same-coverage errors are empty ($LOG/ids-$h.log: $(first_error "$LOG/ids-$h.log"))"
+    fi
+done
+
+# fw_band NAME: FW_BAND for the firmware (the firmware clamps to the height)
+fw_band() {
+    _b=$(cfg_band "$1")
+    [ "$_b" = full ] && _b=2048
+    echo "$_b"
+}
+# fw_make NAME ARGS...: make in the configuration's firmware build directory
+fw_make() {
+    _c=$1
+    shift
+    _f=$(cfg_flags "$_c")
+    mk B="$OUT/cfg-$_c" CPPFLAGS="$FIXEL_CPPFLAGS $_f" ARM_CPPFLAGS="$_f" FW_BAND="$(fw_band "$_c")" "$@"
+}
+if [ $HAVE_ARM -eq 1 ]; then
+    for c in $CONFIGS; do
+        ib=$((ib + 1))
+        fwd=$OUT/cfg-$c/fw
+        elfs=
+        for s in $SCENES; do
+            for cpu in cortex-m0 cortex-m3; do
+                for sh in $SHADINGS; do elfs="$elfs $fwd/$cpu/$s-$sh.elf"; done
+            done
+            elfs="$elfs $fwd/cortex-m0-Os/$s.elf"
+        done
+        progress "[build $ib/$nb] $c: firmware for cortex-m0, cortex-m3 (-O2) and cortex-m0 -Os"
+        # shellcheck disable=SC2086
+        if fw_make "$c" -k -j"$JOBS" $elfs >"$LOG/fw-$c.log" 2>&1; then
+            for e in $elfs; do echo "$e"; done >"$ST/fw-$c.ok"
+        else
+            # keep going: the ELFs that are up to date are good, the rest failed
+            : >"$ST/fw-$c.ok"
+            nbad=0
+            for e in $elfs; do
+                if fw_make "$c" -q "$e" >/dev/null 2>&1; then
+                    echo "$e" >>"$ST/fw-$c.ok"
+                else
+                    nbad=$((nbad + 1))
+                fi
+            done
+            note "config $c: $nbad firmware image(s) did not build, their Cortex-M columns are empty ($LOG/fw-$c.log: $(first_error "$LOG/fw-$c.log"))"
+        fi
+    done
+fi
+fw_ok() { grep -qxF "$2" "$ST/fw-$1.ok" 2>/dev/null; }
+
+# ---- references --------------------------------------------------------------
+for s in $SCENES; do
+    n=${s##*/}
+    for sh in $SHADINGS; do
+        progress "[reference] $n $sh: fixel-ref"
+        if "$REF" "scenes/$s.scene" -o "$OUT/ref/$n-$sh.ppm" --ids "$OUT/ref/$n-$sh.ids" \
+            --shading "$sh" >"$LOG/ref-$n-$sh.log" 2>&1; then
+            touch "$ST/ref-$n-$sh.ok"
+        else
+            note "$n $sh: fixel-ref failed, the error columns are empty ($(head -n 1 "$LOG/ref-$n-$sh.log"))"
+        fi
+    done
+done
+
+# ---- measurements --------------------------------------------------------------
+# csv_get FILE NAME: field NAME of the second line of a CSV with a header
+csv_get() {
+    awk -F, -v name="$2" 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == name) k = i; next }
+        NR == 2 && k { print $k; exit }' "$1"
+}
+# map_fixel_code MAP: bytes of .text/.rodata/.data input sections from libfixel.a
+map_fixel_code() {
+    awk 'function hex(s,   i, v) {
+            s = tolower(substr(s, 3)); v = 0
+            for (i = 1; i <= length(s); i++) v = v * 16 + index("0123456789abcdef", substr(s, i, 1)) - 1
+            return v
+        }
+        function add(sec, size, file) {
+            if (sec ~ /^\.(text|rodata|data)/ && file ~ /libfixel\.a\(/) { total += hex(size); found = 1 }
+        }
+        /^Linker script and memory map/ { m = 1; next }
+        !m { next }
+        /^ [^ *]/ && NF == 1 { sec = $1; next }
+        /^ [^ *]/ && NF >= 4 && $2 ~ /^0x/ && $3 ~ /^0x/ { add($1, $3, $4); sec = ""; next }
+        /^  +0x[0-9a-f]+ +0x[0-9a-f]+ / && NF >= 3 && sec != "" { add(sec, $2, $3); sec = ""; next }
+        /^[^ ]/ { sec = "" }
+        END { if (found) print total }' "$1"
+}
+# size_td FILE: text + data of an object or ELF
+size_td() { "$ARM_SIZE" -B "$1" 2>/dev/null | awk 'NR == 2 { print $1 + $2 }'; }
+
+NROWS=0
+for s in $SCENES; do for c in $CONFIGS; do for sh in $SHADINGS; do
+    NROWS=$((NROWS + 1))
+done; done; done
+
+# measure_row I SCENE CONFIG SHADING: writes $OUT/rows/I.csv (one line) and
+# $OUT/rows/I.notes
+measure_row() {
+    i=$1 s=$2 c=$3 sh=$4
+    n=${s##*/}
+    tag="[$i/$NROWS] $n $sh $c"
+    R=$OUT/run/$n-$sh-$c
+    rn=$OUT/rows/$(printf '%04d' "$i").notes
+    mkdir -p "$R"
+    : >"$rn"
+    rnote() { echo "$n $sh $c: $*" >>"$rn"; }
+    h=$(cfg_host "$c")
+    flags=$(cfg_flags "$c")
+    band=$(cfg_band "$c")
+    [ "$band" = full ] && band=$(awk '$1 == "size" { print $3; exit }' "scenes/$s.scene")
+    sim=$OUT/cfg-$h/fixel-sim
+    simids=$OUT/cfg-$h-ids/fixel-sim
+    scene=scenes/$s.scene
+    host_ir='' m0='' m3='' ram='' code='' psnr='' maxe='' le1='' cov='' le2=''
+    psnr_all='' maxe_all='' le1_all='' m0_ram='' fixel_code='' fw_frame=
+    frame_ok=0
+
+    if [ -f "$ST/host-$h.ok" ]; then
+        ram=$("$sim" "$scene" --stats --band "$band" 2>"$R/stats.err" |
+            sed -n 's/^fixel-sim: ram .* total=\([0-9][0-9]*\).*$/\1/p')
+        [ -n "$ram" ] || rnote "fixel-sim --stats failed: $(head -n 1 "$R/stats.err")"
+        rm -f "$R/test.ppm"
+        if [ $HAVE_VG -eq 1 ]; then
+            progress "$tag: callgrind"
+            rm -f "$R/callgrind.out"
+            if with_timeout 900 "$VALGRIND" --tool=callgrind --toggle-collect=fx_render \
+                --toggle-collect=flush_band --callgrind-out-file="$R/callgrind.out" \
+                "$sim" "$scene" -o "$R/test.ppm" --band "$band" --shading "$sh" -q \
+                >"$R/callgrind.log" 2>&1; then
+                frame_ok=1
+                host_ir=$(awk '$1 == "summary:" { print $2; exit }' "$R/callgrind.out")
+                case $host_ir in
+                '' | 0) rnote "callgrind counted nothing in fx_render"; host_ir= ;;
+                esac
+            else
+                rnote "fixel-sim under callgrind failed: $(grep -v '^==' "$R/callgrind.log" | head -n 1)"
+            fi
+        else
+            progress "$tag: render"
+            if "$sim" "$scene" -o "$R/test.ppm" --band "$band" --shading "$sh" -q \
+                >"$R/render.log" 2>&1; then
+                frame_ok=1
+            else
+                rnote "fixel-sim failed: $(head -n 1 "$R/render.log")"
+            fi
+        fi
+    fi
+
+    if [ $frame_ok -eq 1 ] && [ -f "$ST/ref-$n-$sh.ok" ]; then
+        ids=0
+        if [ -f "$ST/ids-$h.ok" ]; then
+            progress "$tag: triangle IDs and fixel-diff"
+            if "$simids" "$scene" -o "$R/twin.ppm" --ids "$R/test.ids" --band "$band" \
+                --shading "$sh" -q >"$R/ids.log" 2>&1; then
+                ids=1
+                cmp -s "$R/twin.ppm" "$R/test.ppm" ||
+                    rnote "the -DFX_TRACK_IDS=1 build renders another image than the measured build (coverage measured on the ID build's IDs)"
+            else
+                rnote "the ID-tracking fixel-sim failed: $(head -n 1 "$R/ids.log")"
+            fi
+        fi
+        # names relative to $R: fixel-diff's CSV quotes names with commas
+        if [ $ids -eq 1 ]; then
+            (cd "$R" && "$DIFF" test.ppm "../../ref/$n-$sh.ppm" --ids-test test.ids \
+                --ids-ref "../../ref/$n-$sh.ids" --csv-header) >"$R/diff.csv" 2>"$R/diff.err"
+        else
+            (cd "$R" && "$DIFF" test.ppm "../../ref/$n-$sh.ppm" --csv-header) \
+                >"$R/diff.csv" 2>"$R/diff.err"
+        fi
+        drc=$?
+        if [ $drc -eq 0 ]; then
+            psnr_all=$(csv_get "$R/diff.csv" psnr_db)
+            maxe_all=$(csv_get "$R/diff.csv" max_lsb)
+            le1_all=$(csv_get "$R/diff.csv" within1_pct)
+            psnr=$(csv_get "$R/diff.csv" same_psnr_db)
+            maxe=$(csv_get "$R/diff.csv" same_max_lsb)
+            le1=$(csv_get "$R/diff.csv" same_within1_pct)
+            le2=$(csv_get "$R/diff.csv" same_within2_pct)
+            cov=$(csv_get "$R/diff.csv" coverage_diff_pct)
+        else
+            rnote "fixel-diff failed: $(head -n 1 "$R/diff.err")"
+        fi
+    fi
+
+    if [ $HAVE_ARM -eq 1 ]; then
+        fwd=$OUT/cfg-$c/fw
+        for cpu in cortex-m0 cortex-m3; do
+            elf=$fwd/$cpu/$s-$sh.elf
+            [ $HAVE_QEMU -eq 1 ] && fw_ok "$c" "$elf" || continue
+            progress "$tag: qemu $cpu"
+            rm -f "${elf%/*}/$n-$sh.ppm"
+            # -o ELF: run the image built above, never rebuild it here
+            MK_TIMEOUT=600
+            fw_make "$c" -s fw-run FW_ELF="$elf" -o "$elf" >"$R/$cpu.log" 2>&1 ||
+                { rnote "$cpu firmware failed in QEMU: $(grep -m 1 -v '^fixel: scene' "$R/$cpu.log")"; continue; }
+            v=$(sed -n 's/^fixel: frame instructions \([0-9][0-9]*\)$/\1/p' "$R/$cpu.log")
+            [ -n "$v" ] || rnote "$cpu firmware printed no frame instructions"
+            if [ $cpu = cortex-m0 ]; then
+                m0=$v
+                m0_ram=$(sed -n 's/^fixel: ram line buffer \([0-9]*\) + depth band \([0-9]*\) + workspace [0-9]* (needs \([0-9]*\)).*$/\1 \2 \3/p' \
+                    "$R/$cpu.log" | awk 'NF == 3 { print $1 + $2 + $3 }')
+            else
+                m3=$v
+            fi
+            if [ $frame_ok -eq 1 ] && have cmp; then
+                if cmp -s "${elf%/*}/$n-$sh.ppm" "$R/test.ppm"; then
+                    [ "$fw_frame" = DIFFERS ] || fw_frame=same
+                else
+                    fw_frame=DIFFERS
+                    rnote "the $cpu firmware's frame differs from fixel-sim's"
+                fi
+            fi
+        done
+        elf=$fwd/cortex-m0-Os/$s.elf
+        if fw_ok "$c" "$elf"; then
+            t_elf=$(size_td "$elf")
+            t_scene=$(size_td "$fwd/cortex-m0-Os/scene/$s.o")
+            [ -n "$t_elf" ] && [ -n "$t_scene" ] && code=$((t_elf - t_scene))
+            fixel_code=$(map_fixel_code "${elf%.elf}.map")
+        fi
+    fi
+    echo "$n,$c,$sh,$host_ir,$m0,$m3,$ram,$code,$psnr,$maxe,$le1,$cov,$le2,$psnr_all,$maxe_all,$le1_all,$m0_ram,$fixel_code,$fw_frame,$band,$flags" \
+        >"$OUT/rows/$(printf '%04d' "$i").csv"
+}
+
+# lane K: the rows I with I mod JOBS = K, one after the other
+lane() {
+    _i=0
+    for _s in $SCENES; do for _c in $CONFIGS; do for _sh in $SHADINGS; do
+        _i=$((_i + 1))
+        [ $((_i % JOBS)) -eq "$1" ] && measure_row "$_i" "$_s" "$_c" "$_sh"
+    done; done; done
+    return 0
+}
+k=0
+while [ $k -lt "$JOBS" ]; do
+    lane "$k" &
+    k=$((k + 1))
+done
+wait
+
+# ---- results -------------------------------------------------------------------
+[ "$(src_sum)" = "$SUM0" ] ||
+    note "the sources (src/, include/fixel/, port/cortex-m/) changed while the benchmark ran: the configurations may have been built from different versions; run it again"
+CSV=$OUT/results.csv
+{
+    echo "scene,config,shading,host_ir,m0_insn,m3_insn,ram_bytes,code_bytes,psnr_db,max_err,pct_le1,coverage_diff_pct,pct_le2,psnr_all_db,max_err_all,pct_le1_all,m0_ram_bytes,fixel_code_bytes,fw_frame_ok,band,flags"
+    i=1
+    while [ $i -le $NROWS ]; do
+        f=$OUT/rows/$(printf '%04d' "$i").csv
+        [ -f "$f" ] && cat "$f"
+        i=$((i + 1))
+    done
+} >"$CSV.tmp" && mv "$CSV.tmp" "$CSV" || die "cannot write $CSV"
+i=1
+while [ $i -le $NROWS ]; do
+    f=$OUT/rows/$(printf '%04d' "$i").notes
+    [ -f "$f" ] && cat "$f" >>"$NOTES"
+    i=$((i + 1))
+done
+T_END=$(date +%s)
+echo "run time: $((T_END - T_START)) s ($NROWS rows, $JOBS jobs)" >>"$NOTES"
+progress "[report] $OUT/report.md, $(for s in $SCENES; do printf '%s.svg ' "${s##*/}"; done)"
+"$PLOT" "$CSV" --outdir "$OUT" --notes "$NOTES" || die "fixel-benchplot failed"
+progress "$ME: wrote $CSV, $OUT/report.md in $((T_END - T_START)) s"
+exit 0
