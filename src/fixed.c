@@ -30,10 +30,10 @@
 #define FX_INLINE inline
 #endif
 
-/* floor(v / 2^s), s in 0..31 (fx_asr32, forced inline) */
+/* floor(v / 2^s), s in 0..31: fx_asr32, forced inline */
 static FX_INLINE int32_t asr32(int32_t v, unsigned s)
 {
-    return v >= 0 ? (int32_t)((uint32_t)v >> s) : (int32_t)~(~(uint32_t)v >> s);
+    return fx_asr32(v, s);
 }
 
 /* uint32 -> int32, two's complement reinterpretation without relying on

@@ -107,10 +107,11 @@ for s in s1 s2 s3 sphere; do
     fi
 done
 has "report links plot" '^!\[s2\.svg\]\(s2\.svg\)$' "$R"
-# s1: two frontier paths (flat, gouraud), every ranked point labelled
+# s1: two frontier paths (flat, gouraud), every ranked point labelled; b
+# and d coincide and share one label
 n=$(grep -c 'stroke-dasharray="5 3" d="M' "$T/good/s1.svg")
 if [ "$n" -eq 2 ]; then ok; else bad "s1.svg: $n frontier paths, wanted 2"; fi
-for c in a b c d e g h; do
+for c in a c e g h "b, d"; do
     has "label $c" ">$c</text>" "$T/good/s1.svg"
 done
 has "unplotted named" 'not plotted.*f flat' "$T/good/s1.svg"

@@ -147,7 +147,7 @@ void fx_sincos_half_deg(q16_16_t deg, q2_30_t *sin_out, q2_30_t *cos_out);
  * result in Q16 (0..65536). Used by the specular term; a is typically
  * 1..1024. Error: <= 0.6 LSB of Q16 over the whole range of x and any
  * a >= 0 (measured max 0.549: all x for every a in 0..1024 in steps of
- * 1009 raw and for every a in [0, 70000] raw, plus random a up to Q16_MAX).
+ * 1009 raw, every a in [0, 70000] raw, a > 1024 in steps of 1000003 raw).
  * x^1 = x exactly; a <= 0 gives 65536 (x^0 = 1, also 0^0); x >= 65536
  * gives 65536; x = 0 with a > 0 gives 0. 2^-(a log2 x) with 64-entry log
  * and exp tables; no division, two 32x32->64 products. */

@@ -68,18 +68,25 @@
  *      extrapolated to that texel's centre, d_p + g . (c - t): exact for a
  *      planar receiver, so the quantisation of the texel grid itself causes
  *      no acne at any angle.
- *   4. Bias, subtracted from that depth: constant + slope-scaled,
- *        B = C + FX_SHADOW_SLOPE_BIAS / 256 texel * (|g_x| + |g_y|).
- *      C = FX_SHADOW_BIAS_LSB depth LSB by default, or the scene's `bias`
- *      (world units along the light's forward axis, converted to LSB at the
- *      receiver: ortho * 65279 / (zf - zn), perspective * d'(v.z)) when
- *      scene->shadow_bias_set. Derivation of the defaults: what the plane
- *      does not cancel is the stored depth's rounding (0.5 LSB), the
- *      receiver's (0.5 LSB), the rasterizer's plane rounding (< 0.01 LSB):
- *      C = 2 LSB covers them with a margin; the vertex snap (1/512 texel of
- *      slope), the shading normal differing from the facet (interpolated
- *      normals) and the extrapolation over up to 1 texel (PCF) scale with g:
- *      1/8 texel of slope. Peter-panning is at most C plus 1/8 texel of slope.
+ *   4. Bias, subtracted from that depth: constant + slope-scaled + normal
+ *      tolerance,
+ *        B = C + slope * (|g_x| + |g_y|) + tol * (G_x + G_y) * s
+ *      (slope = FX_SHADOW_SLOPE_BIAS / 256 texel, tol = FX_SHADOW_NORMAL_TOL
+ *      / 256, s = 1 ortho, zn / v.z perspective: G s is the depth one texel
+ *      spans at unit slope). C = FX_SHADOW_BIAS_LSB depth LSB by default, or
+ *      the scene's `bias` when scene->shadow_bias_set: world units along the
+ *      light's forward axis, converted to LSB at the receiver, ortho
+ *      * 65279 / (zf - zn), perspective * d'(v.z) (linearised: exact for a
+ *      bias small against the distance, weaker for a large one).
+ *      Derivation of the defaults: what the receiver plane does not cancel
+ *      is the stored depth's rounding (0.5 LSB), the receiver's (0.5 LSB) and
+ *      the rasterizer's (exact plane, rounded once): C = 2 LSB; the vertex
+ *      snap (1/128 texel of slope) and quantised tangents scale with g:
+ *      1/8 texel of slope; a normal that is not the surface's (interpolated
+ *      across facets, up to half the facet angle) tilts the extrapolated
+ *      plane: over <= 1 texel it errs by tan(error) G s, covered up to
+ *      7 degrees. Peter-panning is at most B in depth, i.e. about 1/8 texel
+ *      per unit of slope plus 1/4 texel, along the light.
  *   5. Shadowed by a texel when  texel + B < receiver depth at its centre.
  *      pcf == 0: the texel containing t, result 0 or 65536.
  *      pcf != 0 (FX_SHADOW_PCF): the 2 x 2 texels around t, each 0/1,
@@ -123,6 +130,15 @@
 #define FX_SHADOW_SLOPE_BIAS 32
 #endif
 
+/* Normal tolerance in 1/256 of slope (tan of the angle between the normal
+ * passed to fx_shadow_lit and the true surface): 0..256, default 32
+ * (tan 7 degrees: the interpolated normals of a 24-segment sphere, whose
+ * facets are 15 degrees apart, are within 7.5). Adds that slope's depth
+ * over one texel to the bias. 0 is right for exact (facet) normals. */
+#ifndef FX_SHADOW_NORMAL_TOL
+#define FX_SHADOW_NORMAL_TOL 32
+#endif
+
 /* Largest half-angle of a perspective shadow frustum, degrees: 10..75
  * (tan <= 4 keeps the tangents' products in 64 bits). Spot lights use
  * min(cutoff, this); a point light inside its casters' hull uses this. */
@@ -139,6 +155,9 @@
 #if FX_SHADOW_SLOPE_BIAS < 0 || FX_SHADOW_SLOPE_BIAS > 256
 #error "FX_SHADOW_SLOPE_BIAS must be 0..256 (1/256 texel)"
 #endif
+#if FX_SHADOW_NORMAL_TOL < 0 || FX_SHADOW_NORMAL_TOL > 256
+#error "FX_SHADOW_NORMAL_TOL must be 0..256 (1/256 of slope)"
+#endif
 #if FX_SHADOW_MAX_HALF_FOV < 10 || FX_SHADOW_MAX_HALF_FOV > 75
 #error "FX_SHADOW_MAX_HALF_FOV must be 10..75 degrees"
 #endif
@@ -154,8 +173,8 @@ typedef struct fx_shadow_scale {
     uint32_t s;
 } fx_shadow_scale_t;
 
-/* Filled by fx_shadow_build; read-only except bias_q16 and slope_q8, which a
- * caller may tune after the build. 0 <= size: 0 is an empty map (all lit). */
+/* Filled by fx_shadow_build; read-only except bias_q16, slope_q8 and
+ * normal_q8, which a caller may tune after the build. 0 <= size: 0 is an empty map (all lit). */
 typedef struct fx_shadow_map {
     int size;                   /* N, or 0: nothing casts, every point is lit */
     uint16_t *texels;           /* N * N, see CONVENTIONS */
@@ -165,6 +184,7 @@ typedef struct fx_shadow_map {
                                    scale: C = bias_q16 * (zn / v.z)^2 */
     uint8_t light;              /* the light's index in the scene */
     int32_t slope_q8;           /* slope-scaled bias, texel Q8 */
+    int32_t normal_q8;          /* normal tolerance, slope Q8 */
     int64_t bias_q16;           /* constant bias C, depth LSB Q16 (see above) */
     /* light space (private to src/shadow.c; formats in CONVENTIONS) */
     fx_vec3_t eye;

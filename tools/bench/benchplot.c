@@ -394,7 +394,7 @@ typedef struct scene_set {
     int xcol;               /* C_HOST_IR, C_M0, C_M3, or -1 */
 } scene_set_t;
 
-/* Distinct scenes in order of first appearance. */
+/* Distinct scenes in order of first appearance; -1 when more than max. */
 static int scenes_list(const table_t *t, scene_set_t *out, int max)
 {
     int n = 0;
@@ -402,7 +402,9 @@ static int scenes_list(const table_t *t, scene_set_t *out, int max)
         int seen = 0;
         for (int k = 0; k < n && !seen; k++)
             seen = !strcmp(out[k].name, t->rows[i].f[C_SCENE]);
-        if (!seen && n < max) {
+        if (!seen && n == max)
+            return fail("%s:%d: more than %d scenes", t->path, t->rows[i].line, max);
+        if (!seen) {
             out[n].name = t->rows[i].f[C_SCENE];
             out[n].xcol = -1;
             n++;
@@ -570,6 +572,10 @@ static void svg_name(const char *scene, char *buf, size_t n)
 #define PT 50.0
 #define PB 110.0
 #define CHAR_W 6.2  /* label font: approximate advance at 11 px */
+#define LINE_H 12.0 /* label line spacing */
+#define CLUSTER_PX 5.0  /* points of a mode this close share one label */
+#define LABEL_CHARS 30  /* a shared label wraps after this many characters */
+#define LABEL_LINES 6
 
 typedef struct rect {
     double x0, y0, x1, y1;
@@ -604,23 +610,25 @@ static int overlaps(const rect_t *a, const rect_t *b)
     return a->x0 < b->x1 && b->x0 < a->x1 && a->y0 < b->y1 && b->y0 < a->y1;
 }
 
-/* Place a label of len characters next to point (px, py): the first of a
- * few positions around it that stays in the plot and clear of the labels
- * and points placed so far. Returns the text anchor x, baseline y and
- * whether it is right-aligned. */
-static void place_label(double px, double py, size_t len, rect_t *placed, int *nplaced,
-                        const rect_t *points, int npoints, double *tx, double *ty, int *right)
+/* Place a label block of `lines` lines, the longest `len` characters, next
+ * to point (px, py): the first of a few positions around it that stays in
+ * the plot and clear of the labels and points placed so far. Returns the
+ * text anchor x, the first baseline y and whether it is right-aligned. */
+static void place_label(double px, double py, size_t len, int lines, rect_t *placed,
+                        int *nplaced, const rect_t *points, int npoints, double *tx, double *ty,
+                        int *right)
 {
-    double w = CHAR_W * (double)len, h = 11.0;
-    static const double dy[] = {-4.0, 12.0, -16.0, 24.0, -28.0, 36.0, -40.0, 48.0};
+    double w = CHAR_W * (double)len, h = 11.0 + LINE_H * (double)(lines - 1);
+    const double dy[] = {-4.0, 12.0, -4.0 - LINE_H * (double)(lines - 1), 12.0 + LINE_H,
+                         -16.0 - LINE_H * (double)(lines - 1), 24.0 + LINE_H, -28.0 - h, 36.0 + h};
     for (int attempt = 0; attempt < 16; attempt++) {
         int side = attempt % 2;     /* 0: right of the point, 1: left */
         double base = py + dy[attempt / 2];
         rect_t r;
         r.x0 = side ? px - 6.0 - w : px + 6.0;
         r.x1 = r.x0 + w;
-        r.y0 = base - h + 2.0;
-        r.y1 = base + 2.0;
+        r.y0 = base - 9.0;
+        r.y1 = base - 9.0 + h;
         int ok = r.x0 >= PL && r.x1 <= SVG_W - PR + 20.0 && r.y0 >= PT - 10.0 &&
                  r.y1 <= SVG_H - PB;
         for (int k = 0; ok && k < *nplaced; k++)
@@ -670,10 +678,11 @@ static int write_svg(const table_t *t, const scene_set_t *sc, const char *path)
     double step = 1.0;
     int nyticks = 0;
     if (n > 0) {
-        ax.lo = floor(log10(xmin));
-        ax.hi = ceil(log10(xmax));
-        if (ax.hi <= ax.lo)
-            ax.hi = ax.lo + 1.0;
+        /* x: log10 of the instructions, the points' span plus 8 % each side
+         * (at least a tenth of a decade in all) */
+        double xspan = log10(xmax) - log10(xmin), xpad = fmax(0.08 * xspan, 0.05);
+        ax.lo = log10(xmin) - xpad;
+        ax.hi = log10(xmax) + xpad;
         /* y: from below the worst share up to 100 %, ticks on a 1-2-5 step
          * (0.001 .. 50), at most 8 of them */
         double span = 100.0 - ymin;
@@ -697,14 +706,32 @@ static int write_svg(const table_t *t, const scene_set_t *sc, const char *path)
         ay.p0 = SVG_H - PB;
         ay.p1 = PT;
 
-        /* grid and ticks */
+        /* grid and ticks: x at m * 10^k for the mantissas of the first set
+         * that gives at least 4 ticks in the range, y every step */
+        static const double mant_sets[4][12] = {
+            {1.0, 2.0, 5.0},
+            {1.0, 1.5, 2.0, 3.0, 5.0, 7.0},
+            {1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0},
+            {1.0, 1.2, 1.4, 1.6, 1.8, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0},
+        };
+        static const int mant_n[4] = {3, 6, 9, 12};
+        int set = 0;
+        for (set = 0; set < 3; set++) {
+            int count = 0;
+            for (double d = floor(ax.lo); d <= ax.hi; d += 1.0)
+                for (int m = 0; m < mant_n[set]; m++) {
+                    double lv = d + log10(mant_sets[set][m]);
+                    count += lv >= ax.lo && lv <= ax.hi;
+                }
+            if (count >= 4)
+                break;
+        }
         fputs("<g stroke=\"#dddddd\" stroke-width=\"1\">\n", f);
-        for (double d = ax.lo; d <= ax.hi + 1e-9; d += 1.0) {
-            static const double mult[3] = {1.0, 2.0, 5.0};
-            for (int m = 0; m < 3; m++) {
-                double lv = d + log10(mult[m]);
-                if (lv > ax.hi + 1e-9)
-                    break;
+        for (double d = floor(ax.lo); d <= ax.hi; d += 1.0) {
+            for (int m = 0; m < mant_n[set]; m++) {
+                double lv = d + log10(mant_sets[set][m]);
+                if (lv < ax.lo || lv > ax.hi)
+                    continue;
                 double px = axis_px(&ax, lv);
                 fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\"%s/>\n", px,
                         ay.p0, px, ay.p1, m == 0 ? " stroke=\"#bbbbbb\"" : "");
@@ -716,12 +743,11 @@ static int write_svg(const table_t *t, const scene_set_t *sc, const char *path)
                     ax.p1, py);
         }
         fputs("</g>\n", f);
-        for (double d = ax.lo; d <= ax.hi + 1e-9; d += 1.0) {
-            static const double mult[3] = {1.0, 2.0, 5.0};
-            for (int m = 0; m < 3; m++) {
-                double lv = d + log10(mult[m]);
-                if (lv > ax.hi + 1e-9)
-                    break;
+        for (double d = floor(ax.lo); d <= ax.hi; d += 1.0) {
+            for (int m = 0; m < mant_n[set]; m++) {
+                double lv = d + log10(mant_sets[set][m]);
+                if (lv < ax.lo || lv > ax.hi)
+                    continue;
                 fmt_si(pow(10.0, lv), buf, sizeof buf);
                 fprintf(f, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">%s</text>\n",
                         axis_px(&ax, lv), ay.p0 + 15.0, buf);
@@ -828,21 +854,75 @@ static int write_svg(const table_t *t, const scene_set_t *sc, const char *path)
                 fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"2\" fill=\"%s\"/>\n", px, py,
                         shade_colour[s]);
         }
+        /* labels: the points of one mode that (nearly) coincide share one,
+         * their configurations in row order, wrapped */
+        int *lead = malloc((size_t)t->nrows * sizeof *lead);
+        if (!lead) {
+            free(points);
+            free(placed);
+            fclose(f);
+            remove(path);
+            return fail("out of memory");
+        }
         for (int i = 0; i < t->nrows; i++) {
             const row_t *r = &t->rows[i];
-            if (strcmp(r->f[C_SCENE], sc->name) || !rankable(r, x) || r->v[x] <= 0.0)
+            lead[i] = strcmp(r->f[C_SCENE], sc->name) || !rankable(r, x) || r->v[x] <= 0.0
+                          ? -2      /* not plotted */
+                          : -1;     /* not yet labelled */
+        }
+        for (int i = 0; i < t->nrows; i++) {
+            if (lead[i] != -1)
                 continue;
+            const row_t *r = &t->rows[i];
             double px = axis_px(&ax, log10(r->v[x])), py = axis_px(&ay, r->v[C_LE1]);
+            char text[LABEL_LINES][LABEL_CHARS + 40];
+            int lines = 1;
+            size_t longest = 0;
+            text[0][0] = '\0';
+            for (int j = i; j < t->nrows; j++) {
+                const row_t *o = &t->rows[j];
+                if (lead[j] != -1 || strcmp(o->f[C_SHADING], r->f[C_SHADING]) ||
+                    fabs(axis_px(&ax, log10(o->v[x])) - px) > CLUSTER_PX ||
+                    fabs(axis_px(&ay, o->v[C_LE1]) - py) > CLUSTER_PX)
+                    continue;
+                lead[j] = i;
+                const char *name = o->f[C_CONFIG];
+                size_t cur = strlen(text[lines - 1]), add = strlen(name);
+                if (cur > 0 && cur + 2 + add > LABEL_CHARS && lines < LABEL_LINES) {
+                    strcat(text[lines - 1], ",");
+                    text[lines++][0] = '\0';
+                    cur = 0;
+                }
+                if (cur + 2 + add + 4 >= sizeof text[0]) {
+                    if (cur + 4 < sizeof text[0] && !strstr(text[lines - 1], "..."))
+                        strcat(text[lines - 1], " ...");
+                    continue;
+                }
+                if (cur > 0)
+                    strcat(text[lines - 1], ", ");
+                strcat(text[lines - 1], name);
+            }
+            for (int k = 0; k < lines; k++)
+                if (strlen(text[k]) > longest)
+                    longest = strlen(text[k]);
             double tx, ty;
             int right;
-            place_label(px, py, strlen(r->f[C_CONFIG]), placed, &nl, points, np, &tx, &ty,
-                        &right);
+            place_label(px, py, longest, lines, placed, &nl, points, np, &tx, &ty, &right);
             fprintf(f, "<text x=\"%.1f\" y=\"%.1f\"%s fill=\"%s\">", tx, ty,
                     right ? " text-anchor=\"end\"" : "",
                     shade_colour[shading_index(r->f[C_SHADING])]);
-            xml_text(f, r->f[C_CONFIG]);
+            for (int k = 0; k < lines; k++) {
+                if (lines == 1) {
+                    xml_text(f, text[k]);
+                    break;
+                }
+                fprintf(f, "<tspan x=\"%.1f\" dy=\"%.1f\">", tx, k ? LINE_H : 0.0);
+                xml_text(f, text[k]);
+                fputs("</tspan>", f);
+            }
             fputs("</text>\n", f);
         }
+        free(lead);
         free(points);
         free(placed);
     }
@@ -856,8 +936,8 @@ static int write_svg(const table_t *t, const scene_set_t *sc, const char *path)
         lx += 90.0;
     }
     fprintf(f, "<path d=\"M%.1f %.1f h30\" stroke=\"black\" stroke-dasharray=\"5 3\"/>"
-               "<text x=\"%.1f\" y=\"%.1f\">Pareto frontier per shading mode (filled points "
-               "on it; hollow: dominated)</text>\n",
+               "<text x=\"%.1f\" y=\"%.1f\">Pareto frontier of each mode (filled points; "
+               "hollow: dominated)</text>\n",
             lx, ly - 4.0, lx + 36.0, ly);
     fputs("<text x=\"90\" y=\"", f);
     fprintf(f, "%.1f\">higher and further left is better; each mode against its own "
@@ -1211,6 +1291,8 @@ int main(int argc, char **argv)
         return 1;
 
     int nsc = scenes_list(&t, sc, (int)(sizeof sc / sizeof sc[0]));
+    if (nsc < 0)
+        goto out;
     mark_pareto(&t, sc, nsc);
     eval_targets(&t, tscene, tconfig, res, &met, &missed, &unmeasured);
 

@@ -186,18 +186,20 @@ with_timeout() {
     shift
     if have timeout; then timeout "$_t" "$@"; else "$@"; fi
 }
-# mk ARGS...: make from the source tree with the caller's compiler and flags,
-# stopped after MK_TIMEOUT seconds
+# mk ARGS...: make in the snapshot of the sources ($TREE) with the caller's
+# compiler and flags, stopped after MK_TIMEOUT seconds
 MK_TIMEOUT=1800
 mk() {
-    with_timeout "$MK_TIMEOUT" "$MAKE" --no-print-directory ${FIXEL_CC:+"CC=$FIXEL_CC"} \
+    with_timeout "$MK_TIMEOUT" "$MAKE" -C "$TREE" --no-print-directory ${FIXEL_CC:+"CC=$FIXEL_CC"} \
         ${FIXEL_CFLAGS:+"CFLAGS=$FIXEL_CFLAGS"} "ARM_CC=$ARM_CC" "ARM_SIZE=$ARM_SIZE" "QEMU=$QEMU" "$@"
 }
 # first_error LOG: the first line of a build log that looks like the cause
 first_error() {
-    grep -E 'error|Error|No rule|Stop\.' "$1" 2>/dev/null | head -n 1 | cut -c 1-200
+    { grep -E ': (fatal )?error:' "$1"; grep -E 'error|Error|No rule|Stop\.' "$1"; } 2>/dev/null |
+        head -n 1 | cut -c 1-200
 }
-src_sum() { cat src/*.c src/*.h include/fixel/*.h port/cortex-m/*.c 2>/dev/null | cksum; }
+# src_sum DIR: a checksum of the library's and the port's sources below DIR
+src_sum() { (cd "$1" && cat src/*.c include/fixel/*.h port/cortex-m/*.[ch] port/cortex-m/*.mk 2>/dev/null | cksum); }
 
 # ---- tools -----------------------------------------------------------------
 HAVE_VG=0
@@ -212,7 +214,7 @@ if have "$ARM_CC" && have "$ARM_SIZE" &&
     case $("$ARM_CC" -print-file-name=rdimon.specs 2>/dev/null) in /*) true ;; *) false ;; esac; then
     HAVE_ARM=1
 else
-    note "$ARM_CC (with newlib) not found: m0_insn, m3_insn, m0_ram_bytes, code_bytes, fixel_code_bytes left empty. Install: apt-get install -y gcc-arm-none-eabi libnewlib-arm-none-eabi"
+    note "$ARM_CC not found, or without newlib: m0_insn, m3_insn, m0_ram_bytes, code_bytes, fixel_code_bytes left empty. Install: apt-get install -y gcc-arm-none-eabi libnewlib-arm-none-eabi"
 fi
 if [ ! -f port/cortex-m/firmware.mk ]; then
     HAVE_ARM=0
@@ -236,12 +238,28 @@ for c in $CONFIGS; do
     f=$(cfg_flags "$c")
     echo "config $c: $(cfg_what "$c")${f:+ ($f)}" >>"$NOTES"
 done
-SUM0=$(src_sum)
 
 # ---- host tools --------------------------------------------------------------
+# The yardstick and the report writer come from the source tree as it is.
 progress "[setup] host tools: fixel-ref, fixel-diff, fixel-benchplot"
-mk -j"$JOBS" B="$B" "$B/fixel-ref" "$B/fixel-diff" "$B/fixel-benchplot" >"$LOG/tools.log" 2>&1 ||
+TREE=$ROOT mk -j"$JOBS" B="$B" "$B/fixel-ref" "$B/fixel-diff" "$B/fixel-benchplot" \
+    >"$LOG/tools.log" 2>&1 ||
     die "could not build the host tools (see $LOG/tools.log): $(first_error "$LOG/tools.log")"
+
+# ---- snapshot ------------------------------------------------------------------
+# Everything measured is built from one copy of the sources taken now, so that
+# an edit during the run (someone is always working on src/) cannot give the
+# configurations different versions. cp -p keeps the times: make rebuilds in
+# $OUT/cfg-* only what changed since the last run.
+TREE=$OUT/tree
+progress "[setup] snapshot of the sources in $TREE"
+mkdir -p "$TREE" || die "cannot create $TREE"
+for d in Makefile src include sim tools port scenes; do
+    rm -rf "${TREE:?}/$d"
+    cp -pR "$d" "$TREE/$d" || die "cannot copy $d to $TREE"
+done
+SUM0=$(src_sum "$TREE")
+echo "sources: snapshot of $(git -C "$ROOT" describe --always --dirty 2>/dev/null || echo "the tree") taken at the start, checksum $(echo "$SUM0" | cut -d' ' -f1)" >>"$NOTES"
 REF=$B/fixel-ref
 DIFF=$B/fixel-diff
 PLOT=$B/fixel-benchplot
@@ -324,7 +342,7 @@ for s in $SCENES; do
     n=${s##*/}
     for sh in $SHADINGS; do
         progress "[reference] $n $sh: fixel-ref"
-        if "$REF" "scenes/$s.scene" -o "$OUT/ref/$n-$sh.ppm" --ids "$OUT/ref/$n-$sh.ids" \
+        if "$REF" "$TREE/scenes/$s.scene" -o "$OUT/ref/$n-$sh.ppm" --ids "$OUT/ref/$n-$sh.ids" \
             --shading "$sh" >"$LOG/ref-$n-$sh.log" 2>&1; then
             touch "$ST/ref-$n-$sh.ok"
         else
@@ -379,10 +397,10 @@ measure_row() {
     h=$(cfg_host "$c")
     flags=$(cfg_flags "$c")
     band=$(cfg_band "$c")
-    [ "$band" = full ] && band=$(awk '$1 == "size" { print $3; exit }' "scenes/$s.scene")
+    scene=$TREE/scenes/$s.scene
+    [ "$band" = full ] && band=$(awk '$1 == "size" { print $3; exit }' "$scene")
     sim=$OUT/cfg-$h/fixel-sim
     simids=$OUT/cfg-$h-ids/fixel-sim
-    scene=scenes/$s.scene
     host_ir='' m0='' m3='' ram='' code='' psnr='' maxe='' le1='' cov='' le2=''
     psnr_all='' maxe_all='' le1_all='' m0_ram='' fixel_code='' fw_frame=
     frame_ok=0
@@ -512,8 +530,8 @@ done
 wait
 
 # ---- results -------------------------------------------------------------------
-[ "$(src_sum)" = "$SUM0" ] ||
-    note "the sources (src/, include/fixel/, port/cortex-m/) changed while the benchmark ran: the configurations may have been built from different versions; run it again"
+[ "$(src_sum "$ROOT")" = "$SUM0" ] ||
+    note "the sources (src/, include/fixel/, port/cortex-m/) changed while the benchmark ran; the results are those of the snapshot taken at the start"
 CSV=$OUT/results.csv
 {
     echo "scene,config,shading,host_ir,m0_insn,m3_insn,ram_bytes,code_bytes,psnr_db,max_err,pct_le1,coverage_diff_pct,pct_le2,psnr_all_db,max_err_all,pct_le1_all,m0_ram_bytes,fixel_code_bytes,fw_frame_ok,band,flags"
