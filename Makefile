@@ -43,7 +43,7 @@ TEST_OBJ := $(TEST_SRC:%.c=$(B)/%.o)
 REF_SRC := $(sort $(wildcard tools/ref/*.c))
 REF_OBJ := $(REF_SRC:%.c=$(B)/%.o)
 
-PROGRAMS := $(B)/fixel-sim $(B)/fixel-meshgen $(B)/fixel-ref $(B)/fixel-diff
+PROGRAMS := $(B)/fixel-sim $(B)/fixel-meshgen $(B)/fixel-ref $(B)/fixel-diff $(B)/fixel-frametime
 
 .PHONY: all lib demo test test-unit test-asan check-softfloat install update-golden clean help
 all: $(B)/libfixel.a $(PROGRAMS)
@@ -72,6 +72,9 @@ $(B)/fixel-ref: $(REF_OBJ) $(B)/sim/png.o
 
 $(B)/fixel-diff: $(B)/tools/diff.o $(B)/sim/png.o
 	$(CC) $(ALL_CFLAGS) $^ -o $@ $(ALL_LDFLAGS) -lm
+
+$(B)/fixel-frametime: $(B)/tools/frametime.o $(SIMLIB_OBJ) $(B)/libfixel.a
+	$(CC) $(ALL_CFLAGS) $^ -o $@ $(ALL_LDFLAGS)
 
 $(B)/fixel-tests: $(TEST_OBJ) $(SIMLIB_OBJ) $(B)/libfixel.a
 	$(CC) $(ALL_CFLAGS) $^ -o $@ $(ALL_LDFLAGS) -lm

@@ -81,7 +81,7 @@ static int centre_range(int32_t lo, int32_t hi, int n, int *first, int *last)
  * its edges (Q32 in int64: edges < 2^31 each is not needed, scene edges are
  * far smaller; products are kept whole so tiny triangles keep their
  * direction), normalised to Q16.16. */
-static fx_vec3_t face_normal(fx_vec3_t a, fx_vec3_t b, fx_vec3_t c)
+fx_vec3_t fx_geometry_face_normal(fx_vec3_t a, fx_vec3_t b, fx_vec3_t c)
 {
     int64_t ux = (int64_t)b.x - a.x, uy = (int64_t)b.y - a.y, uz = (int64_t)b.z - a.z;
     int64_t vx = (int64_t)c.x - a.x, vy = (int64_t)c.y - a.y, vz = (int64_t)c.z - a.z;
@@ -141,15 +141,28 @@ static q16_16_t centroid1(q16_16_t a, q16_16_t b, q16_16_t c)
     return (q16_16_t)(a + div_round(d, 3));
 }
 
+static fx_vec3_t centroid3(const fx_vec3_t w[3])
+{
+    return fx_vec3(centroid1(w[0].x, w[1].x, w[2].x), centroid1(w[0].y, w[1].y, w[2].y),
+                   centroid1(w[0].z, w[1].z, w[2].z));
+}
+
+void fx_geometry_flat_parts(const fx_frame_t *f, const fx_object_t *obj, const fx_vec3_t w[3],
+                            uint32_t rest[3], uint32_t parts[][3])
+{
+    fx_shade_point_parts(&f->plan->shade, &f->mats[obj->material], centroid3(w),
+                         fx_geometry_face_normal(w[0], w[1], w[2]), f->plan->shadow_split, rest,
+                         parts);
+}
+
 static void flat_colour(const fx_frame_t *f, const fx_object_t *obj, const fx_vec3_t w[3],
                         uint8_t rgb[3])
 {
     fx_vec3_t centroid, n;
     fx_rgb_t c;
 
-    centroid = fx_vec3(centroid1(w[0].x, w[1].x, w[2].x), centroid1(w[0].y, w[1].y, w[2].y),
-                       centroid1(w[0].z, w[1].z, w[2].z));
-    n = face_normal(w[0], w[1], w[2]);
+    centroid = centroid3(w);
+    n = fx_geometry_face_normal(w[0], w[1], w[2]);
     c = fx_shade_point(&f->plan->shade, &f->mats[obj->material], centroid, n);
     rgb[0] = fx_channel8(c.r);
     rgb[1] = fx_channel8(c.g);
@@ -206,6 +219,22 @@ static void light_vertex(fx_frame_t *f, const fx_object_t *obj, const fx_mat4_t 
         return;
     }
     p = fx_vec3(v->attr[0], v->attr[1], v->attr[2]);
+#if FX_ENABLE_SHADOWS
+    if (f->plan->nshadow) {
+        uint32_t rest[3], parts[FX_MAX_SHADOW_LIGHTS][3];
+        fx_shade_point_parts(&f->plan->shade, &f->mats[obj->material], p, n, f->plan->shadow_split,
+                             rest, parts);
+        v->attr[3] = p.x;
+        v->attr[4] = p.y;
+        v->attr[5] = p.z;
+        for (int c = 0; c < 3; c++) {
+            v->attr[c] = (int32_t)rest[c];
+            for (int j = 0; j < f->plan->nshadow; j++)
+                v->attr[6 + 3 * j + c] = (int32_t)parts[j][c];
+        }
+        return;
+    }
+#endif
     col = fx_shade_point(&f->plan->shade, &f->mats[obj->material], p, n);
     v->attr[0] = col.r;
     v->attr[1] = col.g;

@@ -40,6 +40,27 @@ int fx_plan_init(fx_plan_t *plan, const fx_scene_t *scene, const fx_render_opts_
         plan->total_verts += mesh->nverts;
         plan->total_tris += mesh->ntris;
     }
+    if (scene->shadow_mode == FX_SHADOWS_BUFFER) {
+        int casters = 0, n = 0;
+        for (int i = 0; i < scene->nobjects; i++)
+            casters |= scene->objects[i].cast;
+        for (int li = 0; li < scene->nlights; li++)
+            n += scene->lights[li].shadow != 0;
+        if (casters && n) {
+#if !FX_ENABLE_SHADOWS
+            return -ENOTSUP;
+#else
+            if (n > FX_MAX_SHADOW_LIGHTS)
+                return -ENOTSUP;
+            for (int li = 0; li < scene->nlights; li++)
+                if (scene->lights[li].shadow) {
+                    plan->shadow_light[plan->nshadow++] = (uint8_t)li;
+                    plan->shadow_split |= 1u << li;
+                }
+            plan->shadow_size = scene->shadow_size;
+#endif
+        }
+    }
     plan->bg_rgb[0] = fx_channel8(scene->background.r);
     plan->bg_rgb[1] = fx_channel8(scene->background.g);
     plan->bg_rgb[2] = fx_channel8(scene->background.b);

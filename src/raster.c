@@ -8,6 +8,7 @@
 #include "fixel/clip.h"
 #include "fixel/pixel.h"
 #include "fixel/raster.h"
+#include "fixel/shadow.h"
 
 #define SUB_BITS FX_SUBPIXEL_BITS
 #define SUB_ONE ((int64_t)1 << SUB_BITS)
@@ -98,11 +99,15 @@ typedef struct setup {
     int nq;                     /* planes in use: Z, P and the attributes */
     plane_t pl[NQ];
     int32_t x0, y0;             /* vertex 0, sub-pixel units */
-    int sh[2];                  /* attribute group shifts: colour or position, normal */
+    int sh[FX_MAX_ATTR];        /* per attribute: its group's bit length (A = v P 2^-sh) */
     int32_t base[FX_MAX_ATTR];  /* phong: vertex 0's attribute (positions are deltas) */
     const uint8_t *rgb;
     const fx_shade_mat_t *mat;
     const fx_plan_t *plan;
+#if FX_ENABLE_SHADOWS
+    const fx_raster_shadow_t *shadow; /* NULL: the triangle takes no shadow test */
+    fx_vec3_t face_n;           /* flat and gouraud: the receiver's normal for the test */
+#endif
 #if FX_TRACK_IDS
     uint32_t *ids, id;          /* id band and this triangle's id */
     const fx_depth_t *zbase;    /* depth band start: pixel index = zb - zbase */
@@ -110,6 +115,12 @@ typedef struct setup {
 } setup_t;
 
 enum { Q_Z = 0, Q_P = 1, Q_A = 2 };
+
+#if FX_ENABLE_SHADOWS
+#define SHADOWED(st) ((st)->shadow != NULL)
+#else
+#define SHADOWED(st) 0
+#endif
 
 /* 1 / area2 as m / 2^sh (m a 32-bit mantissa from the division-free
  * fx_recip_norm: relative error < 2^-30), once per triangle. */
@@ -262,6 +273,105 @@ static FX_ALWAYS_INLINE void gouraud_span32(const setup_t *st, uint8_t *px, fx_d
     }
 }
 
+#if FX_ENABLE_SHADOWS
+/* Attribute j at the pixel: base + A 2^sh / P with r ~ 2^(60 - k) / P. */
+static inline int32_t attr_at(const setup_t *st, const int32_t *a, int j, int64_t r, int k)
+{
+    return st->base[j] + (int32_t)fx_asr64((int64_t)a[j] * r, (unsigned)(60 - st->sh[j] - k));
+}
+
+/*
+ * Spans of triangles that receive shadows: the world position is
+ * interpolated (perspective-correct) and tested against each shadow map
+ * per pixel, whatever the shading mode:
+ *   flat     colour = clamp(rest + sum_j lit_j parts_j), rest and parts of
+ *            the triangle's centroid (fx_shade_point_parts)
+ *   gouraud  the same with rest and parts interpolated from the vertices
+ *   phong    fx_shade_point_lit with each shadow light scaled by lit_j
+ * lit_j in [0, 2^16] from fx_shadow_lit. Uses the 64-bit reciprocal of the
+ * general path (a division per span, Newton steps per pixel).
+ */
+static void span_shadowed(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n, fx_format_t fmt,
+                          int64_t dx, int64_t dy, int mode)
+{
+    const fx_raster_shadow_t *sh = st->shadow;
+    const int bpp = fx_format_bpp(fmt), na = st->nq - Q_A, ns = st->plan->nshadow;
+    uint32_t z = (uint32_t)plane_at(&st->pl[Q_Z], dx, dy);
+    const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
+    int32_t a[FX_MAX_ATTR], da[FX_MAX_ATTR];
+    int64_t p = plane_at(&st->pl[Q_P], dx, dy), dp = st->pl[Q_P].step;
+    int64_t pend = p + dp * (n - 1), pmin = p < pend ? p : pend;
+    int k;
+    int64_t r;
+
+    for (int j = 0; j < na; j++) {
+        a[j] = (int32_t)plane_at(&st->pl[Q_A + j], dx, dy);
+        da[j] = st->pl[Q_A + j].step;
+    }
+    if (pmin < 1)
+        pmin = 1;
+    k = 30 - bitlen64((uint64_t)pmin);
+    if (k < 0)
+        k = 0;
+    p = (p < 1 ? 1 : p) * ((int64_t)1 << k);
+    dp *= (int64_t)1 << k;
+    r = ((int64_t)1 << 60) / p;
+
+    for (;;) {
+        fx_depth_t d = depth_of(z);
+        if (d > *zb) {
+            /* positions: flat attr 0..2, gouraud 3..5, phong 0..2 */
+            const int jp = mode == FX_SHADE_GOURAUD ? 3 : 0;
+            fx_vec3_t pos = fx_vec3(attr_at(st, a, jp, r, k), attr_at(st, a, jp + 1, r, k),
+                                    attr_at(st, a, jp + 2, r, k));
+            fx_vec3_t nrm = st->face_n;
+            uint32_t lit[FX_MAX_SHADOW_LIGHTS];
+            *zb = d;
+#if FX_TRACK_IDS
+            st->ids[zb - st->zbase] = st->id;
+#endif
+            if (mode == FX_SHADE_PHONG)
+                nrm = fx_vec3(attr_at(st, a, 3, r, k), attr_at(st, a, 4, r, k), attr_at(st, a, 5, r, k));
+            for (int j = 0; j < ns; j++)
+                lit[j] = (uint32_t)fx_shadow_lit(&sh->maps[j], pos, nrm, sh->pcf);
+            if (mode == FX_SHADE_PHONG) {
+                uint32_t lights[FX_MAX_LIGHTS];
+                fx_rgb_t c;
+                for (int li = 0; li < FX_MAX_LIGHTS; li++)
+                    lights[li] = 1u << 16;
+                for (int j = 0; j < ns; j++)
+                    lights[st->plan->shadow_light[j]] = lit[j];
+                c = fx_shade_point_lit(&st->plan->shade, st->mat, pos, nrm, lights);
+                fx_pixel_put(px, fmt, fx_channel8(c.r), fx_channel8(c.g), fx_channel8(c.b));
+            } else {
+                uint8_t ch[3];
+                for (int c = 0; c < 3; c++) {
+                    /* 255 c in Q16: rest + sum lit_j part_j; < 2^21 * 255 * 9 */
+                    int64_t v = mode == FX_SHADE_FLAT ? (int64_t)sh->rest[c] * 255
+                                                      : attr_at(st, a, c, r, k);
+                    for (int j = 0; j < ns; j++) {
+                        int64_t part = mode == FX_SHADE_FLAT ? (int64_t)sh->parts[j][c] * 255
+                                                             : attr_at(st, a, 6 + 3 * j + c, r, k);
+                        v += (part * lit[j] + (1 << 15)) >> 16;
+                    }
+                    ch[c] = channel(v > 255 * 65536 ? 255 * 65536 : (int32_t)v);
+                }
+                fx_pixel_put(px, fmt, ch[0], ch[1], ch[2]);
+            }
+        }
+        if (--n == 0)
+            break;
+        z += dz;
+        p += dp;
+        for (int j = 0; j < na; j++)
+            a[j] += da[j];
+        r = newton(newton(r, p), p);
+        px += bpp;
+        zb++;
+    }
+}
+#endif
+
 static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
                                   const fx_format_t fmt, int64_t dx, int64_t dy, const int mode)
 {
@@ -341,7 +451,7 @@ static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb
                              channel(st->base[1] + (int32_t)fx_asr64(a[1] * r, s)),
                              channel(st->base[2] + (int32_t)fx_asr64(a[2] * r, s)));
             } else {
-                const int s0 = 60 - st->sh[0] - k, s1 = 60 - st->sh[1] - k;
+                const int s0 = 60 - st->sh[0] - k, s1 = 60 - st->sh[3] - k;
                 fx_vec3_t pos = fx_vec3(st->base[0] + (int32_t)fx_asr64(a[0] * r, (unsigned)s0),
                                         st->base[1] + (int32_t)fx_asr64(a[1] * r, (unsigned)s0),
                                         st->base[2] + (int32_t)fx_asr64(a[2] * r, (unsigned)s0));
@@ -377,8 +487,7 @@ static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb
 /* Attribute group j0 .. j0+count-1: A = v * P * 2^-sh with sh the bit
  * length of the largest |v|; positions (phong) relative to vertex 0. */
 static void setup_group(setup_t *st, const fx_vert_t *const v[3], const int64_t P[3],
-                        const inv_area_t *area2,
-                        int j0, int count, int group, int relative)
+                        const inv_area_t *area2, int j0, int count, int relative)
 {
     int64_t val[3][3];
     uint64_t m = 1;
@@ -393,7 +502,8 @@ static void setup_group(setup_t *st, const fx_vert_t *const v[3], const int64_t 
         }
     }
     sh = bitlen64(m);
-    st->sh[group] = sh;
+    for (int i = 0; i < count; i++)
+        st->sh[j0 + i] = sh;
     for (int i = 0; i < count; i++) {
         /* |v| < 2^sh, P <= 2^30: |A| < 2^30; |v P| < 2^63 */
         int64_t A0 = fx_asr64(val[0][i] * P[0], (unsigned)sh);
@@ -403,15 +513,17 @@ static void setup_group(setup_t *st, const fx_vert_t *const v[3], const int64_t 
     }
 }
 
-void fx_raster_vertices(const fx_plan_t *plan, const fx_band_t *band, const fx_vert_t *v0,
-                        const fx_vert_t *v1, const fx_vert_t *v2, fx_shading_t shading,
-                        const uint8_t rgb[3], const fx_shade_mat_t *mat)
+static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_vert_t *v0,
+                       const fx_vert_t *v1, const fx_vert_t *v2, fx_shading_t shading,
+                       const uint8_t rgb[3], const fx_shade_mat_t *mat,
+                       const fx_raster_shadow_t *shadow)
 {
     const fx_vert_t *v[3] = {v0, v1, v2};
     int64_t A[3], B[3], C[3];
     edge_walk_t walk[3];
     int kind[3]; /* 1 lower bound, -1 upper bound, 0 horizontal */
     int64_t area2;
+    int swapped = 0;            /* v[1], v[2] exchanged: the face normal turns */
     inv_area_t ia;
     setup_t st;
     int32_t ymin, ymax;
@@ -427,6 +539,7 @@ void fx_raster_vertices(const fx_plan_t *plan, const fx_band_t *band, const fx_v
         v[1] = v[2];
         v[2] = t;
         area2 = -area2;
+        swapped = 1;
     }
 
     ymin = v[0]->sy < v[1]->sy ? v[0]->sy : v[1]->sy;
@@ -450,6 +563,11 @@ void fx_raster_vertices(const fx_plan_t *plan, const fx_band_t *band, const fx_v
 #endif
     st.rgb = rgb;
     st.mat = mat;
+#if FX_ENABLE_SHADOWS
+    st.shadow = shadow;
+#else
+    (void)shadow;
+#endif
     st.x0 = v[0]->sx;
     st.y0 = v[0]->sy;
     st.nq = 1;
@@ -460,7 +578,7 @@ void fx_raster_vertices(const fx_plan_t *plan, const fx_band_t *band, const fx_v
             z[i] = (int64_t)v[i]->q << 1 < Z_MIN ? Z_MIN : (int64_t)v[i]->q << 1;
         plane_init(&st.pl[Q_Z], v, &ia, z[0], z[1], z[2]);
     }
-    if (shading != FX_SHADE_FLAT) {
+    if (shading != FX_SHADE_FLAT || SHADOWED(&st)) {
         uint32_t qmax = v[0]->q > v[1]->q ? v[0]->q : v[1]->q;
         int64_t P[3];
         int up;
@@ -490,11 +608,38 @@ void fx_raster_vertices(const fx_plan_t *plan, const fx_band_t *band, const fx_v
                 for (int j = 0; j < 3; j++)
                     c[i].attr[j] = v[i]->attr[j] * 255;
             }
-            setup_group(&st, cv, P, &ia, 0, 3, 0, 1);
+            setup_group(&st, cv, P, &ia, 0, 3, 1);
             st.nq = Q_A + 3;
+#if FX_ENABLE_SHADOWS
+            if (shadow) {
+                /* rest (x255, above), world position, each light's part (x255) */
+                int ns = plan->nshadow;
+                for (int i = 0; i < 3; i++)
+                    for (int j = 0; j < 3 * ns; j++)
+                        c[i].attr[6 + j] = v[i]->attr[6 + j] * 255;
+                setup_group(&st, v, P, &ia, 3, 3, 1);
+                for (int j = 0; j < ns; j++)
+                    setup_group(&st, cv, P, &ia, 6 + 3 * j, 3, 1);
+                st.nq = Q_A + 6 + 3 * ns;
+                st.face_n = fx_geometry_face_normal(
+                    fx_vec3(v[0]->attr[3], v[0]->attr[4], v[0]->attr[5]),
+                    fx_vec3(v[1 + swapped]->attr[3], v[1 + swapped]->attr[4], v[1 + swapped]->attr[5]),
+                    fx_vec3(v[2 - swapped]->attr[3], v[2 - swapped]->attr[4], v[2 - swapped]->attr[5]));
+            }
+#endif
+        } else if (shading == FX_SHADE_FLAT) {
+            /* flat receiving shadows: only the world position */
+            setup_group(&st, v, P, &ia, 0, 3, 1);
+            st.nq = Q_A + 3;
+#if FX_ENABLE_SHADOWS
+            st.face_n = fx_geometry_face_normal(
+                fx_vec3(v[0]->attr[0], v[0]->attr[1], v[0]->attr[2]),
+                fx_vec3(v[1 + swapped]->attr[0], v[1 + swapped]->attr[1], v[1 + swapped]->attr[2]),
+                fx_vec3(v[2 - swapped]->attr[0], v[2 - swapped]->attr[1], v[2 - swapped]->attr[2]));
+#endif
         } else {
-            setup_group(&st, v, P, &ia, 0, 3, 0, 1);
-            setup_group(&st, v, P, &ia, 3, 3, 1, 0);
+            setup_group(&st, v, P, &ia, 0, 3, 1);
+            setup_group(&st, v, P, &ia, 3, 3, 0);
             st.nq = Q_A + 6;
         }
     }
@@ -556,6 +701,12 @@ void fx_raster_vertices(const fx_plan_t *plan, const fx_band_t *band, const fx_v
             fx_depth_t *zb = band->depth + off;
             int n = (int)(xr - xl + 1);
 
+#if FX_ENABLE_SHADOWS
+            if (SHADOWED(&st)) {
+                span_shadowed(&st, px, zb, n, band->format, dx, dy, shading);
+                goto next_row;
+            }
+#endif
             /* One specialised span loop per shading mode and pixel format. */
 #define SPAN(mode)                                                                         \
     (band->format == FX_FORMAT_RGB565 ? span(&st, px, zb, n, FX_FORMAT_RGB565, dx, dy, mode) \
@@ -581,6 +732,9 @@ void fx_raster_vertices(const fx_plan_t *plan, const fx_band_t *band, const fx_v
             }
 #undef SPAN
         }
+#if FX_ENABLE_SHADOWS
+    next_row:
+#endif
         for (int k = 0; k < 3; k++) {
             if (kind[k])
                 walk_step(&walk[k]);
@@ -588,6 +742,13 @@ void fx_raster_vertices(const fx_plan_t *plan, const fx_band_t *band, const fx_v
                 walk[k].f += walk[k].dq;
         }
     }
+}
+
+void fx_raster_vertices(const fx_plan_t *plan, const fx_band_t *band, const fx_vert_t *v0,
+                        const fx_vert_t *v1, const fx_vert_t *v2, fx_shading_t shading,
+                        const uint8_t rgb[3], const fx_shade_mat_t *mat)
+{
+    raster_tri(plan, band, v0, v1, v2, shading, rgb, mat, NULL);
 }
 
 void fx_raster_triangle(const fx_frame_t *f, const fx_band_t *band, const fx_tri_t *tri)
@@ -602,13 +763,29 @@ void fx_raster_triangle(const fx_frame_t *f, const fx_band_t *band, const fx_tri
 #if FX_TRACK_IDS
     ((fx_band_t *)band)->id = tri->id;
 #endif
+    const fx_raster_shadow_t *shadow = NULL;
+#if FX_ENABLE_SHADOWS
+    fx_raster_shadow_t sh;
+    if (f->plan->nshadow) {
+        sh.maps = f->maps;
+        sh.pcf = f->shadow_pcf;
+        if (shading == FX_SHADE_FLAT) {
+            /* the illumination of the whole triangle, split by shadow light */
+            fx_vec3_t w[3] = {fx_vec3(a->attr[0], a->attr[1], a->attr[2]),
+                              fx_vec3(b->attr[0], b->attr[1], b->attr[2]),
+                              fx_vec3(c->attr[0], c->attr[1], c->attr[2])};
+            fx_geometry_flat_parts(f, obj, w, sh.rest, sh.parts);
+        }
+        shadow = &sh;
+    }
+#endif
     if (tri->flags & FX_TRI_CLIP) {
         fx_vert_t poly[FX_CLIP_MAX_VERTS];
-        int n = fx_clip_triangle(f->plan, a, b, c, fx_attr_count(shading), poly);
+        int n = fx_clip_triangle(f->plan, a, b, c, fx_attr_count(shading, f->plan->nshadow), poly);
         for (int i = 1; i + 1 < n; i++)
-            fx_raster_vertices(f->plan, band, &poly[0], &poly[i], &poly[i + 1], shading,
-                               tri->flat_rgb, mat);
+            raster_tri(f->plan, band, &poly[0], &poly[i], &poly[i + 1], shading, tri->flat_rgb, mat,
+                       shadow);
         return;
     }
-    fx_raster_vertices(f->plan, band, a, b, c, shading, tri->flat_rgb, mat);
+    raster_tri(f->plan, band, a, b, c, shading, tri->flat_rgb, mat, shadow);
 }

@@ -9,20 +9,34 @@
 #include "fixel/pixel.h"
 #include "fixel/plan.h"
 #include "fixel/raster.h"
+#include "fixel/shadow.h"
 
 static size_t align8(size_t n) { return (n + 7u) & ~(size_t)7u; }
 
 void fx_render_opts_default(fx_render_opts_t *opts)
 {
     opts->shading_override = -1;
+    opts->shadow_pcf = 0;
 }
 
 /* Workspace: plan | geometry | band heads. Band heads are sized for
  * one-line bands, the most any band height needs. */
+static size_t shadow_work_size(const fx_plan_t *plan)
+{
+#if FX_ENABLE_SHADOWS
+    return (size_t)plan->nshadow *
+           (align8(sizeof(fx_shadow_map_t)) + align8(fx_shadow_texel_bytes(plan->shadow_size)));
+#else
+    (void)plan;
+    return 0;
+#endif
+}
+
+/* Workspace: plan | geometry | band heads | shadow maps and texels. */
 static size_t work_size(const fx_scene_t *scene, const fx_plan_t *plan)
 {
     return align8(sizeof(fx_plan_t)) + align8(fx_geometry_work_size(scene, plan)) +
-           align8(fx_bins_work_size(scene->height, 1));
+           align8(fx_bins_work_size(scene->height, 1)) + shadow_work_size(plan);
 }
 
 size_t fx_render_work_size(const fx_scene_t *scene)
@@ -76,7 +90,24 @@ int fx_render(const fx_scene_t *scene, const fx_render_opts_t *opts, void *work,
         return rc;
     w += align8(fx_geometry_work_size(scene, plan));
     heads = (uint32_t *)(void *)w;
+    w += align8(fx_bins_work_size(scene->height, 1));
     fx_bins_build(&bins, &frame, heads, scene->height, t->band_lines);
+#if FX_ENABLE_SHADOWS
+    if (plan->nshadow) {
+        /* The shadow pass: one depth map per shadow light, before the bands. */
+        fx_shadow_map_t *maps = (fx_shadow_map_t *)(void *)w;
+        w += (size_t)plan->nshadow * align8(sizeof(fx_shadow_map_t));
+        for (int i = 0; i < plan->nshadow; i++) {
+            rc = fx_shadow_build(&maps[i], scene, plan->shadow_light[i], (uint16_t *)(void *)w,
+                                 plan->shadow_size);
+            if (rc < 0)
+                return rc;
+            w += align8(fx_shadow_texel_bytes(plan->shadow_size));
+        }
+        frame.maps = maps;
+        frame.shadow_pcf = opts->shadow_pcf;
+    }
+#endif
 
     band.width = scene->width;
     band.format = t->format;

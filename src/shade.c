@@ -715,17 +715,26 @@ static inline uint32_t scale_f(uint32_t x, uint32_t fm, int fs)
     return shift_round_sat(umul16(x, fm), fs - 2);
 }
 
-fx_rgb_t fx_shade_point(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat,
-                        fx_vec3_t p, fx_vec3_t n)
+/* The model's sum. acc gets the ambient term and every light's terms,
+ * light li's scaled by lit[li] / 2^16 when lit is given; the lights whose
+ * bit is set in `split` go to parts[j] instead (j counting those lights in
+ * order, unscaled, unclamped). */
+static void shade_sum(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat, fx_vec3_t p,
+                      fx_vec3_t n, const uint32_t *lit, unsigned split, uint32_t acc[3],
+                      uint32_t parts[][3])
 {
-    uint32_t acc[3];
     shade_v3_t m, v, nn;
     int32_t m15[3];
     int spec = mat->has_specular;
     int phong = frame->specular_model == FX_SPECULAR_PHONG;
     int m_fine = 0, v_fine = 0;
-    fx_rgb_t out;
+    int npart = 0;
 
+    for (int li = 0; li < frame->nlights; li++)
+        if (split >> li & 1u) {
+            parts[npart][0] = parts[npart][1] = parts[npart][2] = 0;
+            npart++;
+        }
     acc[0] = (uint32_t)mat->ambient.r;
     acc[1] = (uint32_t)mat->ambient.g;
     acc[2] = (uint32_t)mat->ambient.b;
@@ -753,8 +762,11 @@ fx_rgb_t fx_shade_point(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat
     for (int i = 0; i < 3; i++)
         m15[i] = q30_to_q15(m.c[i]);
 
-    for (int li = 0; li < frame->nlights; li++) {
+    for (int li = 0, part = -1; li < frame->nlights; li++) {
         const fx_shade_light_t *L = &frame->lights[li];
+        uint32_t t[3], *dst = acc;
+        if (split >> li & 1u)
+            dst = parts[++part];
         const fx_rgb_t *kd = &mat->diffuse[li], *ks = &mat->specular[li];
         shade_v3_t s;
         shade_len_t sl;
@@ -895,21 +907,50 @@ fx_rgb_t fx_shade_point(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat
         }
         if (a16 < (1u << 16) && b16 < (1u << 16)) {
             /* the rounding of I * rho (2^-17) times a term below 1 */
-            acc[0] += term_mul((uint32_t)kd->r, a16) + term_mul((uint32_t)ks->r, b16);
-            acc[1] += term_mul((uint32_t)kd->g, a16) + term_mul((uint32_t)ks->g, b16);
-            acc[2] += term_mul((uint32_t)kd->b, a16) + term_mul((uint32_t)ks->b, b16);
+            t[0] = term_mul((uint32_t)kd->r, a16) + term_mul((uint32_t)ks->r, b16);
+            t[1] = term_mul((uint32_t)kd->g, a16) + term_mul((uint32_t)ks->g, b16);
+            t[2] = term_mul((uint32_t)kd->b, a16) + term_mul((uint32_t)ks->b, b16);
         } else {
             /* F (s.m) or F spec above 1 (F up to 2^16) would amplify the
              * rounding of I * rho: multiply by I and rho separately */
-            acc[0] += term_mul2(L->id.r, mat->rho_d.r, a16) + term_mul2(L->is.r, mat->rho_s.r, b16);
-            acc[1] += term_mul2(L->id.g, mat->rho_d.g, a16) + term_mul2(L->is.g, mat->rho_s.g, b16);
-            acc[2] += term_mul2(L->id.b, mat->rho_d.b, a16) + term_mul2(L->is.b, mat->rho_s.b, b16);
+            t[0] = term_mul2(L->id.r, mat->rho_d.r, a16) + term_mul2(L->is.r, mat->rho_s.r, b16);
+            t[1] = term_mul2(L->id.g, mat->rho_d.g, a16) + term_mul2(L->is.g, mat->rho_s.g, b16);
+            t[2] = term_mul2(L->id.b, mat->rho_d.b, a16) + term_mul2(L->is.b, mat->rho_s.b, b16);
         }
+        if (lit && dst == acc && lit[li] < (1u << 16)) {
+            /* a term < 2^18 times a fraction <= 2^16 */
+            for (int i = 0; i < 3; i++)
+                t[i] = (uint32_t)(((uint64_t)t[i] * lit[li] + (1u << 15)) >> 16);
+        }
+        dst[0] += t[0];
+        dst[1] += t[1];
+        dst[2] += t[2];
     }
-done:
+done:;
+}
+
+fx_rgb_t fx_shade_point_lit(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat, fx_vec3_t p,
+                            fx_vec3_t n, const uint32_t *lit)
+{
+    uint32_t acc[3];
+    fx_rgb_t out;
+
+    shade_sum(frame, mat, p, n, lit, 0, acc, NULL);
     /* ambient <= 2^16 plus <= 8 lights of two terms <= 2^17 each: < 2^21 */
     out.r = acc[0] > (uint32_t)Q16_ONE ? Q16_ONE : (q16_16_t)acc[0];
     out.g = acc[1] > (uint32_t)Q16_ONE ? Q16_ONE : (q16_16_t)acc[1];
     out.b = acc[2] > (uint32_t)Q16_ONE ? Q16_ONE : (q16_16_t)acc[2];
     return out;
+}
+
+fx_rgb_t fx_shade_point(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat, fx_vec3_t p,
+                        fx_vec3_t n)
+{
+    return fx_shade_point_lit(frame, mat, p, n, NULL);
+}
+
+void fx_shade_point_parts(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat, fx_vec3_t p,
+                          fx_vec3_t n, unsigned split, uint32_t rest[3], uint32_t parts[][3])
+{
+    shade_sum(frame, mat, p, n, NULL, split, rest, parts);
 }

@@ -8,18 +8,27 @@
  *   tangents:  x / z = x * r * 2^(k - 33) with r = fx_recip_norm(z 2^k) < 2^32
  *              and |x| <= 2^31: |x r| < 2^63.
  *   scales:    m < 2^24 times |x| < 2^39 (clamped where not evident) < 2^63.
- *   raster:    sub-texel coordinates clamped to [-N, 2N] * 2^6, |X| <= 2^16;
- *              depth Q8 <= 2^24; plane numerators < 2^43; the exact depth
- *              numerator z0 * area + nx * dx + ny * dy < 3 * 2^59.
- *   lookup:    normal in light space |n| < 2^16, G <= 2^27, t <= 2^16:
- *              numerators < 2^59; gradients clamped to 2^24 (Q8).
+ *   raster:    sub-texel coordinates clamped to [-N, 2N] * 2^4, |X| <= 2^14;
+ *              depth Q4 <= 2^20; plane numerators nx, ny < 2^36; the depth
+ *              numerator nx dx + ny dy < 2^52 (32 bits for small triangles).
+ *   lookup:    normal in light space |n| < 2^16, G <= 2^27, t <= 2^14:
+ *              numerators < 2^57; gradients clamped to 2^24 (Q8).
+ *
+ * PRODUCTS: every wide product in the per-point path is an exact
+ * 32 x 32 -> 64 (umul64, smul64, sumul64) or 64 x 32 (mul64x32); ARMv6-M
+ * has no long multiply and the compiler's int64 multiply calls a 64 x 64
+ * routine (~46 instructions and the call on a Cortex-M0), these are 24..31
+ * (measured in QEMU). Results are identical on every target. Divisions: none per lookup (table
+ * reciprocals); per caster triangle 9 (32-bit when the operands fit),
+ * none per texel or row.
  */
 #include <errno.h>
 #include <string.h>
 
 #include "fixel/shadow.h"
 
-#define SUB_BITS 6                      /* rasterizer sub-texel bits */
+#define SUB_BITS 4                      /* rasterizer sub-texel bits */
+#define ZQ 4                            /* rasterizer depth fraction bits */
 #define SUB_ONE ((int64_t)1 << SUB_BITS)
 #define SUB_HALF ((int64_t)1 << (SUB_BITS - 1))
 #define Q30 ((int64_t)1 << 30)
@@ -31,8 +40,8 @@
 #define NEAR_RATIO 256                  /* fallback near plane zf / 256 */
 #define SAT39 ((int64_t)1 << 38)        /* clamp for scale_apply inputs */
 
-_Static_assert(FX_SHADOW_MAX_SIZE * 3 * (1 << SUB_BITS) <= (1 << 17),
-               "raster coordinate budget: |X| <= 2^16 after clamping to [-N, 2N]");
+_Static_assert(FX_SHADOW_MAX_SIZE * 3 * (1 << SUB_BITS) <= (1 << 15),
+               "raster coordinate budget: |X| <= 2^14 after clamping to [-N, 2N]");
 
 /* ------------------------------------------------------------------ */
 /* Integer helpers                                                     */
@@ -53,15 +62,116 @@ static inline int64_t clamp64(int64_t v, int64_t lo, int64_t hi)
 }
 
 static inline uint64_t abs64(int64_t v) { return v < 0 ? 0u - (uint64_t)v : (uint64_t)v; }
+static inline uint32_t abs32(int32_t v) { return v < 0 ? 0u - (uint32_t)v : (uint32_t)v; }
 
-/* floor(n / d), d > 0 */
-static int64_t floor_div(int64_t n, int64_t d)
+/* 1: products from 16-bit halves (targets without a 32 x 32 -> 64
+ * multiply: ARMv6-M, ARMv8-M Baseline); FX_SHADOW_MUL_HALVES=1 forces it
+ * elsewhere (the tests run both ways: the results are identical). */
+#ifdef FX_SHADOW_MUL_HALVES
+#define MUL_HALVES FX_SHADOW_MUL_HALVES
+#elif defined(__ARM_ARCH_6M__) || defined(__ARM_ARCH_8M_BASE__)
+#define MUL_HALVES 1
+#else
+#define MUL_HALVES 0
+#endif
+
+/* The int64 of a two's-complement bit pattern. C leaves the conversion of
+ * an out-of-range unsigned value implementation-defined; GCC and Clang
+ * define it modulo 2^64 (the one place this file relies on it). */
+static inline int64_t u2s64(uint64_t u) { return (int64_t)u; }
+
+/* a * b exactly. ARMv6-M: four 16 x 16 MULS on 32-bit words with the
+ * carries by hand (~20 instructions; the library's 64 x 64 multiply is
+ * ~46 plus the call, and 64-bit C arithmetic on the halves ~40). */
+static inline uint64_t umul64(uint32_t a, uint32_t b)
 {
-    int64_t q = n / d;
-    if (n % d != 0 && n < 0)
-        q--;
+#if MUL_HALVES
+    uint32_t al = a & 0xFFFFu, ah = a >> 16, bl = b & 0xFFFFu, bh = b >> 16;
+    uint32_t lo = al * bl, m1 = ah * bl, m2 = al * bh, hi = ah * bh;
+    uint32_t mid = m1 + m2, lo2;
+    if (mid < m1)
+        hi += 0x10000u; /* the middle sum's carry, worth 2^48 */
+    lo2 = lo + (mid << 16);
+    hi += (mid >> 16) + (lo2 < lo);
+    return (uint64_t)hi << 32 | lo2;
+#else
+    return (uint64_t)a * b;
+#endif
+}
+
+/* a * b exactly: the unsigned product of the bit patterns, whose high word
+ * is corrected by b for a < 0 and by a for b < 0 (mod 2^32). */
+static inline int64_t smul64(int32_t a, int32_t b)
+{
+#if MUL_HALVES
+    uint64_t p = umul64((uint32_t)a, (uint32_t)b);
+    uint32_t hi = (uint32_t)(p >> 32) - (a < 0 ? (uint32_t)b : 0u) - (b < 0 ? (uint32_t)a : 0u);
+    return u2s64((uint64_t)hi << 32 | (uint32_t)p);
+#else
+    return (int64_t)a * b;
+#endif
+}
+
+/* a * b for a signed a and an unsigned b < 2^32, exactly (|a b| < 2^63) */
+static inline int64_t sumul64(int32_t a, uint32_t b)
+{
+#if MUL_HALVES
+    uint64_t p = umul64((uint32_t)a, b);
+    uint32_t hi = (uint32_t)(p >> 32) - (a < 0 ? b : 0u);
+    return u2s64((uint64_t)hi << 32 | (uint32_t)p);
+#else
+    return (int64_t)a * (int64_t)b;
+#endif
+}
+
+/* x * y exactly for |x y| < 2^63 */
+static inline int64_t mul64s32(int64_t x, int32_t y);
+
+/* x * m exactly for |x m| < 2^63, m < 2^32: x = xh 2^32 + xl with xl
+ * unsigned, so x m = xl m + xh m 2^32, the second term's word mod 2^32. */
+static inline int64_t mul64x32(int64_t x, uint32_t m)
+{
+#if MUL_HALVES
+    uint64_t p = umul64((uint32_t)(uint64_t)x, m);
+    uint32_t hi = (uint32_t)(p >> 32) + (uint32_t)((uint64_t)x >> 32) * m;
+    return u2s64((uint64_t)hi << 32 | (uint32_t)p);
+#else
+    return x * (int64_t)m;
+#endif
+}
+
+static inline int64_t mul64s32(int64_t x, int32_t y)
+{
+    int64_t p = mul64x32(x, abs32(y));
+    return y < 0 ? -p : p;
+}
+
+/* floor(n / d) and n - d floor(n / d) in [0, d), d > 0; one 32-bit
+ * division when both fit (a Cortex-M0 divides 32 bits in ~150
+ * instructions, 64 bits in ~500). */
+static int64_t floor_divmod(int64_t n, int64_t d, int64_t *rem)
+{
+    int64_t q, r;
+    if (n >= INT32_MIN && n <= INT32_MAX && d <= INT32_MAX) {
+        int32_t n32 = (int32_t)n, d32 = (int32_t)d, q32 = n32 / d32, r32 = n32 % d32;
+        if (r32 < 0) {
+            q32--;
+            r32 += d32;
+        }
+        q = q32, r = r32;
+    } else {
+        q = n / d, r = n % d;
+        if (r < 0) {
+            q--;
+            r += d;
+        }
+    }
+    if (rem)
+        *rem = r;
     return q;
 }
+
+static int64_t floor_div(int64_t n, int64_t d) { return floor_divmod(n, d, NULL); }
 
 /* num / den as m * 2^-s, m in [2^23, 2^24) (floor), s >= 0; num, den > 0.
  * Values >= 2^24 saturate to 2^24 - 1 (the fit's minimum spans keep every
@@ -93,7 +203,7 @@ static fx_shadow_scale_t scale_make(uint64_t num, uint64_t den)
 /* round(x * value), |x| < 2^39: |x m| < 2^63 */
 static inline int64_t scale_apply(int64_t x, fx_shadow_scale_t sc)
 {
-    int64_t p = x * (int64_t)sc.m;
+    int64_t p = mul64x32(x, sc.m);
     return sc.s ? rsh_round(p, sc.s) : p;
 }
 
@@ -129,7 +239,7 @@ static inline uint32_t recip_of(int32_t z, unsigned *k)
 /* x / z in Q2.30 from recip_of(z): x 2^30 / z = x r 2^(k - 33); k <= 31. */
 static inline int64_t ratio30(int32_t x, uint32_t r, unsigned k)
 {
-    return rsh_round((int64_t)x * (int64_t)r, 33u - k);
+    return rsh_round(sumul64(x, r), 33u - k);
 }
 
 /* Unit vector in Q2.30 of a non-zero int64 vector: scaled so that its
@@ -187,18 +297,50 @@ static void basis(const int32_t f[3], q2_30_t rot[3][3])
     rot[1][2] = (int32_t)rsh_round((int64_t)r[0] * f[1] - (int64_t)r[1] * f[0], 30);
 }
 
-/* v = rot (p - eye), Q16.16, saturated */
+/* v = rot (p - eye), Q16.16, saturated; exactly round(sum / 2^30) of the
+ * exact sum. Written for 32-bit MULS: with r = rh 2^16 + rl and
+ * d = dh 2^16 + dl (rl, dl the unsigned low halves; |rh| <= 2^14,
+ * |dh| <= 2^15), sum + 2^29 = HH 2^32 + MID 2^16 + LL + 2^29 where
+ * HH = sum rh dh (|.| < 2^31), MID = sum rh dl + rl dh (each < 2^31, summed
+ * in 64 bits) and LL = sum rl dl (exact as a sum of high and low halves),
+ * so the result is 4 HH + floor((MID + floor(LL / 2^16) + 2^13) / 2^14). */
+#if MUL_HALVES
+static inline int32_t view_row(const q2_30_t r[3], const int32_t dh[3], const uint32_t dl[3])
+{
+    int32_t h0 = fx_asr32(r[0], 16), h1 = fx_asr32(r[1], 16), h2 = fx_asr32(r[2], 16);
+    uint32_t l0 = (uint32_t)r[0] & 0xFFFFu, l1 = (uint32_t)r[1] & 0xFFFFu, l2 = (uint32_t)r[2] & 0xFFFFu;
+    uint32_t x0 = l0 * dl[0], x1 = l1 * dl[1], x2 = l2 * dl[2];
+    int32_t hh = h0 * dh[0] + h1 * dh[1] + h2 * dh[2];
+    int64_t mid = (int64_t)(h0 * (int32_t)dl[0]) + (int32_t)l0 * dh[0];
+    mid += (int64_t)(h1 * (int32_t)dl[1]) + (int32_t)l1 * dh[1];
+    mid += (int64_t)(h2 * (int32_t)dl[2]) + (int32_t)l2 * dh[2];
+    mid += 8192 + (x0 >> 16) + (x1 >> 16) + (x2 >> 16) +
+           (((x0 & 0xFFFFu) + (x1 & 0xFFFFu) + (x2 & 0xFFFFu)) >> 16);
+    return sat32((int64_t)hh * 4 + fx_asr64(mid, 14));
+}
+
+static void to_view(const fx_shadow_map_t *sm, fx_vec3_t p, int32_t v[3])
+{
+    int32_t d0 = sat32((int64_t)p.x - sm->eye.x), d1 = sat32((int64_t)p.y - sm->eye.y);
+    int32_t d2 = sat32((int64_t)p.z - sm->eye.z);
+    const int32_t dh[3] = {fx_asr32(d0, 16), fx_asr32(d1, 16), fx_asr32(d2, 16)};
+    const uint32_t dl[3] = {(uint32_t)d0 & 0xFFFFu, (uint32_t)d1 & 0xFFFFu, (uint32_t)d2 & 0xFFFFu};
+    v[0] = view_row(sm->rot[0], dh, dl);
+    v[1] = view_row(sm->rot[1], dh, dl);
+    v[2] = view_row(sm->rot[2], dh, dl);
+}
+#else
+/* With a long multiply: the same exact sum, rounded once (identical). */
 static void to_view(const fx_shadow_map_t *sm, fx_vec3_t p, int32_t v[3])
 {
     const int32_t d[3] = {sat32((int64_t)p.x - sm->eye.x), sat32((int64_t)p.y - sm->eye.y),
                           sat32((int64_t)p.z - sm->eye.z)};
-    for (int j = 0; j < 3; j++) {
-        /* each product < 2^61, the sum < 1.5 * 2^62 */
-        int64_t acc = (int64_t)sm->rot[j][0] * d[0] + (int64_t)sm->rot[j][1] * d[1] +
-                      (int64_t)sm->rot[j][2] * d[2];
-        v[j] = sat32(rsh_round(acc, 30));
-    }
+    for (int j = 0; j < 3; j++) /* each product < 2^61, the sum < 1.5 * 2^62 */
+        v[j] = sat32(rsh_round(smul64(sm->rot[j][0], d[0]) + smul64(sm->rot[j][1], d[1]) +
+                                   smul64(sm->rot[j][2], d[2]),
+                               30));
 }
+#endif
 
 /* A view point in map space. */
 typedef struct mpt {
@@ -235,11 +377,11 @@ static void to_map(const fx_shadow_map_t *sm, const int32_t v[3], mpt_t *o)
 
 typedef struct rvert {
     int32_t x, y;   /* sub-texel units, 2^-SUB_BITS texel */
-    int32_t z;      /* depth, LSB Q8, [0, 0xFFFE * 256] */
+    int32_t z;      /* depth, LSB Q4 (ZQ), [0, 0xFFFE * 16] */
 } rvert_t;
 
 /* floor(m / d) kept as quotient f and remainder r in [0, d), stepped by
- * a constant numerator increment. */
+ * a constant numerator increment (forward or back). */
 typedef struct walk {
     int64_t f, r, d, dq, dr;
 } walk_t;
@@ -247,10 +389,8 @@ typedef struct walk {
 static void walk_init(walk_t *w, int64_t m, int64_t d, int64_t step)
 {
     w->d = d;
-    w->f = floor_div(m, d);
-    w->r = m - w->f * d;
-    w->dq = floor_div(step, d);
-    w->dr = step - w->dq * d;
+    w->f = floor_divmod(m, d, &w->r);
+    w->dq = floor_divmod(step, d, &w->dr);
 }
 
 static inline void walk_step(walk_t *w)
@@ -263,6 +403,16 @@ static inline void walk_step(walk_t *w)
     }
 }
 
+static inline void walk_back(walk_t *w)
+{
+    w->f -= w->dq;
+    w->r -= w->dr;
+    if (w->r < 0) {
+        w->f--;
+        w->r += w->d;
+    }
+}
+
 /*
  * Depth of one triangle into the map, nearest wins. Either winding.
  * Texel (i, j) is sampled at X = i S + S/2, Y = j S + S/2 (S = 2^SUB_BITS).
@@ -271,21 +421,23 @@ static inline void walk_step(walk_t *w)
  * the edge from a to b, E = A X + B Y + C with A = a.y - b.y, B = b.x - a.x,
  * is positive inside; a sample with E == 0 is inside only on a left edge
  * (A > 0) or a top edge (A == 0, B > 0). The depth at a sample is the exact
- * plane value z0 + (nx dx + ny dy) / area, walked as quotient + remainder
- * (no rounding drift, inside the vertices' range by convexity), rounded to
- * the nearest LSB.
+ * plane value z0 + (nx dx + ny dy) / area (+ 1/2 LSB, then floor: rounded),
+ * its fraction kept as quotient + remainder and stepped texel by texel and
+ * row by row (no rounding drift, inside the vertices' range by convexity).
+ * Divisions: two per edge and three for the depth, per triangle; 32-bit
+ * ones for triangles of a few texels.
  */
 static void raster_tri(uint16_t *tex, int n, const rvert_t *p0, const rvert_t *p1,
                        const rvert_t *p2)
 {
     const rvert_t *v[3] = {p0, p1, p2};
-    int64_t area, nx, ny, ymin, ymax, r0, r1;
-    walk_t ew[3];
-    int kind[3];
+    int64_t area, nx, ny, ymin, ymax, r0, r1, xs = -1;
+    walk_t ew[3], zrow, zx;
+    int kind[3], started = 0;
     int64_t hk[3], hstep[3];
 
-    area = ((int64_t)v[1]->x - v[0]->x) * ((int64_t)v[2]->y - v[0]->y) -
-           ((int64_t)v[2]->x - v[0]->x) * ((int64_t)v[1]->y - v[0]->y);
+    /* |dX|, |dY| < 2^17: products < 2^34 */
+    area = smul64(v[1]->x - v[0]->x, v[2]->y - v[0]->y) - smul64(v[2]->x - v[0]->x, v[1]->y - v[0]->y);
     if (area == 0)
         return;
     if (area < 0) {
@@ -308,33 +460,33 @@ static void raster_tri(uint16_t *tex, int n, const rvert_t *p0, const rvert_t *p
         return;
 
     {
-        /* |dz| < 2^24, |dx|, |dy| < 2^17: each product < 2^41 */
-        int64_t dz1 = (int64_t)v[1]->z - v[0]->z, dz2 = (int64_t)v[2]->z - v[0]->z;
-        int64_t dx1 = (int64_t)v[1]->x - v[0]->x, dy1 = (int64_t)v[1]->y - v[0]->y;
-        int64_t dx2 = (int64_t)v[2]->x - v[0]->x, dy2 = (int64_t)v[2]->y - v[0]->y;
-        nx = dz1 * dy2 - dz2 * dy1;
-        ny = dz2 * dx1 - dz1 * dx2;
+        /* |dz| < 2^20, |dx|, |dy| < 2^15: each product < 2^35 */
+        int32_t dz1 = v[1]->z - v[0]->z, dz2 = v[2]->z - v[0]->z;
+        int32_t dx1 = v[1]->x - v[0]->x, dy1 = v[1]->y - v[0]->y;
+        int32_t dx2 = v[2]->x - v[0]->x, dy2 = v[2]->y - v[0]->y;
+        nx = smul64(dz1, dy2) - smul64(dz2, dy1);
+        ny = smul64(dz2, dx1) - smul64(dz1, dx2);
     }
 
     for (int k = 0; k < 3; k++) {
         static const uint8_t next[3] = {1, 2, 0}, prev[3] = {2, 0, 1};
         const rvert_t *a = v[next[k]], *b = v[prev[k]];
-        int64_t A = (int64_t)a->y - b->y, B = (int64_t)b->x - a->x;
-        int64_t C = -(A * a->x + B * a->y);
+        int32_t A = a->y - b->y, B = b->x - a->x; /* |.| < 2^15 */
         int64_t bias = (A > 0 || (A == 0 && B > 0)) ? 0 : 1;
-        int64_t yc = r0 * SUB_ONE + SUB_HALF;
-        /* inside: A S i >= R with R = bias - A S/2 - B Yc - C; per row R -= B S */
-        int64_t R = bias - A * SUB_HALF - B * yc - C;
+        int32_t yc = (int32_t)r0 * (int32_t)SUB_ONE + (int32_t)SUB_HALF;
+        /* inside: A S i >= R, R = bias - A S/2 - B Yc - C = bias + A (a.x - S/2)
+         * + B (a.y - Yc) (< 2^31); per row R -= B S */
+        int64_t R = bias + smul64(A, a->x - (int32_t)SUB_HALF) + smul64(B, a->y - yc);
         if (A > 0) {
             kind[k] = 1; /* i >= ceil(R / (A S)) */
-            walk_init(&ew[k], R + A * SUB_ONE - 1, A * SUB_ONE, -B * SUB_ONE);
+            walk_init(&ew[k], R + (int64_t)A * SUB_ONE - 1, (int64_t)A * SUB_ONE, -(int64_t)B * SUB_ONE);
         } else if (A < 0) {
             kind[k] = -1; /* i <= floor(-R / (-A S)) */
-            walk_init(&ew[k], -R, -A * SUB_ONE, B * SUB_ONE);
+            walk_init(&ew[k], -R, -(int64_t)A * SUB_ONE, (int64_t)B * SUB_ONE);
         } else {
             kind[k] = 0; /* the row is inside when R <= 0 */
             hk[k] = R;
-            hstep[k] = -B * SUB_ONE;
+            hstep[k] = -(int64_t)B * SUB_ONE;
         }
     }
 
@@ -353,21 +505,42 @@ static void raster_tri(uint16_t *tex, int n, const rvert_t *p0, const rvert_t *p
             }
         }
         if (ok && xl <= xr) {
-            /* (z0 + 1/2 LSB) area + nx dx + ny dy, each term < 2^59 */
-            int64_t dx = xl * SUB_ONE + SUB_HALF - v[0]->x;
-            int64_t dy = j * SUB_ONE + SUB_HALF - v[0]->y;
-            int64_t m = ((int64_t)v[0]->z + 128) * area + nx * dx + ny * dy;
             uint16_t *row = tex + (size_t)j * (size_t)n;
-            walk_t zw;
-            walk_init(&zw, m, area, nx * SUB_ONE);
+            if (!started) {
+                /* nx dx + ny dy at (xl, j): nx, ny < 2^36, dx, dy < 2^15 */
+                int32_t dx = (int32_t)xl * (int32_t)SUB_ONE + (int32_t)SUB_HALF - v[0]->x;
+                int32_t dy = (int32_t)j * (int32_t)SUB_ONE + (int32_t)SUB_HALF - v[0]->y;
+                int64_t m = mul64s32(nx, dx) + mul64s32(ny, dy);
+                walk_init(&zrow, m, area, ny * SUB_ONE);
+                zrow.f += v[0]->z + (1 << (ZQ - 1)); /* z0 + 1/2 LSB */
+                walk_init(&zx, 0, area, nx * SUB_ONE); /* the x step */
+                xs = xl;
+                started = 1;
+            } else {
+                walk_step(&zrow); /* next row, same column xs */
+            }
+            /* move the row start from column xs to xl */
+            for (; xs < xl; xs++) {
+                zrow.f += zx.dq, zrow.r += zx.dr;
+                if (zrow.r >= area)
+                    zrow.f++, zrow.r -= area;
+            }
+            for (; xs > xl; xs--) {
+                zrow.f -= zx.dq, zrow.r -= zx.dr;
+                if (zrow.r < 0)
+                    zrow.f--, zrow.r += area;
+            }
+            zx.f = zrow.f, zx.r = zrow.r;
             for (int64_t i = xl;; i++) {
-                uint16_t d = (uint16_t)(zw.f >> 8); /* in [0, 0xFFFE] by convexity */
+                uint16_t d = (uint16_t)(zx.f >> ZQ); /* in [0, 0xFFFE] by convexity */
                 if (d < row[i])
                     row[i] = d;
                 if (i == xr)
                     break;
-                walk_step(&zw);
+                walk_step(&zx);
             }
+        } else if (started) {
+            walk_step(&zrow); /* keep the row walker on its row */
         }
         for (int k = 0; k < 3; k++) {
             if (kind[k])
@@ -387,7 +560,7 @@ static rvert_t raster_vert(const fx_shadow_map_t *sm, const int32_t v[3])
     to_map(sm, v, &m);
     o.x = (int32_t)clamp64(rsh_round(m.t[0], 16 - SUB_BITS), lo, hi);
     o.y = (int32_t)clamp64(rsh_round(m.t[1], 16 - SUB_BITS), lo, hi);
-    o.z = (int32_t)clamp64(rsh_round(m.d, 8), 0, (int64_t)0xFFFE * 256);
+    o.z = (int32_t)clamp64(rsh_round(m.d, 16 - ZQ), 0, (int64_t)0xFFFE << ZQ);
     return o;
 }
 
@@ -494,15 +667,50 @@ size_t fx_shadow_texel_bytes(int n)
     return (size_t)n * (size_t)n * sizeof(uint16_t);
 }
 
-static fx_vec3_t world_vertex(const fx_mat4_t *m, fx_vec3_t p)
+/* Object space -> light view space for one object, v = C p + T with
+ * C = rot (R S) and T = rot (t - eye), composed once per object (9 exact
+ * products per vertex instead of 12 + 9). Rows in block floating point:
+ * C_jk exact in Q46 (|rot| <= 2^30, |M| < 2^31: sums < 1.5 * 2^62), rounded
+ * to mantissas |c| <= 2^30 with F_j <= 30 fraction bits; T_j in
+ * Q(F_j + 16) from |t - eye| saturated to 2^31. A vertex is then
+ * round(sum c p / 2^F + T / 2^F), both halved first (each < 1.5 * 2^62),
+ * within 1 LSB of the Q16.16 world vertex rotated exactly. */
+typedef struct oview {
+    int32_t c[3][3];
+    int64_t t[3];
+    unsigned f[3];
+} oview_t;
+
+static void oview_init(oview_t *ov, const q2_30_t rot[3][3], fx_vec3_t eye, const fx_object_t *o)
 {
-    fx_vec4_t w = fx_mat4_apply(m, p);
-    return fx_vec3(w.x, w.y, w.z);
+    fx_mat4_t M;
+    const int32_t e[3] = {eye.x, eye.y, eye.z};
+    fx_mat4_object(&M, o->scale, o->rotate_deg, o->translate);
+    for (int j = 0; j < 3; j++) {
+        int64_t C[3], T = 0;
+        uint64_t mx = 1;
+        unsigned sh;
+        for (int k = 0; k < 3; k++) {
+            C[k] = smul64(rot[j][0], M.m[0][k]) + smul64(rot[j][1], M.m[1][k]) + smul64(rot[j][2], M.m[2][k]);
+            mx = abs64(C[k]) > mx ? abs64(C[k]) : mx;
+        }
+        sh = (unsigned)bitlen64(mx);
+        sh = sh > 46 ? sh - 30 : 16;
+        for (int k = 0; k < 3; k++)
+            ov->c[j][k] = (int32_t)rsh_round(C[k], sh);
+        for (int i = 0; i < 3; i++)
+            T += smul64(rot[j][i], sat32((int64_t)M.m[i][3] - e[i]));
+        ov->t[j] = sh > 16 ? rsh_round(T, sh - 16) : T;
+        ov->f[j] = 46 - sh;
+    }
 }
 
-static void object_matrix(const fx_object_t *o, fx_mat4_t *m)
+static void oview_apply(const oview_t *ov, fx_vec3_t p, int32_t v[3])
 {
-    fx_mat4_object(m, o->scale, o->rotate_deg, o->translate);
+    for (int j = 0; j < 3; j++) {
+        int64_t acc = smul64(ov->c[j][0], p.x) + smul64(ov->c[j][1], p.y) + smul64(ov->c[j][2], p.z);
+        v[j] = sat32(rsh_round(fx_asr64(acc, 1) + fx_asr64(ov->t[j], 1), ov->f[j] - 1));
+    }
 }
 
 /* Pad [lo, hi] to at least `min` and by one texel of n on each side. */
@@ -523,7 +731,7 @@ int fx_shadow_build(fx_shadow_map_t *sm, const fx_scene_t *scene, int light, uin
                     int n)
 {
     const fx_light_t *L;
-    fx_mat4_t M;
+    oview_t ov;
     int64_t bmin[3] = {INT64_MAX, INT64_MAX, INT64_MAX}, bmax[3] = {INT64_MIN, INT64_MIN, INT64_MIN};
     int64_t vmin[3] = {INT64_MAX, INT64_MAX, INT64_MAX}, vmax[3] = {INT64_MIN, INT64_MIN, INT64_MIN};
     int64_t umin[2] = {INT64_MAX, INT64_MAX}, umax[2] = {INT64_MIN, INT64_MIN};
@@ -546,13 +754,14 @@ int fx_shadow_build(fx_shadow_map_t *sm, const fx_scene_t *scene, int light, uin
     for (int o = 0; o < scene->nobjects; o++) {
         const fx_object_t *obj = &scene->objects[o];
         const fx_mesh_t *mesh = &scene->meshes[obj->mesh];
+        static const q2_30_t ident[3][3] = {{1 << 30, 0, 0}, {0, 1 << 30, 0}, {0, 0, 1 << 30}};
         if (!obj->cast)
             continue;
         casters++;
-        object_matrix(obj, &M);
+        oview_init(&ov, ident, fx_vec3(0, 0, 0), obj);
         for (uint32_t i = 0; i < mesh->nverts; i++) {
-            fx_vec3_t w = world_vertex(&M, mesh->pos[i]);
-            const int32_t c[3] = {w.x, w.y, w.z};
+            int32_t c[3];
+            oview_apply(&ov, mesh->pos[i], c);
             for (int a = 0; a < 3; a++) {
                 bmin[a] = c[a] < bmin[a] ? c[a] : bmin[a];
                 bmax[a] = c[a] > bmax[a] ? c[a] : bmax[a];
@@ -589,10 +798,10 @@ int fx_shadow_build(fx_shadow_map_t *sm, const fx_scene_t *scene, int light, uin
         const fx_mesh_t *mesh = &scene->meshes[obj->mesh];
         if (!obj->cast)
             continue;
-        object_matrix(obj, &M);
+        oview_init(&ov, sm->rot, sm->eye, obj);
         for (uint32_t i = 0; i < mesh->nverts; i++) {
             int32_t v[3];
-            to_view(sm, world_vertex(&M, mesh->pos[i]), v);
+            oview_apply(&ov, mesh->pos[i], v);
             for (int a = 0; a < 3; a++) {
                 vmin[a] = v[a] < vmin[a] ? v[a] : vmin[a];
                 vmax[a] = v[a] > vmax[a] ? v[a] : vmax[a];
@@ -696,7 +905,7 @@ int fx_shadow_build(fx_shadow_map_t *sm, const fx_scene_t *scene, int light, uin
         } else {
             /* d'(z) b = 65279 zf zn / ((zf - zn) z^2) b = kz 2^30 (b / zn) t^2 */
             int64_t x = (b << 30) / sm->zn;
-            sm->bias_q16 = clamp64(scale_apply(x < SAT39 ? x : SAT39, sm->kz), 0, (int64_t)1 << 47);
+            sm->bias_q16 = clamp64(scale_apply(x < SAT39 ? x : SAT39, sm->kz), 0, ((int64_t)1 << 46) - 1);
             sm->bias_per_t2 = 1;
         }
     }
@@ -712,12 +921,12 @@ int fx_shadow_build(fx_shadow_map_t *sm, const fx_scene_t *scene, int light, uin
         const fx_mesh_t *mesh = &scene->meshes[obj->mesh];
         if (!obj->cast)
             continue;
-        object_matrix(obj, &M);
+        oview_init(&ov, sm->rot, sm->eye, obj);
         for (uint32_t t = 0; t < mesh->ntris; t++) {
             int32_t tv[3][3];
             int front = 1;
             for (int c = 0; c < 3; c++) {
-                to_view(sm, world_vertex(&M, mesh->pos[mesh->tris[3 * (size_t)t + c]]), tv[c]);
+                oview_apply(&ov, mesh->pos[mesh->tris[3 * (size_t)t + c]], tv[c]);
                 front &= tv[c][2] > 0;
             }
             if (!sm->clipped && !sm->ortho && !front)
@@ -758,9 +967,12 @@ static int64_t rdiv_apply(const rdiv_t *q, int64_t num)
     if (un >= q->d << 24)
         return num < 0 ? -GRAD_MAX : GRAD_MAX;
     un = q->sh >= 0 ? un << q->sh : un >> -q->sh;
-    g = ((un >> 25) * q->r) >> 38;
+    g = umul64((uint32_t)(un >> 25), q->r) >> 38;
     return num < 0 ? -(int64_t)g : (int64_t)g;
 }
+
+/* A caller-tunable Q8 factor, clamped to 0..2^16 (256 texels / slope). */
+static inline uint32_t tune(int32_t v) { return v < 0 ? 0u : v > 65536 ? 65536u : (uint32_t)v; }
 
 /* The texel (i, j), FX_SHADOW_EMPTY outside the map. */
 static inline uint16_t texel_at(const fx_shadow_map_t *sm, int64_t i, int64_t j)
@@ -819,9 +1031,12 @@ q16_16_t fx_shadow_lit(const fx_shadow_map_t *sm, fx_vec3_t p, fx_vec3_t n, int 
                              14);
         if (sm->ortho)
             den = -(int64_t)nv[2];
-        else /* -e / z = -(n_x u + n_y w + n_z), in n * 2^16; |u|, |w| < 2^32.1 */
-            den = -(fx_asr64((int64_t)nv[0] * m.a[0] + (int64_t)nv[1] * m.a[1], 14) +
-                    (int64_t)nv[2] * 65536);
+        else /* -e / z = -(n_x u + n_y w + n_z), in n * 2^14; |u|, |w| < 4.3:
+              * Q2.28 fits 32 bits, products < 2^47 */
+            den = -(fx_asr64(smul64(nv[0], (int32_t)fx_asr64(m.a[0], 2)) +
+                                 smul64(nv[1], (int32_t)fx_asr64(m.a[1], 2)),
+                             14) +
+                    (int64_t)nv[2] * 16384);
         if (den <= 0)
             return 0; /* the surface faces away from the light */
     }
@@ -849,38 +1064,48 @@ q16_16_t fx_shadow_lit(const fx_shadow_map_t *sm, fx_vec3_t p, fx_vec3_t n, int 
         return Q16_ONE; /* no caster there: no need for the receiver plane */
 
     if (den > 0) {
-        /* G <= 2^27, |nv| < 2^16, s <= 2^16: < 2^59 */
+        /* G <= 2^27, |nv| < 2^16, zn / v.z in Q14 (<= 2^14, den in n 2^14
+         * too): |nv t| < 2^30, numerators < 2^57 */
         rdiv_t q = rdiv_init(den);
-        int64_t f = sm->ortho ? 1 : s;
-        gx = rdiv_apply(&q, (int64_t)sm->g[0] * nv[0] * f);
-        gy = rdiv_apply(&q, -(int64_t)sm->g[1] * nv[1] * f);
+        int32_t t14 = fx_asr32(m.t30, 16);
+        gx = rdiv_apply(&q, smul64(sm->g[0], sm->ortho ? nv[0] : nv[0] * t14));
+        gy = rdiv_apply(&q, -smul64(sm->g[1], sm->ortho ? nv[1] : nv[1] * t14));
     }
     B = sm->bias_q16;
     if (sm->bias_per_t2) {
-        int64_t t15 = m.t30 >> 15; /* <= 2^15 */
-        B = ((B >> 15) * (t15 * t15)) >> 15; /* B <= 2^47: < 2^62 */
+        uint32_t t15 = (uint32_t)m.t30 >> 15; /* <= 2^15 */
+        /* B clamped to [0, 2^46): (B >> 15) t^2 < 2^61 */
+        B = clamp64(B, 0, ((int64_t)1 << 46) - 1);
+        B = (int64_t)(umul64((uint32_t)(B >> 15), t15 * t15) >> 15);
     }
-    B += (int64_t)sm->slope_q8 * (int64_t)(abs64(gx) + abs64(gy));
+    /* slope (clamped to 0..2^16) times |g| <= 2^25: < 2^41 */
+    B += (int64_t)umul64(tune(sm->slope_q8), (uint32_t)(abs64(gx) + abs64(gy)));
     /* normal tolerance: tan(error) * (G_x + G_y) * s, the depth a plane
-     * tilted by that error gains over one texel; < 2^8 * 2^28 * 2^16 */
-    B += fx_asr64((int64_t)sm->normal_q8 * ((int64_t)sm->g[0] + sm->g[1]) * s, 16);
+     * tilted by that error gains over one texel; tol < 2^16 * 2^28, then
+     * (tol >> 16) * s < 2^44 */
+    {
+        uint64_t tol = umul64(tune(sm->normal_q8), (uint32_t)sm->g[0] + (uint32_t)sm->g[1]);
+        B += sm->ortho ? (int64_t)tol : (int64_t)(umul64((uint32_t)(tol >> 16), (uint32_t)s));
+    }
 
     {
-        int64_t lit[2][2] = {{0, 0}, {0, 0}};
+        uint32_t lit[2][2] = {{0, 0}, {0, 0}};
         for (int dj = 0; dj < nt; dj++)
             for (int di = 0; di < nt; di++) {
                 /* texel centre - t, Q16 texels -> Q8: in [-256, 256];
                  * |g| <= 2^24: the extrapolation is < 2^33 */
                 int64_t ex = fx_asr64((i0 + di) * 65536 + 32768 - m.t[0], 8);
                 int64_t ey = fx_asr64((j0 + dj) * 65536 + 32768 - m.t[1], 8);
-                lit[dj][di] = texel_lit(tex[dj][di], m.d + gx * ex + gy * ey, B);
+                lit[dj][di] = texel_lit(tex[dj][di],
+                                        m.d + smul64((int32_t)gx, (int32_t)ex) + smul64((int32_t)gy, (int32_t)ey), B);
             }
         if (nt == 1)
             return lit[0][0] ? Q16_ONE : 0;
         {
-            int64_t top = lit[0][0] * (65536 - wx) + lit[0][1] * wx;
-            int64_t bot = lit[1][0] * (65536 - wx) + lit[1][1] * wx;
-            return (q16_16_t)((top * (65536 - wy) + bot * wy) >> 16);
+            /* lit in {0, 1}, weights <= 2^16: top, bot <= 2^16, the sum <= 2^32 */
+            uint32_t top = lit[0][0] * (uint32_t)(65536 - wx) + lit[0][1] * (uint32_t)wx;
+            uint32_t bot = lit[1][0] * (uint32_t)(65536 - wx) + lit[1][1] * (uint32_t)wx;
+            return (q16_16_t)((umul64(top, (uint32_t)(65536 - wy)) + umul64(bot, (uint32_t)wy)) >> 16);
         }
     }
 }

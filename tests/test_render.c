@@ -390,3 +390,146 @@ FX_TEST(render_flush_error_stops_frame)
     CHECK_EQ(tu_render(&s, -1, 10, FX_FORMAT_RGB888, img, &info), -EIO);
     CHECK_EQ(info.bands, 2);
 }
+
+#if FX_ENABLE_SHADOWS
+/* Shadow buffer scene: a 0.5 x 0.5 caster quad at y = 1 over a ground quad
+ * at y = 0, a directional light travelling along (1, -1, 0): the shadow is
+ * the caster moved by +1 in x. The camera looks straight down from y = 5
+ * (up = -z), so image x follows world x: with fov 60 the ground's half-width
+ * in view is 5 tan 30 = 2.887, and world x = +-1 lands on pixels
+ * 20.5 +- 20.5 / 2.887 = 13.4 and 27.6 of a 41-pixel row.
+ * Ground: rho_a = rho_d = 1, I_a = 0.2, I_d = 0.6, s.m = cos 45:
+ * lit 0.2 + 0.6 * 0.7071 = 0.6243 -> 159; in shadow 0.2 -> 51. */
+static void shadow_scene(fx_scene_t *s, tu_quad_mesh_t *q, fx_material_t m[2], fx_object_t o[2],
+                         int n)
+{
+    tu_scene(s, 41, 41, 0);
+    s->camera.eye = tu_vec(0, 5, 0);
+    s->camera.target = tu_vec(0, 0, 0);
+    s->camera.up = tu_vec(0, 0, -1);
+    s->ambient = tu_rgb(0.2, 0.2, 0.2);
+    tu_quad(q, 1.0);
+    m[0] = mat_plain(1, 1, 0);
+    m[1] = mat_plain(0, 0, 0); /* the caster: black */
+    o[0] = object_default();
+    o[0].scale = tu_vec(3, 3, 1);
+    o[0].rotate_deg = tu_vec(-90, 0, 0); /* normal +z -> +y */
+    o[0].cast = 0;
+    o[1] = o[0];
+    o[1].scale = tu_vec(0.25, 0.25, 1);
+    o[1].translate = tu_vec(0, 1, 0);
+    o[1].material = 1;
+    o[1].cast = 1;
+    s->meshes = &q->mesh, s->nmeshes = 1;
+    s->materials = m, s->nmaterials = 2;
+    s->objects = o, s->nobjects = 2;
+    s->nlights = 1;
+    memset(&s->lights[0], 0, sizeof s->lights[0]);
+    s->lights[0].type = FX_LIGHT_DIRECTIONAL;
+    s->lights[0].dir = tu_vec(1, -1, 0);
+    s->lights[0].diffuse = tu_rgb(0.6, 0.6, 0.6);
+    s->lights[0].kc = Q16_ONE;
+    s->lights[0].shadow = 1;
+    s->shadow_mode = FX_SHADOWS_BUFFER;
+    s->shadow_size = n;
+}
+
+FX_TEST(render_shadow_buffer_lands_by_hand)
+{
+    fx_scene_t s;
+    tu_quad_mesh_t q;
+    fx_material_t m[2];
+    fx_object_t o[2];
+    shadow_scene(&s, &q, m, o, 64);
+    for (int mode = 0; mode < 3; mode++) {
+        if (!tu_mode_enabled(mode))
+            continue;
+        CHECK_EQ(tu_render(&s, mode, 7, FX_FORMAT_RGB888, img, NULL), 0);
+        CHECK_MSG(img[3 * (20 * 41 + 28)] == 51, "mode %d: under the shadow %d, want 51", mode,
+                  img[3 * (20 * 41 + 28)]);
+        CHECK_MSG(img[3 * (20 * 41 + 13)] == 159, "mode %d: mirror side %d, want 159", mode,
+                  img[3 * (20 * 41 + 13)]);
+        CHECK_EQ(img[3 * (20 * 41 + 20)], 0);   /* the caster itself */
+        CHECK_EQ(img[3 * (20 * 41 + 36)], 159); /* far from it */
+        CHECK_EQ(img[3 * (5 * 41 + 28)], 159);  /* beside the shadow in z */
+    }
+    /* without the shadow statement the same pixel is lit */
+    s.shadow_mode = FX_SHADOWS_NONE;
+    CHECK_EQ(tu_render(&s, -1, 7, FX_FORMAT_RGB888, img, NULL), 0);
+    CHECK_EQ(img[3 * (20 * 41 + 28)], 159);
+}
+
+/* A lit plane with nothing above it, the light 80 degrees from its normal
+ * (the hard case for acne), the plane itself the only caster: not one
+ * shadowed pixel, at every map size. Lit: 0.2 + 0.6 cos 80 = 0.3042 -> 78. */
+FX_TEST(render_shadow_no_acne_on_lit_plane)
+{
+    fx_scene_t s;
+    tu_quad_mesh_t q;
+    fx_material_t m[2];
+    fx_object_t o[2];
+    static const int sizes[] = {8, 16, 64, 256};
+    shadow_scene(&s, &q, m, o, 64);
+    s.nobjects = 1;
+    o[0].cast = 1;
+    s.lights[0].dir = tu_vec(0.984807753, -0.173648178, 0); /* 80 degrees from the normal */
+    for (size_t i = 0; i < sizeof sizes / sizeof sizes[0]; i++)
+        for (int mode = 0; mode < 3; mode++) {
+            if (!tu_mode_enabled(mode))
+                continue;
+            s.shadow_size = sizes[i];
+            CHECK_EQ(tu_render(&s, mode, 41, FX_FORMAT_RGB888, img, NULL), 0);
+            CHECK_MSG(count_rgb(img, 41 * 41, 78, 78, 78) == 41 * 41, "N %d mode %d: %d of %d lit",
+                      sizes[i], mode, count_rgb(img, 41 * 41, 78, 78, 78), 41 * 41);
+        }
+}
+
+FX_TEST(render_shadow_identical_for_every_band_height)
+{
+    fx_scene_t s;
+    tu_quad_mesh_t q;
+    fx_material_t m[2];
+    fx_object_t o[2];
+    static const int bands[] = {1, 7, 16, 41};
+    shadow_scene(&s, &q, m, o, 32);
+    for (int mode = 0; mode < 3; mode++) {
+        if (!tu_mode_enabled(mode))
+            continue;
+        CHECK_EQ(tu_render(&s, mode, 41, FX_FORMAT_RGB888, img, NULL), 0);
+        for (size_t i = 0; i < sizeof bands / sizeof bands[0]; i++) {
+            CHECK_EQ(tu_render(&s, mode, bands[i], FX_FORMAT_RGB888, img2, NULL), 0);
+            CHECK_MSG(memcmp(img, img2, 41 * 41 * 3) == 0, "mode %d band %d differs", mode, bands[i]);
+        }
+    }
+}
+
+/* More shadow lights than the build honours: refused, not drawn wrong. */
+FX_TEST(render_shadow_too_many_lights)
+{
+    fx_scene_t s;
+    tu_quad_mesh_t q;
+    fx_material_t m[2];
+    fx_object_t o[2];
+    shadow_scene(&s, &q, m, o, 32);
+    for (int i = 1; i <= FX_MAX_SHADOW_LIGHTS && i < FX_MAX_LIGHTS; i++)
+        s.lights[s.nlights++] = s.lights[0];
+    if (s.nlights > FX_MAX_SHADOW_LIGHTS) {
+        static uint64_t work[16384];
+        static uint8_t line[41 * 8 * 3];
+        static fx_depth_t z[41 * 8];
+        fx_render_opts_t opts;
+        fx_target_t t;
+        memset(&t, 0, sizeof t);
+        t.line_buf = line;
+        t.depth_buf = z;
+        t.band_lines = 8;
+        t.format = FX_FORMAT_RGB888;
+        t.flush = flush_nothing;
+        fx_render_opts_default(&opts);
+        CHECK_EQ(fx_render_work_size(&s), 0);
+        CHECK_EQ(fx_render(&s, &opts, work, sizeof work, &t), -ENOTSUP);
+    }
+    s.nlights = 1;
+    CHECK_EQ(tu_render(&s, -1, 8, FX_FORMAT_RGB888, img, NULL), 0);
+}
+#endif

@@ -33,6 +33,18 @@
 #define FX_PERSPECTIVE 1
 #endif
 
+/* Shadow buffers (`shadows buffer N`): 1 = compiled in, 0 = removed
+ * (fx_render then refuses such a scene with -ENOTSUP). FX_MAX_SHADOW_LIGHTS: lights flagged `shadow` a
+ * frame can honour, 1..8; each costs 12 bytes per vertex of Gouraud
+ * objects' vertex record (all vertices: 4 * (6 + 3 * this) bytes of
+ * attributes) and N * N * 2 bytes of workspace for its map. */
+#ifndef FX_ENABLE_SHADOWS
+#define FX_ENABLE_SHADOWS 1
+#endif
+#ifndef FX_MAX_SHADOW_LIGHTS
+#define FX_MAX_SHADOW_LIGHTS 2
+#endif
+
 /* Triangle IDs per pixel, for measuring coverage against a reference:
  * 1 = the target carries an id band (4 bytes per pixel of the band) that
  * receives 1 + the global triangle index of each pixel written (0 where
@@ -69,6 +81,9 @@
 #endif
 #if FX_MAX_LIGHTS < 1 || FX_MAX_LIGHTS > 8
 #error "FX_MAX_LIGHTS must be 1..8"
+#endif
+#if FX_MAX_SHADOW_LIGHTS < 1 || FX_MAX_SHADOW_LIGHTS > FX_MAX_LIGHTS
+#error "FX_MAX_SHADOW_LIGHTS must be 1..FX_MAX_LIGHTS"
 #endif
 #if FX_DEPTH_BITS != 16 && FX_DEPTH_BITS != 32
 #error "FX_DEPTH_BITS must be 16 or 32"

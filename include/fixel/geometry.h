@@ -19,10 +19,18 @@
 #include "fixel/plan.h"
 
 /* Attributes carried per vertex: attr[0..2] = world position (Q16.16)
- * after the transform; once lit, gouraud replaces it by the colour (Q16,
- * [0, 1]) and phong adds attr[3..5] = world normal (Q16.16, unit at the
- * mesh vertices). */
+ * after the transform; once lit,
+ *   gouraud:          attr[0..2] = colour (Q16, [0, 1]);
+ *   gouraud, shadows: attr[0..2] = colour of the ambient term and the lights
+ *                     that cast no shadow, attr[3..5] = world position,
+ *                     attr[6 + 3j ..] = terms of shadow light j (Q16, unclamped);
+ *   phong:            attr[3..5] = world normal (Q16.16, unit at the mesh vertices);
+ *   flat:             the world position only (the shadow test needs it). */
+#if FX_ENABLE_SHADOWS
+#define FX_MAX_ATTR (6 + 3 * FX_MAX_SHADOW_LIGHTS)
+#else
 #define FX_MAX_ATTR 6
+#endif
 
 typedef struct fx_vert {
     q16_16_t cx, cy, cw;        /* clip space */
@@ -59,6 +67,10 @@ typedef struct fx_frame {
     fx_tri_t *tris;
     uint32_t ntris;
     fx_shade_mat_t *mats;       /* one per scene material */
+#if FX_ENABLE_SHADOWS
+    const struct fx_shadow_map *maps; /* plan->nshadow maps, in light order */
+    int shadow_pcf;             /* 2 x 2 percentage-closer filter */
+#endif
 } fx_frame_t;
 
 /* Bytes of workspace the geometry of this plan needs (vertices, triangles,
@@ -70,11 +82,25 @@ size_t fx_geometry_work_size(const fx_scene_t *scene, const fx_plan_t *plan);
 int fx_geometry_run(fx_frame_t *frame, const fx_scene_t *scene, const fx_plan_t *plan, void *work,
                     size_t work_size);
 
-/* Number of attributes a shading mode interpolates. */
-static inline int fx_attr_count(fx_shading_t s)
+/* Number of attributes a shading mode interpolates with nshadow shadow maps. */
+static inline int fx_attr_count(fx_shading_t s, int nshadow)
 {
-    return s == FX_SHADE_PHONG ? 6 : s == FX_SHADE_GOURAUD ? 3 : 0;
+    if (s == FX_SHADE_PHONG)
+        return 6;
+    if (s == FX_SHADE_GOURAUD)
+        return nshadow ? 6 + 3 * nshadow : 3;
+    return nshadow ? 3 : 0;
 }
+
+/* Flat shading with shadows: the illumination at the triangle's centroid
+ * with its geometric normal, split into the terms of the shadow lights
+ * and the rest (fx_shade_point_parts). */
+void fx_geometry_flat_parts(const fx_frame_t *f, const fx_object_t *obj, const fx_vec3_t w[3],
+                            uint32_t rest[3], uint32_t parts[][3]);
+
+/* Unit geometric normal of a world-space triangle (exact cross product of
+ * its edges, normalised); zero for a degenerate one. */
+fx_vec3_t fx_geometry_face_normal(fx_vec3_t a, fx_vec3_t b, fx_vec3_t c);
 
 /* Project a clip-space vertex with w >= near: fills sx, sy, q. */
 void fx_geometry_project(const fx_plan_t *plan, fx_vert_t *v);

@@ -35,6 +35,14 @@ typedef struct fx_band {
 #endif
 } fx_band_t;
 
+/* What a triangle receiving shadows needs (fixel/shadow.h maps). */
+typedef struct fx_raster_shadow {
+    const struct fx_shadow_map *maps;   /* plan->nshadow */
+    int pcf;
+    uint32_t rest[3];                   /* flat: the centroid's colour without the shadow lights */
+    uint32_t parts[FX_MAX_SHADOW_LIGHTS][3]; /* flat: each shadow light's terms */
+} fx_raster_shadow_t;
+
 /* Draw the part of a recorded triangle that falls in the band. */
 void fx_raster_triangle(const fx_frame_t *frame, const fx_band_t *band, const fx_tri_t *tri);
 

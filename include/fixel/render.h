@@ -51,6 +51,7 @@ typedef struct fx_target {
 
 typedef struct fx_render_opts {
     int shading_override;   /* -1: each object's own; else an fx_shading_t for all */
+    int shadow_pcf;         /* 1: 2 x 2 percentage-closer filter on shadow buffers (default 0) */
 } fx_render_opts_t;
 
 void fx_render_opts_default(fx_render_opts_t *opts);
@@ -59,7 +60,9 @@ void fx_render_opts_default(fx_render_opts_t *opts);
 size_t fx_render_work_size(const fx_scene_t *scene);
 
 /* Render one frame. Returns 0, -EINVAL for a bad scene/target/options,
- * -ENOMEM when work_size is too small, or the flush callback's negative value. */
+ * -ENOMEM when work_size is too small, -ENOTSUP for a scene with more lights
+ * flagged `shadow` than FX_MAX_SHADOW_LIGHTS (or shadow buffers compiled
+ * out), or the flush callback's negative value. */
 int fx_render(const fx_scene_t *scene, const fx_render_opts_t *opts, void *work, size_t work_size,
               const fx_target_t *target);
 

@@ -68,6 +68,19 @@ void fx_shade_material_init(fx_shade_mat_t *mat, const fx_shade_frame_t *frame,
 fx_rgb_t fx_shade_point(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat,
                         fx_vec3_t p, fx_vec3_t n);
 
+/* The same with light li's diffuse and specular terms scaled by
+ * lit[li] / 2^16 (lit[li] in [0, 2^16]: the share of the light that
+ * reaches p past the shadow casters); lit == NULL: all lit. */
+fx_rgb_t fx_shade_point_lit(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat,
+                            fx_vec3_t p, fx_vec3_t n, const uint32_t *lit);
+
+/* The sum split for shadows: rest = ambient + the terms of the lights whose
+ * bit is clear in `split`; parts[j] = the terms of the j-th light whose bit
+ * is set. All unclamped, Q16 (each below 2^21); the colour of a point where
+ * light j is lit by a fraction f_j is clamp(rest + sum f_j parts[j]). */
+void fx_shade_point_parts(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat, fx_vec3_t p,
+                          fx_vec3_t n, unsigned split, uint32_t rest[3], uint32_t parts[][3]);
+
 /* An 8-bit channel from a Q16 intensity in [0, Q16_ONE]: round(255 c). */
 static inline uint8_t fx_channel8(q16_16_t c)
 {

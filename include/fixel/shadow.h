@@ -46,11 +46,14 @@
  *   min d of the caster surfaces at its centre; 0xFFFF = no caster there.
  *   Rasterizer: every caster triangle, front and back faces alike (no
  *   culling: open meshes such as a single quad cast too; the nearer face
- *   wins). Vertices snapped to 1/256 texel; top-left fill rule (a centre on
- *   an edge belongs to the triangle on a top or left edge only), so a
- *   shared edge is covered once; depth interpolated as a plane (Q32 per
- *   texel step, int64), rounded to the nearest LSB, clamped to the
- *   triangle's own depth range (slivers), nearest wins.
+ *   wins). Vertices snapped to 1/16 texel, depth to 1/16 LSB; top-left fill
+ *   rule (a centre on an edge belongs to the triangle on a top or left edge
+ *   only), so a shared edge is covered once; span ends walked exactly
+ *   (quotient + remainder); the depth at a texel centre is the exact plane
+ *   value (a rational walked the same way, no drift, never outside the
+ *   vertices' range), rounded to the nearest LSB; nearest wins. Objects are
+ *   transformed by fx_mat4_object composed with the light rotation once per
+ *   object (within 1 LSB of Q16.16 of the rotated world vertex).
  *
  * THE TEST (fx_shadow_lit), with p the receiver point, n its normal:
  *   1. Outside the map (laterally, behind the light, or nearer to the light
@@ -81,8 +84,8 @@
  *      Derivation of the defaults: what the receiver plane does not cancel
  *      is the stored depth's rounding (0.5 LSB), the receiver's (0.5 LSB) and
  *      the rasterizer's (exact plane, rounded once): C = 2 LSB; the vertex
- *      snap (1/128 texel of slope) and quantised tangents scale with g:
- *      1/8 texel of slope; a normal that is not the surface's (interpolated
+ *      snap (up to 1/32 texel along each axis, so 1/16 texel of slope) scales
+ *      with g: 1/8 texel of slope; a normal that is not the surface's (interpolated
  *      across facets, up to half the facet angle) tilts the extrapolated
  *      plane: over <= 1 texel it errs by tan(error) G s, covered up to
  *      7 degrees. Peter-panning is at most B in depth, i.e. about 1/8 texel
@@ -98,7 +101,36 @@
  *   rot Q2.30; eye Q16.16; a0, a1: Q16.16 (ortho) / Q2.30 (perspective);
  *   k: texel Q16 per unit of a, as m * 2^-s (24-bit m); depth scale kz: LSB
  *   Q16 per Q16.16 world unit (ortho) / per Q2.30 unit of 1 - zn/v.z;
- *   G: LSB Q8 per texel; bias_q16: LSB Q16; slope: texel Q8.
+ *   G: LSB Q8 per texel; bias_q16: LSB Q16; slope_q8: texel Q8; normal_q8:
+ *   slope Q8 (both clamped to 0..65536 where used).
+ *
+ * COST (instructions per call; the 720-triangle UV sphere, N = 64; QEMU
+ * -icount for Cortex-M, callgrind for the host; all builds bit-identical)
+ *                              Cortex-M0 -O2   Cortex-M3 -O2   x86-64 -O2
+ *   fx_shadow_lit  ortho           1994             891            684
+ *     (caster       ortho pcf      2646            1143            846
+ *      texel)       persp          2380            1028            796
+ *                   persp pcf      3032            1280            958
+ *   fx_shadow_lit  ortho           1244             601            436
+ *     (empty texel) persp          1598             730            540
+ *   fx_shadow_build ortho         5.93 M          2.27 M         1.78 M
+ *                   persp         6.60 M          2.57 M         2.00 M
+ *   On the M0 a lookup is the world -> light transform (9 exact 32 x 32
+ *   products, ~480), tangents and scales (~280 ortho, ~550 persp) and the
+ *   receiver plane (~550, one table reciprocal); a build is ~1000 (ortho)
+ *   to ~1300 (persp) per triangle corner (object -> light view ~640, then
+ *   the projection) and ~4200 per triangle set-up and fill (9 divisions of
+ *   ~150: the exact edge and depth walkers).
+ *   Flash (Cortex-M0 -Os): 11.4 KB, 10.8 KB without PCF. RAM: the texels
+ *   (2 N^2 bytes) and sizeof(fx_shadow_map_t) (~200 bytes) per map, ~300
+ *   bytes of stack in fx_shadow_build.
+ *
+ * INTEGRATION: per frame, fx_shadow_build per shadow light before the first
+ * band (the texels are read-only afterwards); per shaded point, the world
+ * position and the normal as the shading sees it (facing the side being
+ * shaded: flipped toward the viewer for a two-sided surface), the pcf flag;
+ * the result scales that light's diffuse and specular terms. Results are
+ * identical on every target (no floating point, exact products).
  *
  * LIMITS: points and casters within 32767 world units of `eye` (view
  * coordinates saturate); lateral spans >= 2^-6 world units (ortho) or 2^-20
@@ -209,14 +241,16 @@ size_t fx_shadow_texel_bytes(int n);
  * lit); -EINVAL for NULL arguments, an invalid scene, a light index out of
  * range or a light not flagged `shadow`, n outside 8..512 (sm is then an
  * empty map too). Cost: 3 vertex transforms per caster triangle plus 2 per
- * caster vertex, and the texels covered; no division per texel. */
+ * caster vertex, 9 divisions per triangle (32-bit for small triangles), the
+ * texels covered; no division per texel or row. */
 int fx_shadow_build(fx_shadow_map_t *sm, const fx_scene_t *scene, int light, uint16_t *texels,
                     int n);
 
 /* Fraction of the map's light reaching world point p with normal n, Q16:
  * 65536 lit, 0 in shadow (see THE TEST). pcf != 0 selects the 2 x 2
- * percentage-closer filter (when FX_SHADOW_PCF). No division (one or two
- * table reciprocals), ~16 64-bit products. */
+ * percentage-closer filter (when FX_SHADOW_PCF). No division: one table
+ * reciprocal (ortho) or two (perspective) from fx_recip_norm. A NULL or
+ * empty map answers 65536. */
 q16_16_t fx_shadow_lit(const fx_shadow_map_t *sm, fx_vec3_t p, fx_vec3_t n, int pcf);
 
 #endif /* FIXEL_SHADOW_H */

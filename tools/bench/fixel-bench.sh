@@ -3,7 +3,7 @@
 # benchmark scene x configuration x shading mode (make bench).
 #
 #   build/fixel-bench [--quick] [--scenes "peer/sphere dense"] [--configs "default sub8"]
-#                     [--jobs N] [--out DIR]
+#                     [--jobs N] [--out DIR] [--dry-run]
 #
 # Run from the top of the fixel source tree. For each row it measures
 #   host_ir      instructions of fx_render on the host: valgrind callgrind with
@@ -99,7 +99,9 @@ scene, and print the targets.
                      (default: $ALL_SCENES)
   --configs "LIST"   configurations (default: $ALL_CONFIGS)
   --jobs N, -j N     parallel builds and measurements (default 2)
-  --out DIR          output directory (default \$B/bench, B=build)
+  --out DIR          output directory (default \$B/bench, B=build); cleaned
+                     at the start, so it must be new, empty or an earlier run's
+  --dry-run          check the arguments, print what would run, stop
   --help             this text
 EOF
 }
@@ -121,9 +123,11 @@ SCENES=$ALL_SCENES
 CONFIGS=$ALL_CONFIGS
 OUT=
 QUICK=0
+DRY=0
 while [ $# -gt 0 ]; do
     case $1 in
     --help | -h) usage; exit 0 ;;
+    --dry-run) DRY=1 ;;
     --quick) QUICK=1; SCENES=$QUICK_SCENES; CONFIGS=$QUICK_CONFIGS ;;
     --scenes | --configs | --jobs | -j | --out)
         [ $# -ge 2 ] && [ -n "$2" ] || usage_die "$1 needs a value"
@@ -154,7 +158,31 @@ done
 ROOT=$(pwd -P)
 abs() { case $1 in /*) echo "$1" ;; *) echo "$ROOT/$1" ;; esac; }
 B=$(abs "$B")
+OUT_GIVEN=${OUT:+1}
 OUT=$(abs "${OUT:-$B/bench}")
+while :; do case $OUT in ?*/) OUT=${OUT%/} ;; *) break ;; esac; done
+# $OUT is cleaned at the start of a run and gets a copy of the sources: it
+# must be a directory of its own, outside the sources, and an existing one
+# must be empty or carry the mark of an earlier run (the default $B/bench of
+# a run from before the mark is taken as it is).
+case $OUT/ in
+// | "$ROOT"/ | "$ROOT"/src/* | "$ROOT"/include/* | "$ROOT"/sim/* | "$ROOT"/tools/* | \
+    "$ROOT"/port/* | "$ROOT"/scenes/* | "$ROOT"/tests/*)
+    usage_die "--out '$OUT': give a directory of its own, outside the sources (default \$B/bench)" ;;
+esac
+case $ROOT/ in
+"$OUT"/*) usage_die "--out '$OUT' holds the source tree: give a directory of its own" ;;
+esac
+if [ -n "$OUT_GIVEN" ] && [ -d "$OUT" ] && [ ! -f "$OUT/.fixel-bench" ] &&
+    [ -n "$(ls -A "$OUT" 2>/dev/null)" ]; then
+    usage_die "--out '$OUT' is not empty and holds no earlier benchmark (.fixel-bench): not cleaning it"
+fi
+if [ $DRY -eq 1 ]; then
+    n=0
+    for _s in $SCENES; do for _c in $CONFIGS; do for _sh in $SHADINGS; do n=$((n + 1)); done; done; done
+    echo "$ME: would measure $n rows (scenes: $SCENES; configurations: $CONFIGS; $SHADINGS) into $OUT"
+    exit 0
+fi
 ARM_CC=${ARM_CC:-arm-none-eabi-gcc}
 ARM_SIZE=${ARM_SIZE:-arm-none-eabi-size}
 QEMU=${QEMU:-qemu-system-arm}
@@ -168,8 +196,9 @@ unset MAKEFLAGS MFLAGS GNUMAKEFLAGS MAKEOVERRIDES MAKELEVEL 2>/dev/null
 LOG=$OUT/log
 ST=$OUT/state
 rm -rf "$ST" "$OUT/rows" "$OUT/run"
+rm -f "$OUT"/*.svg "$OUT/report.md" "$OUT/results.csv"   # no plot of an earlier run left
 mkdir -p "$LOG" "$ST" "$OUT/rows" "$OUT/run" "$OUT/ref" || die "cannot create $OUT"
-: >"$LOG/build.log"
+echo "fixel-bench output directory: cleaned and rewritten by every run" >"$OUT/.fixel-bench"
 NOTES=$OUT/notes.txt
 : >"$NOTES"
 T_START=$(date +%s)
@@ -443,7 +472,8 @@ measure_row() {
             if "$simids" "$scene" -o "$R/twin.ppm" --ids "$R/test.ids" --band "$band" \
                 --shading "$sh" -q >"$R/ids.log" 2>&1; then
                 ids=1
-                cmp -s "$R/twin.ppm" "$R/test.ppm" ||
+                cmp -s "$R/twin.ppm" "$R/test.ppm" &&
+                    rm -f "$R/twin.ppm" ||
                     rnote "the -DFX_TRACK_IDS=1 build renders another image than the measured build (coverage measured on the ID build's IDs)"
             else
                 rnote "the ID-tracking fixel-sim failed: $(head -n 1 "$R/ids.log")"
