@@ -3,7 +3,7 @@
  * band through the line buffer, and save the frame as PNG or PPM.
  *
  *   fixel-sim SCENE -o OUT.png [--shading flat|gouraud|phong] [--band B]
- *             [--format rgb888|rgb565] [--ids OUT.ids] [--stats] [--quiet]
+ *             [--format rgb888|rgb565] [--ids OUT.ids] [--stats] [--pcf] [--quiet]
  *   fixel-sim SCENE --stats [--band B] [--format F]     (buffer sizes only)
  *
  * The flush callback plays the panel: it decodes each band's bytes (RGB888
@@ -63,6 +63,8 @@ static const char usage_text[] =
     "  --stats             print the RAM the frame needs, one line:\n"
     "                      \"fixel-sim: ram line=L depth=D work=W total=T\" (bytes);\n"
     "                      without -o nothing is rendered\n"
+    "  --pcf               soften shadow-buffer edges with the 2 x 2\n"
+    "                      percentage-closer filter\n"
     "  -q, --quiet         do not print the summary line\n"
     "  -h, --help          show this text\n"
     "\n"
@@ -209,7 +211,7 @@ static const char *option_value(int argc, char **argv, int *i, const char *eq)
 int main(int argc, char **argv)
 {
     const char *scene_path = NULL, *out_path = NULL, *ids_path = NULL;
-    int shading = -1, band = 0, band_given = 0, quiet = 0, stats = 0;
+    int shading = -1, band = 0, band_given = 0, quiet = 0, stats = 0, pcf = 0;
     fx_format_t format = FX_FORMAT_RGB888;
     int only_positional = 0;
 
@@ -237,7 +239,8 @@ int main(int argc, char **argv)
         int is_help = !strcmp(name, "-h") || !strcmp(name, "--help");
         int is_quiet = !strcmp(name, "-q") || !strcmp(name, "--quiet");
         int is_stats = !strcmp(name, "--stats");
-        if ((is_help || is_quiet || is_stats) && eq)
+        int is_pcf = !strcmp(name, "--pcf");
+        if ((is_help || is_quiet || is_stats || is_pcf) && eq)
             return usage_error("option '%s' takes no value", name);
         if (is_help) {
             fputs(usage_text, stdout);
@@ -249,6 +252,10 @@ int main(int argc, char **argv)
         }
         if (is_stats) {
             stats = 1;
+            continue;
+        }
+        if (is_pcf) {
+            pcf = 1;
             continue;
         }
         if (!strcmp(name, "--ids") && !FX_TRACK_IDS)
@@ -368,6 +375,7 @@ int main(int argc, char **argv)
         fx_render_opts_default(&opts);
         if (shading >= 0)
             opts.shading_override = shading;
+        opts.shadow_pcf = pcf;
         fx_target_t target = {
             .line_buf = line_buf,
             .depth_buf = depth_buf,

@@ -273,6 +273,38 @@ static FX_ALWAYS_INLINE void gouraud_span32(const setup_t *st, uint8_t *px, fx_d
     }
 }
 
+/* The perspective state of a span's first pixel: the attributes and their
+ * steps, and P scaled by 2^k so that its smallest value on the span (n
+ * pixels) is in [2^29, 2^30). Returns the scaled P's value on the last pixel. */
+typedef struct span_persp {
+    int32_t a[FX_MAX_ATTR], da[FX_MAX_ATTR];
+    int64_t p, dp, pmin;
+    int k;
+} span_persp_t;
+
+static FX_ALWAYS_INLINE int64_t span_persp_init(const setup_t *st, span_persp_t *sp, int na, int n,
+                                                int64_t dx, int64_t dy)
+{
+    int64_t p = plane_at(&st->pl[Q_P], dx, dy), dp = st->pl[Q_P].step;
+    int64_t pend = p + dp * (n - 1), pmin = p < pend ? p : pend;
+    int k;
+
+    for (int j = 0; j < na; j++) {
+        sp->a[j] = (int32_t)plane_at(&st->pl[Q_A + j], dx, dy);
+        sp->da[j] = st->pl[Q_A + j].step;
+    }
+    if (pmin < 1)
+        pmin = 1;
+    k = 30 - bitlen64((uint64_t)pmin);
+    if (k < 0)
+        k = 0;
+    sp->k = k;
+    sp->p = (p < 1 ? 1 : p) * ((int64_t)1 << k);
+    sp->dp = dp * ((int64_t)1 << k);
+    sp->pmin = pmin << k;
+    return pend * ((int64_t)1 << k);
+}
+
 #if FX_ENABLE_SHADOWS
 /* Attribute j at the pixel: base + A 2^sh / P with r ~ 2^(60 - k) / P. */
 static inline int32_t attr_at(const setup_t *st, const int32_t *a, int j, int64_t r, int k)
@@ -298,23 +330,16 @@ static void span_shadowed(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
     const int bpp = fx_format_bpp(fmt), na = st->nq - Q_A, ns = st->plan->nshadow;
     uint32_t z = (uint32_t)plane_at(&st->pl[Q_Z], dx, dy);
     const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
-    int32_t a[FX_MAX_ATTR], da[FX_MAX_ATTR];
-    int64_t p = plane_at(&st->pl[Q_P], dx, dy), dp = st->pl[Q_P].step;
-    int64_t pend = p + dp * (n - 1), pmin = p < pend ? p : pend;
+    span_persp_t sp;
+    int32_t *a = sp.a;
+    const int32_t *da = sp.da;
+    int64_t p, dp, r;
     int k;
-    int64_t r;
 
-    for (int j = 0; j < na; j++) {
-        a[j] = (int32_t)plane_at(&st->pl[Q_A + j], dx, dy);
-        da[j] = st->pl[Q_A + j].step;
-    }
-    if (pmin < 1)
-        pmin = 1;
-    k = 30 - bitlen64((uint64_t)pmin);
-    if (k < 0)
-        k = 0;
-    p = (p < 1 ? 1 : p) * ((int64_t)1 << k);
-    dp *= (int64_t)1 << k;
+    (void)span_persp_init(st, &sp, na, n, dx, dy);
+    p = sp.p;
+    dp = sp.dp;
+    k = sp.k;
     r = ((int64_t)1 << 60) / p;
 
     for (;;) {
@@ -399,35 +424,21 @@ static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb
     }
 
     /* Gouraud and Phong: perspective-correct attributes. */
-    int32_t a[FX_MAX_ATTR], da[FX_MAX_ATTR];
     const int na = mode == FX_SHADE_GOURAUD ? 3 : 6;
-    int64_t p = plane_at(&st->pl[Q_P], dx, dy);
-    int64_t dp = st->pl[Q_P].step;
-    int64_t pend = p + dp * (n - 1), pmin = p < pend ? p : pend;
-    int k, steps;
-    int64_t r;
-
-    for (int j = 0; j < na; j++) {
-        a[j] = (int32_t)plane_at(&st->pl[Q_A + j], dx, dy);
-        da[j] = st->pl[Q_A + j].step;
-    }
-    if (pmin < 1)
-        pmin = 1;
-    /* Scale P so that its smallest value on the span is in [2^29, 2^30). */
-    k = 30 - bitlen64((uint64_t)pmin);
-    if (k < 0)
-        k = 0;
-    p = p < 1 ? 1 : p;
-    p *= (int64_t)1 << k;
-    dp *= (int64_t)1 << k;
+    span_persp_t sp;
+    int32_t *a = sp.a;
+    const int32_t *da = sp.da;
+    int64_t pend = span_persp_init(st, &sp, na, n, dx, dy);
+    int64_t p = sp.p, dp = sp.dp, r;
+    int k = sp.k, steps;
     {
         /* Newton steps per pixel from the relative change of P per pixel:
          * < 1/64: one (error < 2^-12 squared), < 1/8: two, else a division. */
-        int64_t adp = dp < 0 ? -dp : dp, pm = pmin << k;
-        steps = adp * 64 < pm ? 1 : adp * 8 < pm ? 2 : 0;
+        int64_t adp = dp < 0 ? -dp : dp;
+        steps = adp * 64 < sp.pmin ? 1 : adp * 8 < sp.pmin ? 2 : 0;
     }
 #if FX_PERSPECTIVE
-    if (mode == FX_SHADE_GOURAUD && steps == 1 && (pend << k) < ((int64_t)1 << 31) &&
+    if (mode == FX_SHADE_GOURAUD && steps == 1 && pend < ((int64_t)1 << 31) &&
         p < ((int64_t)1 << 31)) {
         gouraud_span32(st, px, zb, n, fmt, z, dz, (int32_t)p, (int32_t)dp, k, a, da);
         return;
@@ -524,6 +535,7 @@ static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_ve
     int kind[3]; /* 1 lower bound, -1 upper bound, 0 horizontal */
     int64_t area2;
     int swapped = 0;            /* v[1], v[2] exchanged: the face normal turns */
+    (void)swapped;              /* used by the shadow set-up only */
     inv_area_t ia;
     setup_t st;
     int32_t ymin, ymax;

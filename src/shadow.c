@@ -14,13 +14,14 @@
  *   lookup:    normal in light space |n| < 2^16, G <= 2^27, t <= 2^14:
  *              numerators < 2^57; gradients clamped to 2^24 (Q8).
  *
- * PRODUCTS: every wide product in the per-point path is an exact
- * 32 x 32 -> 64 (umul64, smul64, sumul64) or 64 x 32 (mul64x32); ARMv6-M
- * has no long multiply and the compiler's int64 multiply calls a 64 x 64
- * routine (~46 instructions and the call on a Cortex-M0), these are 24..31
- * (measured in QEMU). Results are identical on every target. Divisions: none per lookup (table
- * reciprocals); per caster triangle 9 (32-bit when the operands fit),
- * none per texel or row.
+ * PRODUCTS: every wide product of the lookup and of the per-vertex and
+ * per-triangle work is an exact 32 x 32 -> 64 (umul64, smul64, sumul64) or
+ * 64 x 32 (mul64x32, mul64s32). ARMv6-M has no long multiply: the
+ * compiler's int64 multiply calls a 64 x 64 routine (~46 instructions and
+ * the call on a Cortex-M0), these take 24..31 (measured in QEMU). Results
+ * are identical on every target.
+ * DIVISIONS: none per lookup (table reciprocals); 9 per caster triangle
+ * (32-bit when the operands fit), none per texel or row.
  */
 #include <errno.h>
 #include <string.h>
@@ -381,7 +382,7 @@ typedef struct rvert {
 } rvert_t;
 
 /* floor(m / d) kept as quotient f and remainder r in [0, d), stepped by
- * a constant numerator increment (forward or back). */
+ * a constant numerator increment. */
 typedef struct walk {
     int64_t f, r, d, dq, dr;
 } walk_t;
@@ -400,16 +401,6 @@ static inline void walk_step(walk_t *w)
     if (w->r >= w->d) {
         w->f++;
         w->r -= w->d;
-    }
-}
-
-static inline void walk_back(walk_t *w)
-{
-    w->f -= w->dq;
-    w->r -= w->dr;
-    if (w->r < 0) {
-        w->f--;
-        w->r += w->d;
     }
 }
 
@@ -436,7 +427,7 @@ static void raster_tri(uint16_t *tex, int n, const rvert_t *p0, const rvert_t *p
     int kind[3], started = 0;
     int64_t hk[3], hstep[3];
 
-    /* |dX|, |dY| < 2^17: products < 2^34 */
+    /* |dX|, |dY| < 2^15: products < 2^30 */
     area = smul64(v[1]->x - v[0]->x, v[2]->y - v[0]->y) - smul64(v[2]->x - v[0]->x, v[1]->y - v[0]->y);
     if (area == 0)
         return;
@@ -857,10 +848,12 @@ int fx_shadow_build(fx_shadow_map_t *sm, const fx_scene_t *scene, int light, uin
         if (!behind && zmin - pad >= floor_zn) {
             zn = zmin - pad;
             for (int a = 0; a < 2; a++) {
+                int64_t lo = umin[a] > -T ? umin[a] : -T, hi = umax[a] < T ? umax[a] : T;
                 if (umin[a] < -T || umax[a] > T)
                     sm->clipped = 1;
-                fit_span(umin[a] > -T ? umin[a] : -T, umax[a] < T ? umax[a] : T, MIN_SPAN_PERSP, n,
-                         &sm->a0[a], &sm->a1[a]);
+                if (lo > hi) /* no caster inside the cone: an empty map */
+                    lo = -T, hi = T;
+                fit_span(lo, hi, MIN_SPAN_PERSP, n, &sm->a0[a], &sm->a1[a]);
             }
         } else {
             zn = floor_zn;
@@ -1071,11 +1064,10 @@ q16_16_t fx_shadow_lit(const fx_shadow_map_t *sm, fx_vec3_t p, fx_vec3_t n, int 
         gx = rdiv_apply(&q, smul64(sm->g[0], sm->ortho ? nv[0] : nv[0] * t14));
         gy = rdiv_apply(&q, -smul64(sm->g[1], sm->ortho ? nv[1] : nv[1] * t14));
     }
-    B = sm->bias_q16;
+    B = clamp64(sm->bias_q16, 0, ((int64_t)1 << 46) - 1); /* a caller may tune it */
     if (sm->bias_per_t2) {
         uint32_t t15 = (uint32_t)m.t30 >> 15; /* <= 2^15 */
-        /* B clamped to [0, 2^46): (B >> 15) t^2 < 2^61 */
-        B = clamp64(B, 0, ((int64_t)1 << 46) - 1);
+        /* (B >> 15) t^2 < 2^61 */
         B = (int64_t)(umul64((uint32_t)(B >> 15), t15 * t15) >> 15);
     }
     /* slope (clamped to 0..2^16) times |g| <= 2^25: < 2^41 */

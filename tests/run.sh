@@ -7,7 +7,7 @@
 # fixel-ref/diff); the unit tests again under ASan+UBSan; the library built
 # for Cortex-M0 and M3 with no soft-float routine referenced; the bundled
 # scenes under QEMU bit-exact with the host; a matrix of configurations
-# (sub-pixel bits, depth bits, affine spans, Gouraud only).
+# (4 sub-pixel bits, 32-bit depth, affine spans, Gouraud only).
 set -u
 MAKE=${MAKE:-make}
 JOBS=${JOBS:--j2}
@@ -80,14 +80,12 @@ fi
 stage unit env FIXEL_TEST_DIR=tests build/fixel-tests
 
 # 3. Program tests.
-for t in cli meshgen ref; do
-    [ -f tests/$t.sh ] || continue
-    case $t in
-    cli) stage cli sh tests/cli.sh build/fixel-sim ;;
-    meshgen) stage meshgen sh tests/meshgen.sh build/fixel-meshgen ;;
-    ref) stage ref sh tests/ref.sh build ;;
-    esac
-done
+# (fixel-sim's --ids needs a build that tracks triangle IDs: build/ids)
+check ids-build $MAKE $JOBS B=build/ids CPPFLAGS=-DFX_TRACK_IDS=1 build/ids/fixel-sim
+stage cli sh tests/cli.sh build/fixel-sim build/ids/fixel-sim
+stage meshgen sh tests/meshgen.sh build/fixel-meshgen
+stage ref sh tests/ref.sh build
+stage bench sh tests/bench.sh build
 
 # 4. Sanitizers: the unit tests and the simulator built with ASan+UBSan.
 check asan-build $MAKE $JOBS B=build/asan SAN=1 build/asan/fixel-tests build/asan/fixel-sim
@@ -113,7 +111,7 @@ stage qemu sh tests/qemu.sh
 
 # 7. Configuration matrix: the unit tests in other configurations (golden
 #    images are for the default configuration only).
-for cfg in "sub8:-DFX_SUBPIXEL_BITS=8" "depth32:-DFX_DEPTH_BITS=32" "affine:-DFX_PERSPECTIVE=0" \
+for cfg in "sub4:-DFX_SUBPIXEL_BITS=4" "depth32:-DFX_DEPTH_BITS=32" "affine:-DFX_PERSPECTIVE=0" \
            "gouraud-only:-DFX_ENABLE_FLAT=0 -DFX_ENABLE_PHONG=0"; do
     name=${cfg%%:*}
     flags=${cfg#*:}

@@ -2,7 +2,9 @@
  * Shadow maps (src/shadow.c) on hand-built scenes: shadows where the
  * projection puts them (hand-computed), edges within one texel, no acne at
  * grazing light, PCF only near edges, the fallback frustum, bad arguments,
- * and agreement with an exact ray cast (double) on a sphere's shadow.
+ * agreement with an exact ray cast (double) on a sphere's shadow, and the
+ * Cortex-M0 arithmetic (src/shadow.c compiled again at the end of this
+ * file with FX_SHADOW_MUL_HALVES=1) bit-identical to the host's.
  */
 #include <errno.h>
 #include <math.h>
@@ -815,4 +817,82 @@ FX_TEST(shadow_sphere_self_shadowing)
             }
         CHECK_MSG(bad == 0, "light %d: %d of %d lit sphere points shadowed", kind, bad, total);
     }
+}
+
+/* ------------------------------------------------------------------ */
+/* The Cortex-M0 arithmetic on the host                                 */
+
+/* src/shadow.c again, with the ARMv6-M products (16-bit halves, no long
+ * multiply) forced on and its public functions renamed: its helpers must
+ * equal the native products, and its maps and lookups must be
+ * bit-identical to the library's. */
+#undef FX_SHADOW_MUL_HALVES
+#define FX_SHADOW_MUL_HALVES 1
+#define fx_shadow_texel_bytes halves_texel_bytes
+#define fx_shadow_build halves_build
+#define fx_shadow_lit halves_lit
+size_t halves_texel_bytes(int n);
+int halves_build(fx_shadow_map_t *sm, const fx_scene_t *scene, int light, uint16_t *texels, int n);
+q16_16_t halves_lit(const fx_shadow_map_t *sm, fx_vec3_t p, fx_vec3_t n, int pcf);
+#include "../src/shadow.c"
+#undef fx_shadow_texel_bytes
+#undef fx_shadow_build
+#undef fx_shadow_lit
+
+FX_TEST(shadow_m0_arithmetic_identical)
+{
+    static const uint32_t edge[] = {0, 1, 0xFFFF, 0x10000, 0x7FFFFFFF, 0x80000000u, 0x80000001u,
+                                    0xFFFFFFFFu, 0xFFFF0000u, 0xFFFE0001u};
+    static uint16_t tex2[256 * 256];
+    static fx_shadow_map_t sm2;
+    uint64_t st = 88172645463325252ull;
+    long bad = 0;
+    for (int i = 0; i < 10; i++)
+        for (int j = 0; j < 10; j++) {
+            uint32_t a = edge[i], b = edge[j];
+            bad += umul64(a, b) != (uint64_t)a * b;
+            bad += smul64((int32_t)a, (int32_t)b) != (int64_t)(int32_t)a * (int32_t)b;
+            bad += sumul64((int32_t)a, b) != (int64_t)(int32_t)a * (int64_t)b;
+        }
+    for (int k = 0; k < 200000; k++) {
+        uint32_t a, b;
+        int64_t x;
+        st ^= st << 13, st ^= st >> 7, st ^= st << 17;
+        a = (uint32_t)st, b = (uint32_t)(st >> 32), x = (int64_t)(st >> 24) - ((int64_t)1 << 39);
+        bad += umul64(a, b) != (uint64_t)a * b;
+        bad += smul64((int32_t)a, (int32_t)b) != (int64_t)(int32_t)a * (int32_t)b;
+        bad += sumul64((int32_t)a, b >> 1) != (int64_t)(int32_t)a * (int64_t)(b >> 1);
+        bad += mul64x32(x, b >> 8) != x * (int64_t)(b >> 8);
+    }
+    CHECK_EQ(bad, 0);
+    for (int kind = 0; kind < 5; kind++) {
+        static const int ns[3] = {16, 64, 256};
+        if (kind < 3) {
+            sphere_scene(kind);
+        } else {
+            world_init(0.5);
+            add_obj(M_GROUND, 0, 0, 0, 1, 0);
+            add_obj(M_SMALL, 0, 1, 0, 1, 0);
+            add_obj(M_SMALL, 0, 3, 0, 1, 1);
+            if (kind == 3)
+                point_light(0, 2, 0); /* the clipped fallback */
+            else
+                spot_light(1, 5, 0, -0.2, -1, 0.1, 30);
+        }
+        for (int si = 0; si < 3; si++) {
+            int n = ns[si], tdiff = 0, ldiff = 0;
+            CHECK_EQ(build(n), halves_build(&sm2, &W.s, 0, tex2, n));
+            for (int i = 0; i < n * n; i++)
+                tdiff += TEX[i] != tex2[i];
+            rng_state = 3;
+            for (int i = 0; i < 4000; i++) {
+                fx_vec3_t p = tu_vec(-6 + 12 * rnd(), 3 * rnd() * rnd(), -6 + 12 * rnd());
+                fx_vec3_t nn = tu_vec(rnd() - 0.5, rnd(), rnd() - 0.5);
+                ldiff += fx_shadow_lit(&SM, p, nn, i & 1) != halves_lit(&sm2, p, nn, i & 1);
+            }
+            CHECK_MSG(tdiff == 0 && ldiff == 0, "scene %d N %d: %d texels, %d lookups differ", kind,
+                      n, tdiff, ldiff);
+        }
+    }
+    CHECK_EQ(halves_texel_bytes(64), fx_shadow_texel_bytes(64));
 }

@@ -8,10 +8,12 @@
 #define FIXEL_CONFIG_H
 
 /* Sub-pixel bits of the snapped screen vertex positions: 4..8.
- * More bits = vertices closer to their exact position, same cost per pixel.
+ * More bits = vertices closer to their exact position, same cost per pixel
+ * (make bench: the peer sphere's coverage differs from the exact
+ * reference on 0.092 % of pixels at 4 bits, 0.010 % at 8).
  * Bound: the edge-function setup works in 64-bit, so any value 4..8 is safe. */
 #ifndef FX_SUBPIXEL_BITS
-#define FX_SUBPIXEL_BITS 4
+#define FX_SUBPIXEL_BITS 8
 #endif
 
 /* Maximum number of lights in a scene: 1..8 (SCENE-FORMAT allows 8).

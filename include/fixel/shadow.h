@@ -122,8 +122,10 @@
  *   the projection) and ~4200 per triangle set-up and fill (9 divisions of
  *   ~150: the exact edge and depth walkers).
  *   Flash (Cortex-M0 -Os): 11.4 KB, 10.8 KB without PCF. RAM: the texels
- *   (2 N^2 bytes) and sizeof(fx_shadow_map_t) (~200 bytes) per map, ~300
- *   bytes of stack in fx_shadow_build.
+ *   (2 N^2 bytes) and sizeof(fx_shadow_map_t) (152 bytes on a Cortex-M0) per map. Stack
+ *   (Cortex-M0 -Os, -fstack-usage): fx_shadow_build ~1.3 KB deep (its own
+ *   712-byte frame holds the clipper's polygons; raster_tri 456),
+ *   fx_shadow_lit ~0.45 KB.
  *
  * INTEGRATION: per frame, fx_shadow_build per shadow light before the first
  * band (the texels are read-only afterwards); per shaded point, the world
@@ -237,8 +239,9 @@ size_t fx_shadow_texel_bytes(int n);
  * with cast on, transformed with fx_mat4_object), clears the map, draws the
  * depth of every caster triangle. The scene's shadow_mode is not consulted
  * (the caller decides); its bias is (shadow_bias when shadow_bias_set).
- * Returns 0; 1 when no object casts (sm is then an empty map, every point
- * lit); -EINVAL for NULL arguments, an invalid scene, a light index out of
+ * Returns 0 (also when every caster lies behind a perspective light or
+ * outside a spot's cone: the map is then empty); 1 when no object casts
+ * (sm is then an empty map, every point lit); -EINVAL for NULL arguments, an invalid scene, a light index out of
  * range or a light not flagged `shadow`, n outside 8..512 (sm is then an
  * empty map too). Cost: 3 vertex transforms per caster triangle plus 2 per
  * caster vertex, 9 divisions per triangle (32-bit for small triangles), the

@@ -2,7 +2,7 @@
 # fixel-bench: instructions per frame against error, for every bundled
 # benchmark scene x configuration x shading mode (make bench).
 #
-#   build/fixel-bench [--quick] [--scenes "peer/sphere dense"] [--configs "default sub8"]
+#   build/fixel-bench [--quick] [--scenes "peer/sphere dense"] [--configs "default sub4"]
 #                     [--jobs N] [--out DIR] [--dry-run]
 #
 # Run from the top of the fixel source tree. For each row it measures
@@ -43,7 +43,7 @@ set -u
 
 ME=fixel-bench
 ALL_SCENES="peer/sphere peer/trio demo dense"
-ALL_CONFIGS="default sub8 affine depth32 sub8-depth32 band1 bandfull"
+ALL_CONFIGS="default sub4 affine depth32 sub4-depth32 band1 bandfull"
 SHADINGS="flat gouraud phong"
 QUICK_SCENES="peer/sphere"
 QUICK_CONFIGS="default"
@@ -55,10 +55,10 @@ QUICK_CONFIGS="default"
 cfg_flags() {
     case $1 in
     default | band1 | bandfull) echo "" ;;
-    sub8) echo "-DFX_SUBPIXEL_BITS=8" ;;
+    sub4) echo "-DFX_SUBPIXEL_BITS=4" ;;
     affine) echo "-DFX_PERSPECTIVE=0" ;;
     depth32) echo "-DFX_DEPTH_BITS=32" ;;
-    sub8-depth32) echo "-DFX_SUBPIXEL_BITS=8 -DFX_DEPTH_BITS=32" ;;
+    sub4-depth32) echo "-DFX_SUBPIXEL_BITS=4 -DFX_DEPTH_BITS=32" ;;
     *) return 1 ;;
     esac
 }
@@ -77,11 +77,11 @@ cfg_host() {
 }
 cfg_what() {
     case $1 in
-    default) echo "FX_SUBPIXEL_BITS=4, FX_PERSPECTIVE=1, FX_DEPTH_BITS=16, band 16 lines" ;;
-    sub8) echo "8 sub-pixel bits" ;;
+    default) echo "FX_SUBPIXEL_BITS=8, FX_PERSPECTIVE=1, FX_DEPTH_BITS=16, band 16 lines" ;;
+    sub4) echo "4 sub-pixel bits" ;;
     affine) echo "affine spans (FX_PERSPECTIVE=0)" ;;
     depth32) echo "32-bit depth band" ;;
-    sub8-depth32) echo "8 sub-pixel bits and a 32-bit depth band" ;;
+    sub4-depth32) echo "4 sub-pixel bits and a 32-bit depth band" ;;
     band1) echo "band of 1 line" ;;
     bandfull) echo "one band of the full image height" ;;
     esac
