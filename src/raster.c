@@ -215,6 +215,22 @@ static inline int64_t newton(int64_t r, int64_t p)
     return (r * fx_asr64(u, 30)) >> 30;      /* r < 2^32, u / 2^30 < 2^32: fits */
 }
 
+/* The depth test of one pixel: when z is nearer than the band's value,
+ * store it (and the triangle's id) and return 1. */
+static FX_ALWAYS_INLINE int depth_pass(const setup_t *st, fx_depth_t *zb, uint32_t z)
+{
+    fx_depth_t d = depth_of(z);
+    if (d <= *zb)
+        return 0;
+    *zb = d;
+#if FX_TRACK_IDS
+    st->ids[zb - st->zbase] = st->id;
+#else
+    (void)st;
+#endif
+    return 1;
+}
+
 /*
  * Gouraud span in 32-bit arithmetic only (Cortex-M0 has no 32x32->64
  * multiply), used when P stays within [2^29, 2^31) after scaling (changes
@@ -246,12 +262,7 @@ static FX_ALWAYS_INLINE void gouraud_span32(const setup_t *st, uint8_t *px, fx_d
     int32_t r = (int32_t)(fx_recip_norm(p16 << c) >> (33 - c));
 
     for (;;) {
-        fx_depth_t d = depth_of(z);
-        if (d > *zb) {
-            *zb = d;
-#if FX_TRACK_IDS
-            st->ids[zb - st->zbase] = st->id;
-#endif
+        if (depth_pass(st, zb, z)) {
             fx_pixel_put(px, fmt, channel(st->base[0] + shift_signed(fx_asr32(a[0], 15) * r, s)),
                          channel(st->base[1] + shift_signed(fx_asr32(a[1], 15) * r, s)),
                          channel(st->base[2] + shift_signed(fx_asr32(a[2], 15) * r, s)));
@@ -343,18 +354,13 @@ static void span_shadowed(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
     r = ((int64_t)1 << 60) / p;
 
     for (;;) {
-        fx_depth_t d = depth_of(z);
-        if (d > *zb) {
+        if (depth_pass(st, zb, z)) {
             /* positions: flat attr 0..2, gouraud 3..5, phong 0..2 */
             const int jp = mode == FX_SHADE_GOURAUD ? 3 : 0;
             fx_vec3_t pos = fx_vec3(attr_at(st, a, jp, r, k), attr_at(st, a, jp + 1, r, k),
                                     attr_at(st, a, jp + 2, r, k));
             fx_vec3_t nrm = st->face_n;
             uint32_t lit[FX_MAX_SHADOW_LIGHTS];
-            *zb = d;
-#if FX_TRACK_IDS
-            st->ids[zb - st->zbase] = st->id;
-#endif
             if (mode == FX_SHADE_PHONG)
                 nrm = fx_vec3(attr_at(st, a, 3, r, k), attr_at(st, a, 4, r, k), attr_at(st, a, 5, r, k));
             for (int j = 0; j < ns; j++)
@@ -406,12 +412,7 @@ static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb
 
     if (mode == FX_SHADE_FLAT) {
         for (;;) {
-            fx_depth_t d = depth_of(z);
-            if (d > *zb) {
-                *zb = d;
-#if FX_TRACK_IDS
-                st->ids[zb - st->zbase] = st->id;
-#endif
+            if (depth_pass(st, zb, z)) {
                 fx_pixel_put(px, fmt, st->rgb[0], st->rgb[1], st->rgb[2]);
             }
             if (--n == 0)
@@ -447,12 +448,7 @@ static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb
     r = ((int64_t)1 << 60) / p;
 
     for (;;) {
-        fx_depth_t d = depth_of(z);
-        if (d > *zb) {
-            *zb = d;
-#if FX_TRACK_IDS
-            st->ids[zb - st->zbase] = st->id;
-#endif
+        if (depth_pass(st, zb, z)) {
             if (mode == FX_SHADE_GOURAUD) {
                 /* channel = round(v / 2^16), v = base + A 2^sh / P
                  * = base + A r 2^(sh + k - 60); a constant colour has A = 0

@@ -1,8 +1,8 @@
 #!/bin/sh
 # Fails if any ELF given defines or references a floating-point routine:
-# the soft-float helpers of libgcc (__aeabi_f*, __aeabi_d*, __addsf3,
+# the software floating-point helpers of libgcc (__aeabi_f*, __aeabi_d*, __addsf3,
 # __muldf3, __fixsfsi, __floatsidf, __extendsfdf2, __eqdf2, ...) or newlib's
-# float formatting and maths (_dtoa_r, __ieee754_*, _printf_float, ...).
+# floating-point formatting and maths (_dtoa_r, __ieee754_*, _printf_float, ...).
 # fixel is integer only; so is everything in port/cortex-m.
 #
 # The libgcc names are matched by their shape (sf/df followed by a digit or
