@@ -60,6 +60,9 @@ static const char usage_text[] =
     "                      tools/ref/ref_ids.h: 0 background, else 1 + global\n"
     "                      triangle index); needs a build with\n"
     "                      CPPFLAGS=-DFX_TRACK_IDS=1\n"
+    "  --shadow-mask M.pgm write which pixels the shadow buffers put in shadow,\n"
+    "                      as fixel-ref --shadow-mask does (PGM, 0 background or\n"
+    "                      untested, 1 lit, 2 in shadow); ID builds only\n"
     "  --stats             print the RAM the frame needs, one line:\n"
     "                      \"fixel-sim: ram line=L depth=D work=W total=T\" (bytes);\n"
     "                      without -o nothing is rendered\n"
@@ -159,11 +162,9 @@ static int flush_band(void *vctx, int y0, int lines, const uint8_t *pixels)
 /* Write the FXID file to "PATH.tmp" (renamed into place by the caller once
  * the image is written). Returns the malloc'd temporary name, or NULL with
  * a message in msg (nothing left behind). */
-static char *ids_write_tmp(const char *path, int w, int h, const uint32_t *ids, char *msg,
-                           size_t msglen)
+static char *bytes_write_tmp(const char *path, uint8_t *data, size_t len, char *msg, size_t msglen)
 {
-    size_t len = 0, plen = strlen(path);
-    uint8_t *data = ref_map_encode(REF_MAP_MAGIC_IDS, (uint32_t)w, (uint32_t)h, ids, &len);
+    size_t plen = strlen(path);
     char *tmp = malloc(plen + 5);
     FILE *f = NULL;
     int e = 0;
@@ -195,6 +196,39 @@ fail:
     free(tmp);
     return NULL;
 }
+
+/* The FXID file (IDs without the shadow bits) to "PATH.tmp". */
+static char *ids_write_tmp(const char *path, int w, int h, const uint32_t *ids, char *msg,
+                           size_t msglen)
+{
+    size_t len = 0, n = (size_t)w * (size_t)h;
+    uint32_t *plain = malloc(n * sizeof *plain);
+    uint8_t *data = NULL;
+    if (plain) {
+        for (size_t i = 0; i < n; i++)
+            plain[i] = ids[i] & FX_ID_MASK;
+        data = ref_map_encode(REF_MAP_MAGIC_IDS, (uint32_t)w, (uint32_t)h, plain, &len);
+        free(plain);
+    }
+    return bytes_write_tmp(path, data, len, msg, msglen);
+}
+
+/* The shadow mask as fixel-ref writes it (PGM P5, maxval 2: 0 background or
+ * not tested, 1 lit by every shadow light, 2 in shadow from one) to "PATH.tmp". */
+static char *mask_write_tmp(const char *path, int w, int h, const uint32_t *ids, char *msg,
+                            size_t msglen)
+{
+    char head[64];
+    int hl = snprintf(head, sizeof head, "P5\n%d %d\n2\n", w, h);
+    size_t n = (size_t)w * (size_t)h;
+    uint8_t *data = malloc((size_t)hl + n);
+    if (data) {
+        memcpy(data, head, (size_t)hl);
+        for (size_t i = 0; i < n; i++)
+            data[(size_t)hl + i] = !(ids[i] & FX_ID_SHADOW_TESTED) ? 0 : ids[i] & FX_ID_SHADOWED ? 2 : 1;
+    }
+    return bytes_write_tmp(path, data, (size_t)hl + n, msg, msglen);
+}
 #endif
 
 /* The value of option argv[*i]: after '=' in "--opt=value", else the next
@@ -210,7 +244,7 @@ static const char *option_value(int argc, char **argv, int *i, const char *eq)
 
 int main(int argc, char **argv)
 {
-    const char *scene_path = NULL, *out_path = NULL, *ids_path = NULL;
+    const char *scene_path = NULL, *out_path = NULL, *ids_path = NULL, *mask_path = NULL;
     int shading = -1, band = 0, band_given = 0, quiet = 0, stats = 0, pcf = 0;
     fx_format_t format = FX_FORMAT_RGB888;
     int only_positional = 0;
@@ -258,11 +292,11 @@ int main(int argc, char **argv)
             pcf = 1;
             continue;
         }
-        if (!strcmp(name, "--ids") && !FX_TRACK_IDS)
-            return usage_error("--ids: " NO_IDS_MESSAGE);
+        if ((!strcmp(name, "--ids") || !strcmp(name, "--shadow-mask")) && !FX_TRACK_IDS)
+            return usage_error("%s: " NO_IDS_MESSAGE, name);
         int is_out = !strcmp(name, "-o") || !strcmp(name, "--output");
         if (!is_out && strcmp(name, "--shading") && strcmp(name, "--band") &&
-            strcmp(name, "--format") && strcmp(name, "--ids"))
+            strcmp(name, "--format") && strcmp(name, "--ids") && strcmp(name, "--shadow-mask"))
             return usage_error("unknown option '%s'", a);
         const char *v = option_value(argc, argv, &i, eq);
         if (!v)
@@ -284,6 +318,10 @@ int main(int argc, char **argv)
             if (!*v)
                 return usage_error("%s: empty file name", name);
             ids_path = v;
+        } else if (!strcmp(name, "--shadow-mask")) {
+            if (!*v)
+                return usage_error("%s: empty file name", name);
+            mask_path = v;
         } else if (!strcmp(name, "--band")) {
             if (parse_int(v, &band))
                 return usage_error("--band: bad number '%s'", v);
@@ -299,10 +337,12 @@ int main(int argc, char **argv)
     }
     if (!scene_path)
         return usage_error("no scene file given");
-    if (!out_path && (ids_path || !stats))
+    if (!out_path && (ids_path || mask_path || !stats))
         return usage_error("no output file given (-o OUT.png)");
     if (out_path && ids_path && !strcmp(out_path, ids_path))
         return usage_error("--ids and -o name the same file ('%s')", out_path);
+    if (mask_path && ((out_path && !strcmp(out_path, mask_path)) || (ids_path && !strcmp(ids_path, mask_path))))
+        return usage_error("--shadow-mask names the same file as another output ('%s')", mask_path);
 
     fx_scene_t scene;
     sim_scene_mem_t mem;
@@ -405,11 +445,18 @@ int main(int argc, char **argv)
         }
     }
 
-    char *ids_tmp = NULL;
+    char *ids_tmp = NULL, *mask_tmp = NULL;
 #if FX_TRACK_IDS
     if (status == EXIT_OK && ids_path) {
         ids_tmp = ids_write_tmp(ids_path, w, h, frame.ids, msg, sizeof msg);
         if (!ids_tmp) {
+            fprintf(stderr, "fixel-sim: %s\n", msg);
+            status = EXIT_ERROR;
+        }
+    }
+    if (status == EXIT_OK && mask_path) {
+        mask_tmp = mask_write_tmp(mask_path, w, h, frame.ids, msg, sizeof msg);
+        if (!mask_tmp) {
             fprintf(stderr, "fixel-sim: %s\n", msg);
             status = EXIT_ERROR;
         }
@@ -424,6 +471,12 @@ int main(int argc, char **argv)
             fprintf(stderr, "fixel-sim: %s: %s\n", ids_path, strerror(errno));
             remove(out_path);   /* all outputs or none */
             status = EXIT_ERROR;
+        } else if (mask_tmp && rename(mask_tmp, mask_path) != 0) {
+            fprintf(stderr, "fixel-sim: %s: %s\n", mask_path, strerror(errno));
+            remove(out_path);   /* all outputs or none */
+            if (ids_path)
+                remove(ids_path);
+            status = EXIT_ERROR;
         } else if (!quiet) {
             printf("fixel-sim: wrote %s (%dx%d, %d band%s)\n", out_path, w, h, frame.bands,
                    frame.bands == 1 ? "" : "s");
@@ -433,6 +486,11 @@ int main(int argc, char **argv)
         if (status != EXIT_OK)
             remove(ids_tmp);   /* gone already when the rename succeeded */
         free(ids_tmp);
+    }
+    if (mask_tmp) {
+        if (status != EXIT_OK)
+            remove(mask_tmp);
+        free(mask_tmp);
     }
 #if FX_TRACK_IDS
     free(id_band);

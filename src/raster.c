@@ -365,6 +365,14 @@ static void span_shadowed(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
                 nrm = fx_vec3(attr_at(st, a, 3, r, k), attr_at(st, a, 4, r, k), attr_at(st, a, 5, r, k));
             for (int j = 0; j < ns; j++)
                 lit[j] = (uint32_t)fx_shadow_lit(&sh->maps[j], pos, nrm, sh->pcf);
+#if FX_TRACK_IDS
+            {
+                uint32_t flags = FX_ID_SHADOW_TESTED;
+                for (int j = 0; j < ns; j++)
+                    flags |= lit[j] < (1u << 15) ? FX_ID_SHADOWED : 0u;
+                st->ids[zb - st->zbase] |= flags;
+            }
+#endif
             if (mode == FX_SHADE_PHONG) {
                 uint32_t lights[FX_MAX_LIGHTS];
                 fx_rgb_t c;

@@ -86,6 +86,7 @@ stage cli sh tests/cli.sh build/fixel-sim build/ids/fixel-sim
 stage meshgen sh tests/meshgen.sh build/fixel-meshgen
 stage ref sh tests/ref.sh build
 stage bench sh tests/bench.sh build
+stage shadowmask sh tests/shadowmask.sh build build/ids
 
 # 4. Sanitizers: the unit tests and the simulator built with ASan+UBSan.
 check asan-build $MAKE $JOBS B=build/asan SAN=1 build/asan/fixel-tests build/asan/fixel-sim

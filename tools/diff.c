@@ -27,6 +27,8 @@
 #include <math.h>
 #include <stdarg.h>
 #include <stdint.h>
+#include <ctype.h>
+#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -47,6 +49,10 @@ static const char usage_text[] =
     "                       coverage-differing pixels magenta\n"
     "  --ids-test A.ids     triangle IDs of the test image (FXID format)\n"
     "  --ids-ref B.ids      triangle IDs of the reference image (both or neither)\n"
+    "  --shadow-test A.pgm  shadow mask of the test image (fixel-sim --shadow-mask)\n"
+    "  --shadow-ref B.pgm   shadow mask of the reference (fixel-ref --shadow-mask):\n"
+    "                       prints the share of receiver pixels (tested in both)\n"
+    "                       that both call lit or both call shadowed\n"
     "  --csv                print one comma-separated line instead of the report\n"
     "  --csv-header         print the CSV header line first (implies --csv);\n"
     "                       alone, print only the header\n"
@@ -188,9 +194,52 @@ static int bad(const char *fmt, ...)
     return 1;
 }
 
+/* Read a shadow mask (PGM P5, maxval 2, as fixel-ref and fixel-sim
+ * --shadow-mask write it) of w x h pixels. Returns a malloc'd array or NULL
+ * with a message on stderr. */
+static uint8_t *read_mask(const char *path, int w, int h)
+{
+    FILE *f = fopen(path, "rb");
+    int mw = 0, mh = 0, maxv = 0, c;
+    uint8_t *m = NULL;
+    size_t n = (size_t)w * (size_t)h;
+
+    if (!f) {
+        fprintf(stderr, "fixel-diff: %s: %s\n", path, strerror(errno));
+        return NULL;
+    }
+    if (fscanf(f, "P5 %d %d %d", &mw, &mh, &maxv) != 3 || maxv != 2 || (c = fgetc(f)) == EOF ||
+        !isspace(c)) {
+        fprintf(stderr, "fixel-diff: %s: not a shadow mask (PGM P5, maxval 2)\n", path);
+        fclose(f);
+        return NULL;
+    }
+    if (mw != w || mh != h) {
+        fprintf(stderr, "fixel-diff: %s is %dx%d, the images are %dx%d\n", path, mw, mh, w, h);
+        fclose(f);
+        return NULL;
+    }
+    m = malloc(n);
+    if (!m || fread(m, 1, n, f) != n) {
+        fprintf(stderr, "fixel-diff: %s: %s\n", path, m ? "truncated" : "out of memory");
+        free(m);
+        m = NULL;
+    }
+    for (size_t i = 0; m && i < n; i++)
+        if (m[i] > 2) {
+            fprintf(stderr, "fixel-diff: %s: value %d above maxval 2\n", path, m[i]);
+            free(m);
+            m = NULL;
+        }
+    fclose(f);
+    return m;
+}
+
 int main(int argc, char **argv)
 {
     const char *test = NULL, *ref = NULL, *heat = NULL, *ids_test = NULL, *ids_ref = NULL;
+    const char *sh_test = NULL, *sh_ref = NULL;
+    uint8_t *ma = NULL, *mb = NULL;
     int csv = 0, header = 0, rc = 1;
     uint8_t *a = NULL, *b = NULL, *hm = NULL;
     uint32_t *ia = NULL, *ib = NULL;
@@ -217,6 +266,10 @@ int main(int argc, char **argv)
             dst = &ids_test;
         } else if (!strcmp(o, "--ids-ref")) {
             dst = &ids_ref;
+        } else if (!strcmp(o, "--shadow-test")) {
+            dst = &sh_test;
+        } else if (!strcmp(o, "--shadow-ref")) {
+            dst = &sh_ref;
         } else if (o[0] == '-' && o[1] != '\0') {
             return bad("unknown option '%s' (fixel-diff --help for usage)", o);
         } else {
@@ -242,6 +295,8 @@ int main(int argc, char **argv)
         return bad("%s", "need TEST and REF images (fixel-diff --help for usage)");
     if (!ids_test != !ids_ref)
         return bad("%s", "--ids-test and --ids-ref go together");
+    if (!sh_test != !sh_ref)
+        return bad("%s", "--shadow-test and --shadow-ref go together");
 
     if (img_read(test, &a, &wa, &ha, &ierr)) {
         fprintf(stderr, "fixel-diff: %s: %s\n", test, ierr.message);
@@ -278,6 +333,8 @@ int main(int argc, char **argv)
             }
         }
     }
+    if (sh_test && (!(ma = read_mask(sh_test, wa, ha)) || !(mb = read_mask(sh_ref, wa, ha))))
+        goto out;
     if (heat) {
         hm = malloc(npix * 3);
         if (!hm) {
@@ -344,6 +401,20 @@ int main(int argc, char **argv)
         } else {
             printf("coverage: not measured\n");
         }
+        if (ma) {
+            /* receivers: pixels both renderers tested against a shadow light */
+            size_t rec = 0, agree = 0, sa = 0, sb = 0;
+            for (size_t p = 0; p < npix; p++) {
+                if (!ma[p] || !mb[p])
+                    continue;
+                rec++;
+                agree += ma[p] == mb[p];
+                sa += ma[p] == 2;
+                sb += mb[p] == 2;
+            }
+            printf("shadow agreement: %.2f%% of %zu receiver pixels (shadowed: test %zu, ref %zu)\n",
+                   pct_trunc(agree, rec ? rec : 1, 100.0), rec, sa, sb);
+        }
     }
     if (fflush(stdout) != 0) {
         fprintf(stderr, "fixel-diff: cannot write the report\n");
@@ -356,5 +427,7 @@ out:
     free(hm);
     free(ia);
     free(ib);
+    free(ma);
+    free(mb);
     return rc;
 }

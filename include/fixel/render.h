@@ -49,6 +49,13 @@ typedef struct fx_target {
 #endif
 } fx_target_t;
 
+/* An id band value: the triangle ID (FX_ID_MASK; 0 = background) and, on
+ * pixels tested against shadow buffers, FX_ID_SHADOW_TESTED, plus
+ * FX_ID_SHADOWED when some shadow light reaches the point by less than half. */
+#define FX_ID_MASK 0x3FFFFFFFu
+#define FX_ID_SHADOW_TESTED 0x40000000u
+#define FX_ID_SHADOWED 0x80000000u
+
 typedef struct fx_render_opts {
     int shading_override;   /* -1: each object's own; else an fx_shading_t for all */
     int shadow_pcf;         /* 1: 2 x 2 percentage-closer filter on shadow buffers (default 0) */

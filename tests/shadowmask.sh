@@ -1,0 +1,31 @@
+#!/bin/sh
+# Shadow masks: fixel-sim --shadow-mask (ID builds), fixel-diff --shadow-test/
+# --shadow-ref, and the shadow agreement of a bundled scene with fixel-ref's
+# exact ray-cast shadows (>= 99 %, the shadow issue's target at N = 64).
+#   sh tests/shadowmask.sh BUILD_DIR ID_BUILD_DIR
+# Last line "N passed, N failed"; exit 1 on any failure.
+B=${1:-build}
+IB=${2:-build/ids}
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+pass=0
+fail=0
+ok() { pass=$((pass + 1)); }
+no() { fail=$((fail + 1)); echo "FAIL $*"; }
+
+S=scenes/shadow/grazing.scene
+if "$IB/fixel-sim" "$S" -o "$T/a.png" --shadow-mask "$T/a.pgm" -q; then ok; else no "fixel-sim --shadow-mask failed"; fi
+if [ "$(head -c 15 "$T/a.pgm" | tr '\n' ' ')" = "P5 240 240 2 " ]; then ok; else no "mask header: $(head -c 15 "$T/a.pgm" | od -c | head -2)"; fi
+out=$("$B/fixel-diff" "$T/a.png" "$T/a.png" --shadow-test "$T/a.pgm" --shadow-ref "$T/a.pgm")
+case $out in *"shadow agreement: 100.00%"*) ok ;; *) no "self agreement: $out" ;; esac
+if "$B/fixel-diff" "$T/a.png" "$T/a.png" --shadow-test "$T/a.pgm" >/dev/null 2>&1; then no "--shadow-test alone accepted"; else ok; fi
+printf 'P5\n2 2\n255\n\0\0\0\0' >"$T/bad.pgm"
+if "$B/fixel-diff" "$T/a.png" "$T/a.png" --shadow-test "$T/bad.pgm" --shadow-ref "$T/a.pgm" >/dev/null 2>&1; then no "bad mask accepted"; else ok; fi
+if "$B/fixel-sim" "$S" -o "$T/b.png" --shadow-mask "$T/b.pgm" -q 2>/dev/null; then no "non-ID build accepted --shadow-mask"; else ok; fi
+if [ ! -e "$T/b.png" ] && [ ! -e "$T/b.pgm" ]; then ok; else no "output left by a refused run"; fi
+"$B/fixel-ref" "$S" -o "$T/r.png" --shadow-mask "$T/r.pgm" >/dev/null 2>&1
+agree=$("$B/fixel-diff" "$T/a.png" "$T/r.png" --shadow-test "$T/a.pgm" --shadow-ref "$T/r.pgm" | sed -n 's/^shadow agreement: \([0-9.]*\)%.*/\1/p')
+if [ -n "$agree" ] && awk -v a="$agree" 'BEGIN { exit !(a >= 99.0) }'; then ok; else no "agreement with fixel-ref ${agree:-?} % < 99 %"; fi
+echo "shadow agreement with fixel-ref on $S: $agree %"
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]
