@@ -316,13 +316,13 @@ static FX_ALWAYS_INLINE int64_t span_persp_init(const setup_t *st, span_persp_t 
     return pend * ((int64_t)1 << k);
 }
 
-#if FX_ENABLE_SHADOWS
 /* Attribute j at the pixel: base + A 2^sh / P with r ~ 2^(60 - k) / P. */
 static inline int32_t attr_at(const setup_t *st, const int32_t *a, int j, int64_t r, int k)
 {
     return st->base[j] + (int32_t)fx_asr64((int64_t)a[j] * r, (unsigned)(60 - st->sh[j] - k));
 }
 
+#if FX_ENABLE_SHADOWS
 /*
  * Spans of triangles that receive shadows: the world position is
  * interpolated (perspective-correct) and tested against each shadow map
@@ -458,21 +458,16 @@ static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb
     for (;;) {
         if (depth_pass(st, zb, z)) {
             if (mode == FX_SHADE_GOURAUD) {
-                /* channel = round(v / 2^16), v = base + A 2^sh / P
-                 * = base + A r 2^(sh + k - 60); a constant colour has A = 0
-                 * and comes out exact. */
-                const unsigned s = (unsigned)(60 - st->sh[0] - k);
-                fx_pixel_put(px, fmt, channel(st->base[0] + (int32_t)fx_asr64(a[0] * r, s)),
-                             channel(st->base[1] + (int32_t)fx_asr64(a[1] * r, s)),
-                             channel(st->base[2] + (int32_t)fx_asr64(a[2] * r, s)));
+                /* channel = round(v / 2^16) of v = 255 c in Q16; a constant
+                 * colour has A = 0 and comes out exact. */
+                fx_pixel_put(px, fmt, channel(attr_at(st, a, 0, r, k)), channel(attr_at(st, a, 1, r, k)),
+                             channel(attr_at(st, a, 2, r, k)));
             } else {
-                const int s0 = 60 - st->sh[0] - k, s1 = 60 - st->sh[3] - k;
-                fx_vec3_t pos = fx_vec3(st->base[0] + (int32_t)fx_asr64(a[0] * r, (unsigned)s0),
-                                        st->base[1] + (int32_t)fx_asr64(a[1] * r, (unsigned)s0),
-                                        st->base[2] + (int32_t)fx_asr64(a[2] * r, (unsigned)s0));
-                fx_vec3_t nrm = fx_vec3((int32_t)fx_asr64(a[3] * r, (unsigned)s1),
-                                        (int32_t)fx_asr64(a[4] * r, (unsigned)s1),
-                                        (int32_t)fx_asr64(a[5] * r, (unsigned)s1));
+                /* positions relative to vertex 0, normals absolute (base 0) */
+                fx_vec3_t pos = fx_vec3(attr_at(st, a, 0, r, k), attr_at(st, a, 1, r, k),
+                                        attr_at(st, a, 2, r, k));
+                fx_vec3_t nrm = fx_vec3(attr_at(st, a, 3, r, k), attr_at(st, a, 4, r, k),
+                                        attr_at(st, a, 5, r, k));
                 fx_rgb_t c = fx_shade_point(&st->plan->shade, st->mat, pos, nrm);
                 fx_pixel_put(px, fmt, fx_channel8(c.r), fx_channel8(c.g), fx_channel8(c.b));
             }
@@ -531,7 +526,7 @@ static void setup_group(setup_t *st, const fx_vert_t *const v[3], const int64_t 
 static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_vert_t *v0,
                        const fx_vert_t *v1, const fx_vert_t *v2, fx_shading_t shading,
                        const uint8_t rgb[3], const fx_shade_mat_t *mat,
-                       const fx_raster_shadow_t *shadow)
+                       const fx_raster_shadow_t *shadow, uint32_t id)
 {
     const fx_vert_t *v[3] = {v0, v1, v2};
     int64_t A[3], B[3], C[3];
@@ -574,8 +569,10 @@ static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_ve
     st.plan = plan;
 #if FX_TRACK_IDS
     st.ids = band->ids;
-    st.id = band->id;
+    st.id = id;
     st.zbase = band->depth;
+#else
+    (void)id;
 #endif
     st.rgb = rgb;
     st.mat = mat;
@@ -764,7 +761,7 @@ void fx_raster_vertices(const fx_plan_t *plan, const fx_band_t *band, const fx_v
                         const fx_vert_t *v1, const fx_vert_t *v2, fx_shading_t shading,
                         const uint8_t rgb[3], const fx_shade_mat_t *mat)
 {
-    raster_tri(plan, band, v0, v1, v2, shading, rgb, mat, NULL);
+    raster_tri(plan, band, v0, v1, v2, shading, rgb, mat, NULL, 0);
 }
 
 void fx_raster_triangle(const fx_frame_t *f, const fx_band_t *band, const fx_tri_t *tri)
@@ -777,7 +774,9 @@ void fx_raster_triangle(const fx_frame_t *f, const fx_band_t *band, const fx_tri
     if (tri->row_max < band->y0 || tri->row_min >= band->y0 + band->lines)
         return;
 #if FX_TRACK_IDS
-    ((fx_band_t *)band)->id = tri->id;
+    const uint32_t id = tri->id;
+#else
+    const uint32_t id = 0;
 #endif
     const fx_raster_shadow_t *shadow = NULL;
 #if FX_ENABLE_SHADOWS
@@ -800,8 +799,8 @@ void fx_raster_triangle(const fx_frame_t *f, const fx_band_t *band, const fx_tri
         int n = fx_clip_triangle(f->plan, a, b, c, fx_attr_count(shading, f->plan->nshadow), poly);
         for (int i = 1; i + 1 < n; i++)
             raster_tri(f->plan, band, &poly[0], &poly[i], &poly[i + 1], shading, tri->flat_rgb, mat,
-                       shadow);
+                       shadow, id);
         return;
     }
-    raster_tri(f->plan, band, a, b, c, shading, tri->flat_rgb, mat, shadow);
+    raster_tri(f->plan, band, a, b, c, shading, tri->flat_rgb, mat, shadow, id);
 }

@@ -7,7 +7,7 @@
 # fixel-ref/diff); the unit tests again under ASan+UBSan; the library built
 # for Cortex-M0 and M3 with no soft-float routine referenced; the bundled
 # scenes under QEMU bit-exact with the host; a matrix of configurations
-# (4 sub-pixel bits, 32-bit depth, affine spans, Gouraud only).
+# (4 sub-pixel bits, 32-bit depth, affine spans, Gouraud only, triangle IDs).
 set -u
 MAKE=${MAKE:-make}
 JOBS=${JOBS:--j2}
@@ -113,7 +113,7 @@ stage qemu sh tests/qemu.sh
 # 7. Configuration matrix: the unit tests in other configurations (golden
 #    images are for the default configuration only).
 for cfg in "sub4:-DFX_SUBPIXEL_BITS=4" "depth32:-DFX_DEPTH_BITS=32" "affine:-DFX_PERSPECTIVE=0" \
-           "gouraud-only:-DFX_ENABLE_FLAT=0 -DFX_ENABLE_PHONG=0"; do
+           "gouraud-only:-DFX_ENABLE_FLAT=0 -DFX_ENABLE_PHONG=0" "ids:-DFX_TRACK_IDS=1"; do
     name=${cfg%%:*}
     flags=${cfg#*:}
     check "cfg-$name-build" $MAKE $JOBS B=build/cfg-$name CPPFLAGS="$flags" build/cfg-$name/fixel-tests

@@ -30,9 +30,16 @@ static uint32_t rng(void)
 }
 static int32_t rng_range(int32_t lo, int32_t hi) { return lo + (int32_t)(rng() % (uint32_t)(hi - lo + 1)); }
 
+#if FX_TRACK_IDS
+static uint32_t ids[W * H];
+#endif
+
 static fx_band_t full_band(void)
 {
     fx_band_t b;
+#if FX_TRACK_IDS
+    b.ids = ids;
+#endif
     b.y0 = 0;
     b.lines = H;
     b.width = W;

@@ -364,6 +364,10 @@ FX_TEST(render_rejects_bad_arguments)
     CHECK_EQ(info.bands, 0);
     t.band_lines = 4;
     t.flush = flush_nothing;
+#if FX_TRACK_IDS
+    static uint32_t idb[61 * 47];
+    t.id_buf = idb;
+#endif
     CHECK_EQ(fx_render(&s, &opts, work, ws - 8, &t), -ENOMEM);
     CHECK_EQ(fx_render(&s, &opts, work, ws, &t), 0);
     CHECK_EQ(fx_render(&s, &opts, (char *)work + 1, ws, &t), -EINVAL); /* misaligned */
@@ -525,6 +529,10 @@ FX_TEST(render_shadow_too_many_lights)
         t.band_lines = 8;
         t.format = FX_FORMAT_RGB888;
         t.flush = flush_nothing;
+#if FX_TRACK_IDS
+        static uint32_t idb[41 * 8];
+        t.id_buf = idb;
+#endif
         fx_render_opts_default(&opts);
         CHECK_EQ(fx_render_work_size(&s), 0);
         CHECK_EQ(fx_render(&s, &opts, work, sizeof work, &t), -ENOTSUP);

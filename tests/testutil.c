@@ -61,6 +61,9 @@ int tu_render(const fx_scene_t *scene, int shading_override, int band_lines, fx_
     t.line_buf = malloc((size_t)band_lines * (size_t)scene->width * 3u + 1u);
     t.depth_buf = malloc((size_t)band_lines * (size_t)scene->width * sizeof(fx_depth_t) + 1u);
     t.flush = flush;
+#if FX_TRACK_IDS
+    t.id_buf = malloc((size_t)band_lines * (size_t)scene->width * sizeof(uint32_t) + 1u);
+#endif
     c.scene = scene;
     c.format = format;
     c.rgb = rgb;
@@ -70,6 +73,9 @@ int tu_render(const fx_scene_t *scene, int shading_override, int band_lines, fx_
     free(work);
     free(t.line_buf);
     free(t.depth_buf);
+#if FX_TRACK_IDS
+    free(t.id_buf);
+#endif
     return rc;
 }
 

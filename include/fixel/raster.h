@@ -31,7 +31,6 @@ typedef struct fx_band {
     fx_depth_t *depth;      /* lines * width */
 #if FX_TRACK_IDS
     uint32_t *ids;          /* lines * width */
-    uint32_t id;            /* of the triangle being drawn */
 #endif
 } fx_band_t;
 
