@@ -68,6 +68,9 @@ static const char usage_text[] =
     "                      without -o nothing is rendered\n"
     "  --pcf               soften shadow-buffer edges with the 2 x 2\n"
     "                      percentage-closer filter\n"
+    "  --evaluator E       per-pixel Phong: span (default: the span evaluator\n"
+    "                      where it applies) or general (fx_shade_point at every\n"
+    "                      pixel)\n"
     "  -q, --quiet         do not print the summary line\n"
     "  -h, --help          show this text\n"
     "\n"
@@ -245,7 +248,7 @@ static const char *option_value(int argc, char **argv, int *i, const char *eq)
 int main(int argc, char **argv)
 {
     const char *scene_path = NULL, *out_path = NULL, *ids_path = NULL, *mask_path = NULL;
-    int shading = -1, band = 0, band_given = 0, quiet = 0, stats = 0, pcf = 0;
+    int shading = -1, band = 0, band_given = 0, quiet = 0, stats = 0, pcf = 0, span_eval = 1;
     fx_format_t format = FX_FORMAT_RGB888;
     int only_positional = 0;
 
@@ -296,7 +299,8 @@ int main(int argc, char **argv)
             return usage_error("%s: " NO_IDS_MESSAGE, name);
         int is_out = !strcmp(name, "-o") || !strcmp(name, "--output");
         if (!is_out && strcmp(name, "--shading") && strcmp(name, "--band") &&
-            strcmp(name, "--format") && strcmp(name, "--ids") && strcmp(name, "--shadow-mask"))
+            strcmp(name, "--format") && strcmp(name, "--ids") && strcmp(name, "--shadow-mask") &&
+            strcmp(name, "--evaluator"))
             return usage_error("unknown option '%s'", a);
         const char *v = option_value(argc, argv, &i, eq);
         if (!v)
@@ -314,6 +318,13 @@ int main(int argc, char **argv)
                 shading = FX_SHADE_PHONG;
             else
                 return usage_error("--shading must be flat, gouraud or phong, not '%s'", v);
+        } else if (!strcmp(name, "--evaluator")) {
+            if (!strcmp(v, "span"))
+                span_eval = 1;
+            else if (!strcmp(v, "general"))
+                span_eval = 0;
+            else
+                return usage_error("--evaluator must be span or general, not '%s'", v);
         } else if (!strcmp(name, "--ids")) {
             if (!*v)
                 return usage_error("%s: empty file name", name);
@@ -416,6 +427,7 @@ int main(int argc, char **argv)
         if (shading >= 0)
             opts.shading_override = shading;
         opts.shadow_pcf = pcf;
+        opts.shade_span = span_eval;
         fx_target_t target = {
             .line_buf = line_buf,
             .depth_buf = depth_buf,

@@ -13,6 +13,8 @@ int fx_plan_init(fx_plan_t *plan, const fx_scene_t *scene, const fx_render_opts_
 
     if (!plan || !scene || !opts)
         return -EINVAL;
+    if (opts->shade_span < 0 || opts->shade_span > 1)
+        return -EINVAL;
     if (opts->shading_override < -1 || opts->shading_override > FX_SHADE_PHONG)
         return -EINVAL;
     if (fx_scene_validate(scene) < 0)
@@ -32,6 +34,8 @@ int fx_plan_init(fx_plan_t *plan, const fx_scene_t *scene, const fx_render_opts_
         return -EINVAL;
     fx_mat4_mul(&plan->viewproj, &proj, &plan->view);
     fx_shade_frame_init(&plan->shade, scene);
+    if (!opts->shade_span)
+        plan->shade.span_lights = 0; /* the general evaluator at every pixel */
 
     for (int i = 0; i < scene->nobjects; i++) {
         const fx_object_t *obj = &scene->objects[i];

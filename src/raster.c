@@ -7,12 +7,26 @@
 
 #include "fixel/clip.h"
 #include "fixel/pixel.h"
+#include "fixel/quad.h"
 #include "fixel/raster.h"
 #include "fixel/shadow.h"
 
 #define SUB_BITS FX_SUBPIXEL_BITS
 #define SUB_ONE ((int64_t)1 << SUB_BITS)
 #define SUB_HALF ((int64_t)1 << (SUB_BITS - 1))
+
+/* Unroll a short loop of a constant count (GCC and Clang). */
+#if defined(__GNUC__)
+#define FX_PRAGMA(x) _Pragma(#x)
+#define FX_UNROLL FX_PRAGMA(GCC unroll 16)
+#else
+#define FX_UNROLL
+#endif
+
+/* Lights whose samples the Phong span evaluator interpolates over whole
+ * triangles (more take runs along spans): each costs 7 planes of 32 bytes
+ * on the stack. */
+#define FX_SPAN_TRI_LIGHTS 2
 
 #if defined(__GNUC__)
 #define FX_ALWAYS_INLINE inline __attribute__((always_inline))
@@ -104,6 +118,15 @@ typedef struct setup {
     const uint8_t *rgb;
     const fx_shade_mat_t *mat;
     const fx_plan_t *plan;
+    int fast;                   /* phong: 1 or 2 Newton steps per normal with the span evaluator, 0 none */
+#if FX_ENABLE_PHONG && FX_SHADE_SPAN
+    int tri_lit;                /* phong: samples as quadratics over the triangle (lq) */
+    int64_t lq[FX_SHADE_SAMPLE_N * FX_SPAN_TRI_LIGHTS][6]; /* fixel/quad.h coefficients */
+#endif
+    int tri_col;                /* gouraud, phong: the colour as quadratics over the triangle (lc) */
+    int col_inside;             /* ... every node at least 1 LSB inside [0, 255]: no clamp */
+    fx_quad_frame_t qf;         /* their pixel frame */
+    int64_t lc[3][6];           /* 255 c in units of 2^-40 */
 #if FX_ENABLE_SHADOWS
     const fx_raster_shadow_t *shadow; /* NULL: the triangle takes no shadow test */
     fx_vec3_t face_n;           /* flat and gouraud: the receiver's normal for the test */
@@ -322,6 +345,569 @@ static inline int32_t attr_at(const setup_t *st, const int32_t *a, int j, int64_
     return st->base[j] + (int32_t)fx_asr64((int64_t)a[j] * r, (unsigned)(60 - st->sh[j] - k));
 }
 
+/* The pixel frame of the triangle's quadratics (fixel/quad.h): reference
+ * pixel, barycentric gradients per pixel and values at its centre in Q28
+ * (grad: num 2^16 / area2 for num < 2^56, here num 2^12). 0 for slivers. */
+static int quad_frame_setup(setup_t *st, const fx_vert_t *const v[3], const inv_area_t *ia)
+{
+    fx_quad_frame_t *g = &st->qf;
+    int64_t x1 = (int64_t)v[1]->sx - v[0]->sx, y1 = (int64_t)v[1]->sy - v[0]->sy;
+    int64_t x2 = (int64_t)v[2]->sx - v[0]->sx, y2 = (int64_t)v[2]->sy - v[0]->sy;
+    int64_t ex, ey;
+
+    g->qx = (int32_t)fx_asr64(v[0]->sx, FX_SUBPIXEL_BITS);
+    g->qy = (int32_t)fx_asr64(v[0]->sy, FX_SUBPIXEL_BITS);
+    ex = (int64_t)g->qx * SUB_ONE + SUB_HALF - v[0]->sx; /* [-S/2, S/2] */
+    ey = (int64_t)g->qy * SUB_ONE + SUB_HALF - v[0]->sy;
+    g->ux = grad(y2 * SUB_ONE * 4096, ia);
+    g->uy = grad(-x2 * SUB_ONE * 4096, ia);
+    g->vx = grad(-y1 * SUB_ONE * 4096, ia);
+    g->vy = grad(x1 * SUB_ONE * 4096, ia);
+    if (!fx_quad_frame_ok(g))
+        return 0;
+    g->u0 = grad((ex * y2 - ey * x2) * 4096, ia);
+    g->v0 = grad((ey * x1 - ex * y1) * 4096, ia);
+    return 1;
+}
+
+/* 1 when the quadratic through the fit nodes' colours is within tol of
+ * col[k] (255 c in Q16) on every channel. */
+static int col_fits(const int64_t col[][3], int k, int64_t tol)
+{
+    for (int c = 0; c < 3; c++) {
+        int64_t f[FX_QUAD_FIT], e;
+        for (int i = 0; i < FX_QUAD_FIT; i++)
+            f[i] = col[i][c];
+        e = fx_quad_at36(f, k) - 36 * col[k][c];
+        if (e > 36 * tol || e < -36 * tol)
+            return 0;
+    }
+    return 1;
+}
+
+/* st->col_inside from the node colours (255 c in Q16): every one within
+ * [1, 254] LSB, so that the quadratic, within a fraction of an LSB of them,
+ * needs no clamp. */
+static int col_inside(const int64_t *f, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (f[i] < 65536 || f[i] > 254 * 65536)
+            return 0;
+    return 1;
+}
+
+#if FX_GOURAUD_QUAD
+/* Gouraud bound: the quadratic within 1/16 LSB of the exact
+ * perspective-correct colour at the four check nodes. */
+#define GOURAUD_TOL (65536 / 16)
+
+/*
+ * Gouraud with the colour as quadratics over the triangle (tri_col): the
+ * perspective-correct colour sum q_i c_i l_i / sum q_i l_i is a rational
+ * function whose cubic and higher terms scale with the square of the
+ * relative change of q across the triangle; at the fit nodes and the check
+ * nodes its value is exact (fx_quad_persp), so the check measures the fit
+ * itself. c: the corners with attr 0..2 = 255 c in Q16 (< 2^24).
+ */
+static void gouraud_tri_setup(setup_t *st, const fx_vert_t *const c[3], const inv_area_t *ia)
+{
+    int64_t col[FX_QUAD_NODES][3], f[FX_QUAD_FIT];
+
+    st->tri_col = 0;
+    if (!quad_frame_setup(st, c, ia))
+        return;
+    for (int k = 0; k < FX_QUAD_NODES; k++) {
+        int32_t v[3];
+        fx_quad_persp(c, fx_quad_node[k], 3, v);
+        for (int ch = 0; ch < 3; ch++)
+            col[k][ch] = v[ch];
+    }
+    for (int k = FX_QUAD_CENTRE; k < FX_QUAD_NODES; k++)
+        if (!col_fits(col, k, GOURAUD_TOL))
+            return;
+    st->col_inside = 1;
+    for (int ch = 0; ch < 3; ch++) {
+        for (int k = 0; k < FX_QUAD_NODES; k++)
+            st->col_inside &= col_inside(&col[k][ch], 1);
+        for (int i = 0; i < FX_QUAD_FIT; i++)
+            f[i] = col[i][ch];
+        fx_quad_coeffs(f, &st->qf, 24, st->lc[ch]);
+    }
+    st->tri_col = 1;
+}
+#endif
+
+/* Gouraud or Phong where the colour itself is a quadratic over the
+ * triangle (st->tri_col): three forward-differenced channels, nothing else
+ * per pixel (255 c in units of 2^-40). The channels are clamped to
+ * [0, 255] unless the set-up found every node at least one LSB inside
+ * (st->col_inside; the fit's error is far below one LSB). */
+static FX_ALWAYS_INLINE void span_quad_col_loop(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
+                                                const fx_format_t fmt, int64_t dx, int64_t dy,
+                                                const int clamp)
+{
+    const int bpp = fx_format_bpp(fmt);
+    uint32_t z = (uint32_t)plane_at(&st->pl[Q_Z], dx, dy);
+    const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
+    const int64_t X = fx_asr64(dx + st->x0 - SUB_HALF, FX_SUBPIXEL_BITS) - st->qf.qx;
+    const int64_t Y = fx_asr64(dy + st->y0 - SUB_HALF, FX_SUBPIXEL_BITS) - st->qf.qy;
+    uint64_t val[3], d[3], dd[3];
+
+    for (int c = 0; c < 3; c++) {
+        fx_quad_row(st->lc[c], X, Y, &val[c], &d[c], &dd[c]);
+        val[c] += (uint64_t)1 << 39; /* rounding */
+    }
+    for (;;) {
+        if (depth_pass(st, zb, z)) {
+            uint8_t ch[3];
+            FX_UNROLL
+            for (int c = 0; c < 3; c++) {
+                int64_t v = fx_asr64((int64_t)val[c], 40);
+                ch[c] = (uint8_t)(clamp ? (v < 0 ? 0 : v > 255 ? 255 : v) : v);
+            }
+            fx_pixel_put(px, fmt, ch[0], ch[1], ch[2]);
+        }
+        if (--n == 0)
+            break;
+        z += dz;
+        FX_UNROLL
+        for (int c = 0; c < 3; c++) {
+            val[c] += d[c];
+            d[c] += dd[c];
+        }
+        px += bpp;
+        zb++;
+    }
+}
+
+static FX_ALWAYS_INLINE void span_quad_col(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
+                                           const fx_format_t fmt, int64_t dx, int64_t dy)
+{
+    if (st->col_inside)
+        span_quad_col_loop(st, px, zb, n, fmt, dx, dy, 0);
+    else
+        span_quad_col_loop(st, px, zb, n, fmt, dx, dy, 1);
+}
+
+#if FX_ENABLE_PHONG && FX_SHADE_SPAN
+/* 2^60 / p for p in [2^12, 2^62) without a division: fx_recip_norm of the
+ * top 32 bits (relative error < 2^-30). */
+static int64_t recip60(int64_t p)
+{
+    int c = fx_clz64((uint64_t)p);
+    uint32_t m = (uint32_t)(((uint64_t)p << c) >> 32);
+    uint32_t r = fx_recip_norm(m); /* ~ 2^63 / m */
+    /* 2^60 / p = 2^60 / (m 2^(32 - c)) = r 2^(c - 35) */
+    return c >= 35 ? (int64_t)r << (c - 35) : (int64_t)(r >> (35 - c));
+}
+
+/* The world position at pixel i + dj of the span, from the state at pixel i:
+ * attributes 0..2 and P stepped dj times. */
+static fx_vec3_t span_pos_at(const setup_t *st, const span_persp_t *sp, const int32_t *a, int64_t p,
+                             int64_t r, int dj)
+{
+    int32_t b[3];
+    if (dj) {
+        for (int j = 0; j < 3; j++)
+            b[j] = a[j] + sp->da[j] * dj;
+        r = recip60(p + sp->dp * dj);
+        a = b;
+    }
+    return fx_vec3(attr_at(st, a, 0, r, sp->k), attr_at(st, a, 1, r, sp->k), attr_at(st, a, 2, r, sp->k));
+}
+
+#define SAMPLE_MAX (FX_SHADE_SAMPLE_N * FX_MAX_LIGHTS)
+#define SAMPLE_TRI (FX_SHADE_SAMPLE_N * FX_SPAN_TRI_LIGHTS)
+#define SF FX_SHADE_SAMPLE_FRAC
+
+/* The pixel's unit normal in Q1.15 from attributes 3..5 (one group: one
+ * shift, shn = 61 - sh - k, see normal_shift): one or two Newton steps of
+ * 1/sqrt(|n|^2) from 1 (st->fast; the set-up bounds |n|^2 so that the
+ * length ends within 2^-11 of 1). */
+static FX_ALWAYS_INLINE unsigned normal_shift(const setup_t *st, int k)
+{
+    return (unsigned)(61 - st->sh[3] - k);
+}
+
+static FX_ALWAYS_INLINE void span_normal(const setup_t *st, const int32_t *a, int64_t r, unsigned shn,
+                                         int32_t m[3])
+{
+    int32_t nn = 0, rn;
+    FX_UNROLL
+    for (int j = 0; j < 3; j++) {
+        /* attr_at with base 0 (normals are absolute), Q16.16 -> Q1.15 */
+        m[j] = (int32_t)fx_asr64((int64_t)a[3 + j] * r, shn);
+        nn += m[j] * m[j]; /* Q2.30, < 2^30 1.1 */
+    }
+    rn = 3 * (1 << 14) - fx_asr32(nn, 16); /* (3 - |n|^2) / 2, Q1.15 */
+    if (st->fast > 1) {
+        int32_t t = fx_asr32(fx_asr32(nn, 15) * rn, 15); /* |n|^2 r, Q15 */
+        t = fx_asr32(t * rn, 15);                       /* |n|^2 r^2 */
+        rn = (int32_t)(((uint32_t)rn * (uint32_t)(3 * (1 << 15) - t)) >> 16); /* < 2^32 */
+    }
+    FX_UNROLL
+    for (int j = 0; j < 3; j++)
+        m[j] = fx_asr32(m[j] * rn, 15);
+}
+
+/* The 32-bit reciprocal of gouraud_span32: P in [2^29, 2^31) ->
+ * r ~ 2^30 / (P >> 15) in (2^14, 2^16], and its Newton step. */
+static FX_ALWAYS_INLINE int32_t recip30_16(int32_t p)
+{
+    uint32_t p16 = (uint32_t)p >> 15;
+    int c = fx_clz32(p16);
+    return (int32_t)(fx_recip_norm(p16 << c) >> (33 - c));
+}
+
+static FX_ALWAYS_INLINE int32_t newton32(int32_t r, int32_t p)
+{
+    uint32_t p16 = (uint32_t)p >> 15;
+    int32_t e = (int32_t)((1u << 30) - p16 * (uint32_t)r);
+    return r + fx_asr32(r * fx_asr32(e, 12), 18);
+}
+
+/* span_normal in 32-bit arithmetic: A >> 15 (< 2^15) times r (<= 2^16),
+ * shifted by s = 31 - sh - k (the value v = A 2^sh / P in Q16.16 is
+ * A16 r 2^(sh + k - 30), halved for Q1.15); within 2^-14 of the 64-bit
+ * path's direction, as gouraud_span32's colours. */
+static FX_ALWAYS_INLINE void span_normal32(const int32_t *a, int32_t r, int s, int32_t m[3], int fast)
+{
+    int32_t nn = 0, rn;
+    FX_UNROLL
+    for (int j = 0; j < 3; j++) {
+        m[j] = shift_signed(fx_asr32(a[3 + j], 15) * r, s);
+        nn += m[j] * m[j];
+    }
+    rn = 3 * (1 << 14) - fx_asr32(nn, 16);
+    if (fast > 1) {
+        int32_t t = fx_asr32(fx_asr32(nn, 15) * rn, 15);
+        t = fx_asr32(t * rn, 15);
+        rn = (int32_t)(((uint32_t)rn * (uint32_t)(3 * (1 << 15) - t)) >> 16);
+    }
+    FX_UNROLL
+    for (int j = 0; j < 3; j++)
+        m[j] = fx_asr32(m[j] * rn, 15);
+}
+
+/* Newton steps per pixel for 1/P (see span()): 1, 2 or 0 (a division). */
+static FX_ALWAYS_INLINE int persp_steps(const span_persp_t *sp)
+{
+    int64_t adp = sp->dp < 0 ? -sp->dp : sp->dp;
+    return adp * 64 < sp->pmin ? 1 : adp * 8 < sp->pmin ? 2 : 0;
+}
+
+static FX_ALWAYS_INLINE int64_t persp_next(int64_t r, int64_t p, int steps)
+{
+    if (steps == 0)
+        return recip60(p);
+    r = newton(r, p);
+    return steps > 1 ? newton(r, p) : r;
+}
+
+/*
+ * Phong with the span evaluator (fixel/shade.h), samples interpolated over
+ * the whole triangle (st->tri_lit): each sample value is a quadratic in the
+ * pixel position (phong_tri_setup), stepped along the span by forward
+ * differences (value += d, d += dd; exact in wrapping 64-bit arithmetic up
+ * to the coefficients' rounding). Per pixel only the normal and
+ * fx_shade_span_pixel.
+ */
+static FX_ALWAYS_INLINE void span_phong_tri_loop(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
+                                                 const fx_format_t fmt, int64_t dx, int64_t dy,
+                                                 const int nl, span_persp_t *sp, const int w32)
+{
+    const int bpp = fx_format_bpp(fmt);
+    const int ns = FX_SHADE_SAMPLE_N * nl;
+    uint32_t z = (uint32_t)plane_at(&st->pl[Q_Z], dx, dy);
+    const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
+    int32_t *a = sp->a;
+    uint64_t val[SAMPLE_TRI], d[SAMPLE_TRI], dd[SAMPLE_TRI];
+    int64_t p = sp->p, r = 0;
+    int32_t p32 = 0, r32 = 0;
+    const int steps = persp_steps(sp);
+    const unsigned shn = normal_shift(st, sp->k);
+    const int s32 = 31 - st->sh[3] - sp->k; /* the 32-bit reciprocal's shift, + 1 for Q1.15 */
+    /* the span's first pixel relative to the reference pixel */
+    const int64_t X = fx_asr64(dx + st->x0 - SUB_HALF, FX_SUBPIXEL_BITS) - st->qf.qx;
+    const int64_t Y = fx_asr64(dy + st->y0 - SUB_HALF, FX_SUBPIXEL_BITS) - st->qf.qy;
+
+    if (w32) {
+        p32 = (int32_t)p;
+        r32 = recip30_16(p32);
+    } else {
+        r = recip60(p);
+    }
+    for (int q = 0; q < ns; q++)
+        fx_quad_row(st->lq[q], X, Y, &val[q], &d[q], &dd[q]);
+    for (;;) {
+        if (depth_pass(st, zb, z)) {
+            int32_t m[3];
+            fx_rgb_t c;
+            if (w32)
+                span_normal32(a, r32, s32, m, st->fast);
+            else
+                span_normal(st, a, r, shn, m);
+            c = fx_shade_span_pixel(st->mat, nl, m, (const int64_t *)val);
+            fx_pixel_put(px, fmt, fx_channel8(c.r), fx_channel8(c.g), fx_channel8(c.b));
+        }
+        if (--n == 0)
+            break;
+        z += dz;
+        FX_UNROLL
+        for (int j = 3; j < 6; j++)
+            a[j] += sp->da[j];
+        FX_UNROLL
+        for (int q = 0; q < ns; q++) {
+            val[q] += d[q];
+            d[q] += dd[q];
+        }
+        if (w32) {
+            p32 += (int32_t)sp->dp;
+            r32 = newton32(r32, p32);
+        } else {
+            p += sp->dp;
+            r = persp_next(r, p, steps);
+        }
+        px += bpp;
+        zb++;
+    }
+}
+
+/* The 32-bit loop where P fits (see gouraud_span32: one Newton step per
+ * pixel, P after scaling below 2^31 on the whole span), else 64-bit. */
+static FX_ALWAYS_INLINE void span_phong_tri(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
+                                            const fx_format_t fmt, int64_t dx, int64_t dy, const int nl)
+{
+    span_persp_t sp;
+    int64_t pend = span_persp_init(st, &sp, 6, n, dx, dy);
+    if (persp_steps(&sp) == 1 && pend < ((int64_t)1 << 31) && sp.p < ((int64_t)1 << 31))
+        span_phong_tri_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, 1);
+    else
+        span_phong_tri_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, 0);
+}
+
+/*
+ * Phong with the span evaluator, samples along the span: the span is cut
+ * into runs of a power of two pixels between sample points, at most
+ * FX_SHADE_SPAN_RUN, halved until the two samples are close enough
+ * (fx_shade_samples_close); a run starts at the previous run's end when
+ * that is the pixel before, so neighbouring runs share their sample.
+ * Between samples the values step linearly (exact steps: the run length
+ * divides 2^SF). Samples are taken only for pixels that pass the depth test.
+ */
+static FX_ALWAYS_INLINE void span_phong_runs(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
+                                             const fx_format_t fmt, int64_t dx, int64_t dy)
+{
+    const int bpp = fx_format_bpp(fmt);
+    const fx_shade_frame_t *fr = &st->plan->shade;
+    const int ns = FX_SHADE_SAMPLE_N * fr->nlights;
+    uint32_t z = (uint32_t)plane_at(&st->pl[Q_Z], dx, dy);
+    const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
+    span_persp_t sp;
+    int32_t *a = sp.a;
+    int64_t p, r;
+    int steps, seg_end = -1;
+    int32_t s0[SAMPLE_MAX], s1[SAMPLE_MAX];
+    int64_t cur[SAMPLE_MAX], step[SAMPLE_MAX];
+    unsigned shn;
+
+    (void)span_persp_init(st, &sp, 6, n, dx, dy);
+    p = sp.p;
+    steps = persp_steps(&sp);
+    shn = normal_shift(st, sp.k);
+    r = recip60(p);
+
+    for (int i = 0;; i++) {
+        if (depth_pass(st, zb, z)) {
+            int32_t m[3];
+            fx_rgb_t c;
+            if (i > seg_end) {
+                /* a new run [i0, i0 + len] holding pixel i */
+                int i0 = i, len, lg = 0;
+                if (seg_end >= 0 && seg_end == i - 1) {
+                    i0 = seg_end; /* its sample is s1 */
+                    for (int q = 0; q < ns; q++)
+                        s0[q] = s1[q];
+                } else {
+                    fx_shade_sample(fr, span_pos_at(st, &sp, a, p, r, 0), s0);
+                }
+                for (;;) {
+                    len = FX_SHADE_SPAN_RUN;
+                    while (len > 0 && i0 + len > n - 1)
+                        len >>= 1;
+                    while (len > 0) {
+                        fx_shade_sample(fr, span_pos_at(st, &sp, a, p, r, i0 + len - i), s1);
+                        if (len == 1 || fx_shade_samples_close(fr, st->mat, s0, s1, FX_SHADE_CLOSE_RUN))
+                            break;
+                        len >>= 1;
+                        if (i0 + len < i)
+                            break;
+                    }
+                    if (i0 + len >= i)
+                        break;
+                    /* the shared start is too far from pixel i: start afresh at i */
+                    i0 = i;
+                    fx_shade_sample(fr, span_pos_at(st, &sp, a, p, r, 0), s0);
+                }
+                seg_end = i0 + len;
+                while ((1 << lg) < len)
+                    lg++;
+                for (int q = 0; q < ns; q++) {
+                    /* (s1 - s0) 2^SF / 2^lg: exact */
+                    step[q] = len ? fx_asr64((int64_t)(s1[q] - s0[q]) * ((int64_t)1 << SF), (unsigned)lg) : 0;
+                    cur[q] = (int64_t)s0[q] * ((int64_t)1 << SF) + step[q] * (i - i0);
+                }
+            }
+            span_normal(st, a, r, shn, m);
+            c = fx_shade_span_pixel(st->mat, fr->nlights, m, cur);
+            fx_pixel_put(px, fmt, fx_channel8(c.r), fx_channel8(c.g), fx_channel8(c.b));
+        }
+        if (i + 1 == n)
+            break;
+        z += dz;
+        p += sp.dp;
+        for (int j = 0; j < 6; j++)
+            a[j] += sp.da[j];
+        if (i < seg_end)
+            for (int q = 0; q < ns; q++)
+                cur[q] += step[q];
+        r = persp_next(r, p, steps);
+        px += bpp;
+        zb++;
+    }
+}
+
+/* The span evaluator's per-triangle condition: Newton steps from 1 that
+ * renormalise every interpolated normal of the triangle to within 2^-12.
+ * Any normal inside is a convex combination of the vertex normals n_i, so
+ * |n|^2 lies within [min n_i.n_j, max |n_i|^2] (i, j over all pairs,
+ * equal included). From x = |n|^2 with |x - 1| = e, one step leaves
+ * ~3/8 e^2: e <= 0.035 -> 4.6e-4; two steps e <= 0.1 -> 2e-5. */
+static int phong_fast_steps(const fx_vert_t *const v[3])
+{
+    int64_t lo = INT64_MAX, hi = INT64_MIN;
+    const int64_t one = (int64_t)1 << 32;
+    for (int i = 0; i < 3; i++)
+        for (int j = i; j < 3; j++) {
+            int64_t d = 0;
+            for (int c = 0; c < 3; c++)
+                d += (int64_t)v[i]->attr[3 + c] * v[j]->attr[3 + c]; /* Q32, < 2^63 / 3 */
+            lo = d < lo ? d : lo;
+            hi = d > hi ? d : hi;
+        }
+    if (lo >= one - one * 35 / 1000 && hi <= one + one * 35 / 1000)
+        return 1;
+    if (lo >= one - one / 10 && hi <= one + one / 10)
+        return 2;
+    return 0;
+}
+
+/* Colour fit bounds: 255 c in Q16; the quadratic must stay within 1/4 LSB
+ * of the evaluator at the four check nodes, and every node below 1 - 1/4
+ * LSB (no clamp inside). */
+#define COL_TOL (65536 / 4)
+#define COL_MAX (255 * 65536 - COL_TOL)
+#define COL_SM_MIN (1 << 11) /* s.m >= 1/16 at every node, for every light */
+#define COL_SPEC_MAX (1 << 7) /* specular power <= 1/256 at every node: no highlight */
+
+/*
+ * Set-up of the span evaluator for a whole triangle (at most
+ * FX_SPAN_TRI_LIGHTS lights). Samples (fx_shade_sample) at the six fit
+ * nodes and the centroid, world points from persp_point, and there the
+ * colour of the evaluator with the normal renormalised. Then, the first
+ * that holds:
+ *   - tri_col: the colour itself is a quadratic of the pixel position
+ *     within COL_TOL of the evaluator at the four check nodes (the cubic
+ *     error terms that vanish at the fit nodes show there), no node near a
+ *     terminator (s.m >= COL_SM_MIN for each light: the colour is smooth)
+ *     and no highlight (specular power <= COL_SPEC_MAX: a highlight inside
+ *     the triangle varies faster than four check points can vouch for);
+ *   - tri_lit: each sample value is a quadratic, within
+ *     fx_shade_samples_close's triangle bound at the centroid (the error
+ *     of interpolating those smooth vectors is of third order);
+ *   - neither: runs along each span (span_phong_runs).
+ * Slivers (a barycentric changing by more than 1 per pixel) take runs.
+ */
+static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_area_t *ia)
+{
+    const fx_shade_frame_t *fr = &st->plan->shade;
+    const int nl = fr->nlights, ns = FX_SHADE_SAMPLE_N * nl;
+    int32_t smp[FX_QUAD_NODES][FX_SHADE_SAMPLE_N * FX_SPAN_TRI_LIGHTS];
+    int64_t col[FX_QUAD_NODES][3];
+    int64_t f[FX_QUAD_FIT];
+    int ok, nodes = FX_QUAD_CENTRE + 1;
+    int32_t ndl_min = INT32_MAX;
+    uint32_t spec_max = 0;
+
+    st->tri_lit = st->tri_col = 0;
+    if (nl > FX_SPAN_TRI_LIGHTS || !quad_frame_setup(st, v, ia))
+        return;
+
+    for (int k = 0; k < FX_QUAD_NODES; k++) {
+        int32_t pn[6], m[3];
+        int64_t s64[FX_SHADE_SAMPLE_N * FX_SPAN_TRI_LIGHTS];
+        uint32_t acc[3];
+        if (k == nodes)
+            break;
+        fx_quad_persp(v, fx_quad_node[k], 6, pn);
+        fx_shade_sample(fr, fx_vec3(pn[0], pn[1], pn[2]), smp[k]);
+        (void)fx_shade_unit15(pn + 3, m);
+        for (int q = 0; q < ns; q++)
+            s64[q] = (int64_t)smp[k][q] * ((int64_t)1 << SF);
+        fx_shade_span_sum(st->mat, nl, m, s64, acc, &spec_max);
+        for (int c = 0; c < 3; c++)
+            col[k][c] = (int64_t)acc[c] * 255; /* < 2^29 */
+        for (int li = 0; li < nl; li++) {
+            /* s.m at the node (Q1.15), for the colour fit's terminator test */
+            const int32_t *sl = smp[k] + FX_SHADE_SAMPLE_N * li;
+            int32_t sm = fx_asr32(m[0] * sl[0] + m[1] * sl[1] + m[2] * sl[2], 15);
+            if (sl[6] && sm < ndl_min)
+                ndl_min = sm;
+        }
+        /* the colour fit's first check: take the other three only if it holds */
+        if (k == FX_QUAD_CENTRE && col_fits(col, k, COL_TOL))
+            nodes = FX_QUAD_NODES;
+    }
+    /* no terminator inside: where s.m crosses 0 the colour has a kink (and
+     * the specular term a step) that no check point need see */
+    ok = nodes == FX_QUAD_NODES && ndl_min >= COL_SM_MIN && spec_max <= COL_SPEC_MAX;
+    for (int k = 0; k < FX_QUAD_NODES && ok; k++)
+        for (int c = 0; c < 3; c++)
+            ok = ok && col[k][c] <= COL_MAX;
+    for (int k = FX_QUAD_CENTRE + 1; k < FX_QUAD_NODES && ok; k++)
+        ok = col_fits(col, k, COL_TOL);
+    if (ok) {
+        /* 255 c in Q16 (< 2^24) -> units of 2^-24: the channel is val / 2^40 */
+        st->col_inside = 1;
+        for (int c = 0; c < 3; c++) {
+            for (int k = 0; k < FX_QUAD_NODES; k++)
+                st->col_inside &= col_inside(&col[k][c], 1);
+            for (int i = 0; i < FX_QUAD_FIT; i++)
+                f[i] = col[i][c];
+            fx_quad_coeffs(f, &st->qf, 24, st->lc[c]);
+        }
+        st->tri_col = 1;
+        return;
+    }
+    {
+        int32_t qc[FX_SHADE_SAMPLE_N * FX_SPAN_TRI_LIGHTS];
+        for (int q = 0; q < ns; q++) {
+            for (int i = 0; i < FX_QUAD_FIT; i++)
+                f[i] = smp[i][q];
+            qc[q] = (int32_t)(fx_quad_at36(f, FX_QUAD_CENTRE) / 36); /* |s| <= 2^15 + 2 */
+        }
+        if (!fx_shade_samples_close(fr, st->mat, qc, smp[FX_QUAD_CENTRE], FX_SHADE_CLOSE_TRI))
+            return;
+    }
+    for (int q = 0; q < ns; q++) {
+        for (int i = 0; i < FX_QUAD_FIT; i++)
+            f[i] = smp[i][q];
+        fx_quad_coeffs(f, &st->qf, SF, st->lq[q]);
+    }
+    st->tri_lit = 1;
+}
+#endif
+
 #if FX_ENABLE_SHADOWS
 /*
  * Spans of triangles that receive shadows: the world position is
@@ -419,9 +1005,10 @@ static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb
     const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
 
     if (mode == FX_SHADE_FLAT) {
+        const uint8_t r = st->rgb[0], g = st->rgb[1], b = st->rgb[2]; /* px stores may alias */
         for (;;) {
             if (depth_pass(st, zb, z)) {
-                fx_pixel_put(px, fmt, st->rgb[0], st->rgb[1], st->rgb[2]);
+                fx_pixel_put(px, fmt, r, g, b);
             }
             if (--n == 0)
                 break;
@@ -432,6 +1019,22 @@ static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb
         return;
     }
 
+    if (st->tri_col) {
+        span_quad_col(st, px, zb, n, fmt, dx, dy);
+        return;
+    }
+#if FX_ENABLE_PHONG && FX_SHADE_SPAN
+    if (mode == FX_SHADE_PHONG && st->fast) {
+        /* the triangle paths for one light or two, the count a constant */
+        if (st->tri_lit && st->plan->shade.nlights == 1)
+            span_phong_tri(st, px, zb, n, fmt, dx, dy, 1);
+        else if (st->tri_lit)
+            span_phong_tri(st, px, zb, n, fmt, dx, dy, 2);
+        else
+            span_phong_runs(st, px, zb, n, fmt, dx, dy);
+        return;
+    }
+#endif
     /* Gouraud and Phong: perspective-correct attributes. */
     const int na = mode == FX_SHADE_GOURAUD ? 3 : 6;
     span_persp_t sp;
@@ -439,6 +1042,7 @@ static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb
     const int32_t *da = sp.da;
     int64_t pend = span_persp_init(st, &sp, na, n, dx, dy);
     int64_t p = sp.p, dp = sp.dp, r;
+    (void)pend; /* the 32-bit Gouraud path's test (FX_PERSPECTIVE) */
     int k = sp.k, steps;
     {
         /* Newton steps per pixel from the relative change of P per pixel:
@@ -567,6 +1171,11 @@ static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_ve
         return;
 
     st.plan = plan;
+    st.fast = 0;
+    st.tri_col = 0;
+#if FX_ENABLE_PHONG && FX_SHADE_SPAN
+    st.tri_lit = 0;
+#endif
 #if FX_TRACK_IDS
     st.ids = band->ids;
     st.id = id;
@@ -621,7 +1230,12 @@ static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_ve
                 for (int j = 0; j < 3; j++)
                     c[i].attr[j] = v[i]->attr[j] * 255;
             }
-            setup_group(&st, cv, P, &ia, 0, 3, 1);
+#if FX_GOURAUD_QUAD
+            if (!SHADOWED(&st))
+                gouraud_tri_setup(&st, cv, &ia);
+#endif
+            if (!st.tri_col)
+                setup_group(&st, cv, P, &ia, 0, 3, 1);
             st.nq = Q_A + 3;
 #if FX_ENABLE_SHADOWS
             if (shadow) {
@@ -654,6 +1268,12 @@ static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_ve
             setup_group(&st, v, P, &ia, 0, 3, 1);
             setup_group(&st, v, P, &ia, 3, 3, 0);
             st.nq = Q_A + 6;
+#if FX_ENABLE_PHONG && FX_SHADE_SPAN
+            if (!SHADOWED(&st) && fx_shade_span_ok(&plan->shade, mat))
+                st.fast = phong_fast_steps(v);
+            if (st.fast)
+                phong_tri_setup(&st, v, &ia);
+#endif
         }
     }
 

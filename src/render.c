@@ -17,6 +17,7 @@ void fx_render_opts_default(fx_render_opts_t *opts)
 {
     opts->shading_override = -1;
     opts->shadow_pcf = 0;
+    opts->shade_span = 1;
 }
 
 /* Workspace: plan | geometry | band heads. Band heads are sized for

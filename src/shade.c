@@ -598,6 +598,8 @@ static int light_dir(fx_shade_light_t *out, const shade_v3_t *a)
     return 1;
 }
 
+static void span_frame_init(fx_shade_frame_t *frame);
+
 void fx_shade_frame_init(fx_shade_frame_t *frame, const fx_scene_t *scene)
 {
     static const fx_shade_light_t off; /* all zero: inactive */
@@ -659,6 +661,58 @@ void fx_shade_frame_init(fx_shade_frame_t *frame, const fx_scene_t *scene)
             mant_setup(sl->kq, &L->kq_m, &L->kq_e);
         }
     }
+    span_frame_init(frame);
+}
+
+/* The span evaluator covers point and directional lights whose
+ * attenuation never exceeds 1 (its terms are then products of values <= 1). */
+static int span_light_ok(const fx_shade_light_t *L)
+{
+    if (!L->active)
+        return 1;
+    if (L->type == FX_LIGHT_SPOT)
+        return 0;
+    return !L->attenuate || L->kc >= Q16_ONE;
+}
+
+static void span_frame_init(fx_shade_frame_t *frame)
+{
+    frame->span_lights = FX_SHADE_SPAN != 0;
+    for (int i = 0; i < frame->nlights; i++)
+        if (!span_light_ok(&frame->lights[i]))
+            frame->span_lights = 0;
+}
+
+/* The material's specular power table (fx_shade_mat_t) and the closeness
+ * bounds of half vectors (fx_shade_samples_close). An error d of the half
+ * vector moves u = |m - h|^2 / 2 by |m - h| d = sqrt(2u) d, A u by
+ * sqrt(2 A t) d with t = A u, and the power e^-t by at most
+ * e^-1/2 sqrt(A) d = 0.6 sqrt(A) d: d <= 1.67e-3 / sqrt(A) keeps it below
+ * 1e-3. Runs: two unit vectors theta apart interpolated linearly leave
+ * the true direction by ~theta (theta / 8 + rho / 4), rho the relative
+ * change of the distance, ~3 theta^2 / 8: theta^2 <= 4.4e-3 / sqrt(A)
+ * (Q2.30: 4.77e6 / sqrt(A)). Triangles: the deviation at the centre,
+ * at most 4/9 of the largest: |d|^2 <= 2.78e-6 / A (Q2.30: 2984 / A). */
+void fx_shade_material_span_init(fx_shade_mat_t *mat)
+{
+    const int bits = FX_POW_TABLE_BITS;
+    uint32_t a = (uint32_t)(mat->shininess > Q16_ONE ? mat->shininess : Q16_ONE);
+    uint32_t umax20 = a <= (16u << 16) ? 1u << 20 : (uint32_t)(((uint64_t)1 << 40) / a);
+    q16_16_t ra = fx_rsqrt((q16_16_t)a); /* 1 / sqrt(A), A >= 1: <= 2^16 */
+    q16_16_t ia = fx_recip((q16_16_t)a);  /* 1 / A: <= 2^16 */
+
+    mat->pow_umax20 = umax20;
+    mat->pow_m = (uint32_t)(((uint64_t)1 << (bits + 20)) / umax20);
+    mat->h_close30[FX_SHADE_CLOSE_RUN] = (uint32_t)(((uint64_t)4770000u * (uint32_t)ra) >> 16);
+    mat->h_close30[FX_SHADE_CLOSE_TRI] = (uint32_t)(((uint64_t)2984u * (uint32_t)ia) >> 16);
+    for (int i = 0; i <= (1 << bits); i++) {
+        /* u_i in UQ0.32: i umax20 2^(12 - bits); 2^32 (u = 1) saturates */
+        uint64_t u = ((uint64_t)i * umax20) << (12 - bits);
+        uint32_t p = pow1m(u >= ((uint64_t)1 << 32) ? U32_MAX : (uint32_t)u, mat->shininess,
+                           mat->shin_m, mat->shin_sh);
+        mat->pow_tab[i] = (uint16_t)((p + (1u << 14)) >> 15);
+    }
+    mat->pow_ready = 1;
 }
 
 void fx_shade_material_init(fx_shade_mat_t *mat, const fx_shade_frame_t *frame,
@@ -688,6 +742,137 @@ void fx_shade_material_init(fx_shade_mat_t *mat, const fx_shade_frame_t *frame,
     mat->rho_s.b = clamp_unit(material->specular.b);
     mat->shininess = material->shininess;
     pow_setup(material->shininess, &mat->shin_m, &mat->shin_sh);
+    mat->pow_ready = 0; /* fx_shade_material_span_init, for phong objects */
+}
+
+#if defined(__GNUC__)
+#define SPAN_CLZ(x) __builtin_clz(x) /* x != 0 */
+#else
+#define SPAN_CLZ(x) fx_clz32(x)
+#endif
+
+/* a / |a| in Q1.15 for int32 components of any scale, for the span
+ * evaluator's samples (which need ~2^-14, not shade_unit's 2^-29 direction):
+ * b = floor(a / 2^s) with |b_i| < 2^15 (s < 0: exact left shift), q = |b|^2 <
+ * 3 * 2^30 normalised to qn = q 4^j in [2^30, 2^32), u_i = b_i 2^j / sqrt(qn)
+ * = b_i r16 / 2^(16 - j) (|b_i r16| < 2^15 2^16). Each component within
+ * 2 units of Q1.15 (the floor: 2^-14 relative; rsqrt16: 2^-14.9). len (may be
+ * NULL) as shade_unit's: |a| = sqrt(qn) 2^e. Returns 0 for the zero vector. */
+static int unit15_fast(const int32_t a[3], int32_t u[3], shade_len_t *len)
+{
+    uint32_t mx = abs_u32(a[0]) | abs_u32(a[1]) | abs_u32(a[2]), q = 0, qn, r16;
+    int32_t b[3];
+    int sh, j;
+
+    if (mx == 0) {
+        u[0] = u[1] = u[2] = 0;
+        return 0;
+    }
+    sh = 17 - SPAN_CLZ(mx); /* bit length - 15 */
+    for (int i = 0; i < 3; i++) {
+        b[i] = sh > 0 ? fx_asr32(a[i], (unsigned)sh) : a[i] * ((int32_t)1 << -sh);
+        q += (uint32_t)(b[i] * b[i]);
+    }
+    j = q < (1u << 30);
+    qn = q << (2 * j);
+    r16 = rsqrt16(qn);
+    for (int i = 0; i < 3; i++)
+        u[i] = fx_asr32(b[i] * (int32_t)r16, (unsigned)(16 - j));
+    if (len) {
+        len->qn = qn;
+        len->r16 = r16;
+        len->e = sh - j;
+    }
+    return 1;
+}
+
+int fx_shade_unit15(const int32_t a[3], int32_t u[3])
+{
+    return unit15_fast(a, u, NULL);
+}
+
+void fx_shade_sample(const fx_shade_frame_t *frame, fx_vec3_t p, int32_t *sample)
+{
+    shade_v3_t e;
+    int32_t v[3];
+    int have_v;
+
+    (void)shade_sub(frame->eye, p, &e); /* the scale does not matter for a direction */
+    have_v = unit15_fast(e.c, v, NULL);
+    for (int li = 0; li < frame->nlights; li++, sample += FX_SHADE_SAMPLE_N) {
+        const fx_shade_light_t *L = &frame->lights[li];
+        uint32_t att = 1u << 15;
+        int32_t w[3];
+
+        for (int i = 0; i < FX_SHADE_SAMPLE_N; i++)
+            sample[i] = 0;
+        if (!L->active)
+            continue;
+        if (L->type == FX_LIGHT_DIRECTIONAL) {
+            for (int i = 0; i < 3; i++)
+                sample[i] = q30_to_q15(L->dir30[i]);
+        } else {
+            shade_v3_t a;
+            shade_len_t sl;
+            int e2 = shade_sub(L->pos, p, &a);
+            if (!unit15_fast(a.c, sample, &sl))
+                continue; /* p at the light: no direction, no terms */
+            if (L->attenuate) {
+                uint32_t fm;
+                int fs;
+                shade_atten(L, &sl, sl.e + e2 - 16, &fm, &fs);
+                /* F = fm 2^-fs <= 1 (kc >= 1): Q0.15 */
+                att = shift_round_sat(fm, fs - 15);
+                if (att > (1u << 15))
+                    att = 1u << 15;
+            }
+        }
+        sample[6] = (int32_t)att;
+        if (!have_v)
+            continue; /* no view direction: h = 0 */
+        /* h = norm(s + v) */
+        for (int i = 0; i < 3; i++)
+            w[i] = sample[i] + v[i];
+        (void)unit15_fast(w, sample + 3, NULL);
+    }
+}
+
+/* |a - b|^2 of two Q1.15 unit vectors in Q2.30, saturated for a difference
+ * of more than 2^14 per component (far beyond any closeness bound). */
+static uint32_t dist2_15(const int32_t *a, const int32_t *b)
+{
+    uint32_t s = 0;
+    for (int i = 0; i < 3; i++) {
+        int32_t d = a[i] - b[i];
+        if (d > (1 << 14) || d < -(1 << 14))
+            return U32_MAX;
+        s += (uint32_t)(d * d);
+    }
+    return s;
+}
+
+/* The bounds on the unit vectors to a light (Q2.30 squared distance: the
+ * diffuse term moves by the direction's error, kept below 1e-3; runs
+ * theta^2 <= 2.7e-3, triangles |d|^2 <= 1e-6, as for the half vectors
+ * above) and on the attenuation (Q0.15: a run's ends within 1/128 of each
+ * other, a triangle's centre within 1e-3). */
+static const uint32_t span_l_close30[2] = {2900000u, 1074u};
+static const int32_t span_att_close[2] = {256, 33};
+
+int fx_shade_samples_close(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat,
+                           const int32_t *a, const int32_t *b, int how)
+{
+    for (int li = 0; li < frame->nlights; li++, a += FX_SHADE_SAMPLE_N, b += FX_SHADE_SAMPLE_N) {
+        int32_t da = a[6] - b[6];
+        if (dist2_15(a, b) > span_l_close30[how])
+            return 0;
+        if ((mat->specular[li].r | mat->specular[li].g | mat->specular[li].b) &&
+            dist2_15(a + 3, b + 3) > mat->h_close30[how])
+            return 0;
+        if (da > span_att_close[how] || da < -span_att_close[how])
+            return 0;
+    }
+    return 1;
 }
 
 /* ------------------------------------------------------------------------ */

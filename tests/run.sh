@@ -118,7 +118,8 @@ for cfg in "sub4:-DFX_SUBPIXEL_BITS=4" "depth32:-DFX_DEPTH_BITS=32" "affine:-DFX
     flags=${cfg#*:}
     check "cfg-$name-build" $MAKE $JOBS B=build/cfg-$name CPPFLAGS="$flags" build/cfg-$name/fixel-tests
     [ -x build/cfg-$name/fixel-tests ] &&
-        stage "cfg-$name" env FIXEL_TEST_DIR=tests FIXEL_CONFIG="$name" build/cfg-$name/fixel-tests --skip golden
+        stage "cfg-$name" env FIXEL_TEST_DIR=tests FIXEL_CONFIG="$name" build/cfg-$name/fixel-tests --skip golden \
+            $(case $name in gouraud-only) echo "--skip span" ;; esac)
 done
 
 note "$total_pass passed, $total_fail failed"

@@ -39,8 +39,16 @@ static int flush(void *p, int y0, int lines, const uint8_t *px)
 int tu_render(const fx_scene_t *scene, int shading_override, int band_lines, fx_format_t format,
               uint8_t *rgb, tu_render_t *info)
 {
-    tu_render_t local;
     fx_render_opts_t opts;
+    fx_render_opts_default(&opts);
+    opts.shading_override = shading_override;
+    return tu_render_opts(scene, &opts, band_lines, format, rgb, info);
+}
+
+int tu_render_opts(const fx_scene_t *scene, const fx_render_opts_t *opts, int band_lines,
+                   fx_format_t format, uint8_t *rgb, tu_render_t *info)
+{
+    tu_render_t local;
     fx_target_t t;
     ctx_t c;
     size_t ws = fx_render_work_size(scene);
@@ -54,8 +62,6 @@ int tu_render(const fx_scene_t *scene, int shading_override, int band_lines, fx_
     info->bands = 0;
     info->next_y = 0;
     info->order_ok = 1;
-    fx_render_opts_default(&opts);
-    opts.shading_override = shading_override;
     t.band_lines = band_lines;
     t.format = format;
     t.line_buf = malloc((size_t)band_lines * (size_t)scene->width * 3u + 1u);
@@ -69,7 +75,7 @@ int tu_render(const fx_scene_t *scene, int shading_override, int band_lines, fx_
     c.rgb = rgb;
     c.info = info;
     t.flush_ctx = &c;
-    rc = fx_render(scene, &opts, work, ws, &t);
+    rc = fx_render(scene, opts, work, ws, &t);
     free(work);
     free(t.line_buf);
     free(t.depth_buf);

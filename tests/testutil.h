@@ -19,6 +19,9 @@ typedef struct tu_render {
  * Returns fx_render's result. */
 int tu_render(const fx_scene_t *scene, int shading_override, int band_lines, fx_format_t format,
               uint8_t *rgb, tu_render_t *info);
+/* The same with every render option given. */
+int tu_render_opts(const fx_scene_t *scene, const fx_render_opts_t *opts, int band_lines,
+                   fx_format_t format, uint8_t *rgb, tu_render_t *info);
 
 /* Hand-built scene pieces, static storage per call site is the caller's. */
 typedef struct tu_quad_mesh {

@@ -66,6 +66,45 @@
 #define FX_ENABLE_PHONG 1
 #endif
 
+/* Per-pixel Phong along spans (the span evaluator, fixel/shade.h): 1 = the
+ * light and half vectors are evaluated at sample points of each span,
+ * chosen adaptively so that linear interpolation between them stays below
+ * 0.03 LSB, and only the normal is renormalised per pixel; 0 = the general
+ * evaluator at every pixel (fx_shade_point, ~20x the instructions). Scenes
+ * it does not cover (spot lights, the Phong reflection-vector model,
+ * attenuation that can exceed 1) take the general evaluator either way. */
+#ifndef FX_SHADE_SPAN
+#define FX_SHADE_SPAN 1
+#endif
+
+/* Gouraud colours as quadratics over each triangle (fixel/quad.h): 1 = the
+ * perspective-correct colour is fitted by a quadratic of the pixel position
+ * where that stays within 1/16 LSB of it at four check points, then stepped
+ * with two 64-bit additions per channel and pixel; 0 = a reciprocal and
+ * three products per pixel (gouraud_span32). The fit costs ~5,000
+ * instructions per triangle and band: on the peer sphere (~100 pixels per
+ * triangle and band) 1 saves 6 % on the host but costs 43 % more on
+ * Cortex-M0, where the 64-bit products are library calls (make bench). */
+#ifndef FX_GOURAUD_QUAD
+#define FX_GOURAUD_QUAD 0
+#endif
+
+/* Longest run of pixels between two sample points of the span evaluator:
+ * 1..64, a power of two. Longer = fewer sample points where the light and
+ * half vectors turn slowly (the adaptive test splits a run that turns
+ * faster); the benchmark compares 4, 8 and 16. */
+#ifndef FX_SHADE_SPAN_RUN
+#define FX_SHADE_SPAN_RUN 8
+#endif
+
+/* Specular power table of the span evaluator: 2^FX_POW_TABLE_BITS + 1
+ * entries of 16 bits per material (514 bytes at 8), interpolated linearly in
+ * t = A (1 - h.m): error <= 2^-(2 bits + 3) of full intensity (0.12 LSB at
+ * 8 bits, 0.03 at 9). 6..10. */
+#ifndef FX_POW_TABLE_BITS
+#define FX_POW_TABLE_BITS 8
+#endif
+
 /* Assertion handler for caller programming errors (never for bad input,
  * which gets a negative return). Define FX_ASSERT(x) to your own handler,
  * or FX_NO_ASSERT to compile them out. */
@@ -89,6 +128,12 @@
 #endif
 #if FX_DEPTH_BITS != 16 && FX_DEPTH_BITS != 32
 #error "FX_DEPTH_BITS must be 16 or 32"
+#endif
+#if FX_POW_TABLE_BITS < 6 || FX_POW_TABLE_BITS > 10
+#error "FX_POW_TABLE_BITS must be 6..10"
+#endif
+#if FX_SHADE_SPAN_RUN < 1 || FX_SHADE_SPAN_RUN > 64 || (FX_SHADE_SPAN_RUN & (FX_SHADE_SPAN_RUN - 1))
+#error "FX_SHADE_SPAN_RUN must be a power of two in 1..64"
 #endif
 #if !FX_ENABLE_FLAT && !FX_ENABLE_GOURAUD && !FX_ENABLE_PHONG
 #error "enable at least one of FX_ENABLE_FLAT, FX_ENABLE_GOURAUD, FX_ENABLE_PHONG"

@@ -59,6 +59,8 @@ typedef struct fx_target {
 typedef struct fx_render_opts {
     int shading_override;   /* -1: each object's own; else an fx_shading_t for all */
     int shadow_pcf;         /* 1: 2 x 2 percentage-closer filter on shadow buffers (default 0) */
+    int shade_span;         /* 1: per-pixel Phong by the span evaluator where it applies (default;
+                             * FX_SHADE_SPAN); 0: the general evaluator at every pixel */
 } fx_render_opts_t;
 
 void fx_render_opts_default(fx_render_opts_t *opts);

@@ -46,6 +46,7 @@ typedef struct fx_shade_frame {
     int nlights;
     fx_shade_light_t lights[FX_MAX_LIGHTS];
     const fx_scene_t *scene;
+    uint8_t span_lights;                /* the span evaluator covers these lights (fx_shade_span_ok) */
 } fx_shade_frame_t;
 
 typedef struct fx_shade_mat {
@@ -57,6 +58,14 @@ typedef struct fx_shade_mat {
     fx_rgb_t rho_d, rho_s;              /* the material's reflectances, clamped to [0, 1] */
     uint16_t shin_m;                    /* shininess / ln 2 = shin_m * 2^-shin_sh */
     int8_t shin_sh;
+    /* The span evaluator's specular power: pow_tab[i] = (1 - u_i)^A in Q1.15
+     * at u_i = i umax / 2^FX_POW_TABLE_BITS, umax = min(1, 16 / A) (beyond it
+     * the power is below e^-16); pow_umax20 = umax in Q20, pow_m the index
+     * scale (see fx_shade_span_pixel); h_close30[how]: the bound of
+     * fx_shade_samples_close on the half vectors (Q2.30 squared distance). */
+    uint32_t pow_umax20, pow_m, h_close30[2];
+    uint8_t pow_ready;                  /* fx_shade_material_span_init done */
+    uint16_t pow_tab[(1 << FX_POW_TABLE_BITS) + 1];
 } fx_shade_mat_t;
 
 void fx_shade_frame_init(fx_shade_frame_t *frame, const fx_scene_t *scene);
@@ -80,6 +89,136 @@ fx_rgb_t fx_shade_point_lit(const fx_shade_frame_t *frame, const fx_shade_mat_t 
  * light j is lit by a fraction f_j is clamp(rest + sum f_j parts[j]). */
 void fx_shade_point_parts(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat, fx_vec3_t p,
                           fx_vec3_t n, unsigned split, uint32_t rest[3], uint32_t parts[][3]);
+
+/*
+ * The span evaluator: per-pixel Phong for the rasterizer, split by how fast
+ * things change. What depends on the position only (the unit vector to
+ * each light, the half vector, the attenuation) is evaluated at sample
+ * points of a span by fx_shade_sample and interpolated linearly between
+ * them; the rasterizer takes two sample points close enough when
+ * fx_shade_samples_close says so (their vectors turn by so little that the
+ * chord deviates from the arc by < 0.03 LSB of colour). Per pixel only the
+ * interpolated normal is renormalised and fx_shade_span_pixel sums the
+ * terms, with the specular power from the material's table.
+ * Covers: Blinn specular (or none), point and directional lights,
+ * attenuation <= 1 (kc >= 1); fx_shade_span_ok says whether a material can
+ * take it in this frame, else fx_shade_point is the evaluator.
+ *
+ * A sample is FX_SHADE_SAMPLE_N int32 per light: the unit vector to the light
+ * (Q1.15) x3, the unit half vector (Q1.15) x3, the attenuation (Q0.15,
+ * <= 2^15).
+ */
+#define FX_SHADE_SAMPLE_N 7
+
+static inline int fx_shade_span_ok(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat)
+{
+    return frame->span_lights && (frame->specular_model == FX_SPECULAR_BLINN || !mat->has_specular);
+}
+
+/* The span evaluator's part of a material (its power table, ~260 pow
+ * evaluations): once per frame for the materials that phong objects use,
+ * before fx_shade_span_pixel. */
+void fx_shade_material_span_init(fx_shade_mat_t *mat);
+
+/* The sample at world point p: FX_SHADE_SAMPLE_N * frame->nlights values. */
+void fx_shade_sample(const fx_shade_frame_t *frame, fx_vec3_t p, int32_t *sample);
+
+/* Interpolated samples are int64 with FX_SHADE_SAMPLE_FRAC more fraction
+ * bits (Q1.55: the integer part is a 32-bit machine's high word). */
+#define FX_SHADE_SAMPLE_FRAC 40
+
+/* Whether samples may be interpolated, with two readings of (a, b):
+ *   FX_SHADE_CLOSE_RUN  the samples at both ends of a run of pixels;
+ *   FX_SHADE_CLOSE_TRI  a triangle's corners' mean at its centre, and the
+ *                       sample there.
+ * Either bound keeps the interpolated terms within 2e-3 (0.5 LSB). */
+enum { FX_SHADE_CLOSE_RUN = 0, FX_SHADE_CLOSE_TRI = 1 };
+int fx_shade_samples_close(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat,
+                           const int32_t *a, const int32_t *b, int how);
+
+/* a / |a| in Q1.15 (each component within 2 units) for int32 components
+ * of any scale; 0 (and a zero u) for the zero vector. */
+int fx_shade_unit15(const int32_t a[3], int32_t u[3]);
+
+/* The unclamped sum (Q16 channels, < 2^21) at a pixel with unit normal m
+ * (Q1.15, length within 2^-12 of 1) and its interpolated sample (values
+ * with FX_SHADE_SAMPLE_FRAC more fraction bits) of nl = frame->nlights
+ * lights (a parameter, so that a caller can make it a constant).
+ * spec_max (may be NULL): raised to the largest attenuated specular power. */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline void fx_shade_span_sum(const fx_shade_mat_t *mat, int nl, const int32_t m[3],
+                                     const int64_t *sample, uint32_t acc[3], uint32_t *spec_max)
+{
+    acc[0] = (uint32_t)mat->ambient.r;
+    acc[1] = (uint32_t)mat->ambient.g;
+    acc[2] = (uint32_t)mat->ambient.b;
+    for (int li = 0; li < nl; li++, sample += FX_SHADE_SAMPLE_N) {
+        const fx_rgb_t *kd = &mat->diffuse[li], *ks = &mat->specular[li];
+        /* |m|, |s| <= 1 + 2^-12: the dot and its partial sums < 2^30.01 */
+        const int f = FX_SHADE_SAMPLE_FRAC;
+        int32_t ndl = fx_asr32(m[0] * (int32_t)fx_asr64(sample[0], f) + m[1] * (int32_t)fx_asr64(sample[1], f) +
+                                   m[2] * (int32_t)fx_asr64(sample[2], f), 15);
+        uint32_t att = (uint32_t)fx_asr64(sample[6], f), sd;
+
+        if (ndl <= 0)
+            continue;
+        /* att, ndl <= 2^15 + 2^4: products < 2^31; kd, ks <= 2^16 */
+        sd = (att * (uint32_t)ndl) >> 15;
+        acc[0] += ((uint32_t)kd->r * sd) >> 15;
+        acc[1] += ((uint32_t)kd->g * sd) >> 15;
+        acc[2] += ((uint32_t)kd->b * sd) >> 15;
+        if (ks->r | ks->g | ks->b) {
+            /* u = 1 - h.m = |m - h|^2 / 2 (first-order blind to the lengths) */
+            int32_t d0 = m[0] - (int32_t)fx_asr64(sample[3], f), d1 = m[1] - (int32_t)fx_asr64(sample[4], f);
+            int32_t d2 = m[2] - (int32_t)fx_asr64(sample[5], f);
+            uint32_t u20, x, ss;
+            int32_t t0, t1;
+            unsigned i;
+            if ((uint32_t)(d0 + 32768) < 65536u && (uint32_t)(d1 + 32768) < 65536u &&
+                (uint32_t)(d2 + 32768) < 65536u) {
+                /* |d_i| <= 2^15: each square <= 2^30; |d|^2 in Q30, u = |d|^2 / 2 */
+                u20 = ((uint32_t)(d0 * d0) + (uint32_t)(d1 * d1) + (uint32_t)(d2 * d2)) >> 11;
+            } else {
+                /* some |d_i| > 1, so u > 1/2: Q14 differences (|d| <= 2 + 2^-11) */
+                int32_t e0 = fx_asr32(d0, 1), e1 = fx_asr32(d1, 1), e2 = fx_asr32(d2, 1);
+                u20 = ((uint32_t)(e0 * e0) + (uint32_t)(e1 * e1) + (uint32_t)(e2 * e2)) >> 9;
+            }
+            if (u20 >= mat->pow_umax20)
+                continue;
+            /* u20 < umax20 and pow_m = 2^(bits + 20) / umax20: x < 2^(bits + 8) */
+            x = (u20 * mat->pow_m) >> 12;
+            i = x >> 8;
+            t0 = mat->pow_tab[i];
+            t1 = mat->pow_tab[i + 1];
+            ss = (uint32_t)(t0 + fx_asr32((t1 - t0) * (int32_t)(x & 255u), 8)); /* Q15 */
+            ss = (att * ss) >> 15;
+            if (spec_max && ss > *spec_max)
+                *spec_max = ss; /* the largest attenuated power, Q0.15 */
+            acc[0] += ((uint32_t)ks->r * ss) >> 15;
+            acc[1] += ((uint32_t)ks->g * ss) >> 15;
+            acc[2] += ((uint32_t)ks->b * ss) >> 15;
+        }
+    }
+}
+
+/* fx_shade_span_sum clamped: channels in [0, Q16_ONE]. */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline fx_rgb_t fx_shade_span_pixel(const fx_shade_mat_t *mat, int nl, const int32_t m[3],
+                                           const int64_t *sample)
+{
+    uint32_t acc[3];
+    fx_rgb_t out;
+    fx_shade_span_sum(mat, nl, m, sample, acc, (uint32_t *)0);
+    /* ambient <= 2^16 plus <= 8 lights of two terms <= 2^16 + 2^5 each */
+    out.r = acc[0] > (uint32_t)Q16_ONE ? Q16_ONE : (q16_16_t)acc[0];
+    out.g = acc[1] > (uint32_t)Q16_ONE ? Q16_ONE : (q16_16_t)acc[1];
+    out.b = acc[2] > (uint32_t)Q16_ONE ? Q16_ONE : (q16_16_t)acc[2];
+    return out;
+}
 
 /* An 8-bit channel from a Q16 intensity in [0, Q16_ONE]: round(255 c). */
 static inline uint8_t fx_channel8(q16_16_t c)

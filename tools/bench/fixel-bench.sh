@@ -43,7 +43,7 @@ set -u
 
 ME=fixel-bench
 ALL_SCENES="peer/sphere peer/trio demo dense"
-ALL_CONFIGS="default sub4 affine depth32 sub4-depth32 band1 bandfull"
+ALL_CONFIGS="default sub4 affine depth32 sub4-depth32 band1 bandfull general run4 run16 pow6 pow10 gquad"
 SHADINGS="flat gouraud phong"
 QUICK_SCENES="peer/sphere"
 QUICK_CONFIGS="default"
@@ -59,6 +59,12 @@ cfg_flags() {
     affine) echo "-DFX_PERSPECTIVE=0" ;;
     depth32) echo "-DFX_DEPTH_BITS=32" ;;
     sub4-depth32) echo "-DFX_SUBPIXEL_BITS=4 -DFX_DEPTH_BITS=32" ;;
+    general) echo "-DFX_SHADE_SPAN=0" ;;
+    run4) echo "-DFX_SHADE_SPAN_RUN=4" ;;
+    run16) echo "-DFX_SHADE_SPAN_RUN=16" ;;
+    pow6) echo "-DFX_POW_TABLE_BITS=6" ;;
+    pow10) echo "-DFX_POW_TABLE_BITS=10" ;;
+    gquad) echo "-DFX_GOURAUD_QUAD=1" ;;
     *) return 1 ;;
     esac
 }
@@ -84,6 +90,12 @@ cfg_what() {
     sub4-depth32) echo "4 sub-pixel bits and a 32-bit depth band" ;;
     band1) echo "band of 1 line" ;;
     bandfull) echo "one band of the full image height" ;;
+    general) echo "per-pixel Phong by the general evaluator everywhere (FX_SHADE_SPAN=0)" ;;
+    run4) echo "span evaluator runs of at most 4 pixels" ;;
+    run16) echo "span evaluator runs of at most 16 pixels" ;;
+    pow6) echo "specular power table of 65 entries" ;;
+    pow10) echo "specular power table of 1025 entries" ;;
+    gquad) echo "Gouraud colours as quadratics over triangles (FX_GOURAUD_QUAD=1)" ;;
     esac
 }
 

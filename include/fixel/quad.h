@@ -1,0 +1,65 @@
+/*
+ * fixel quadratic interpolation over a screen triangle: the six-node
+ * quadratic triangle, for values that change smoothly across a triangle
+ * (perspective-correct colours, the span evaluator's light samples, the
+ * Phong colour where it is smooth). A value given at the corners and the
+ * edges' screen midpoints becomes a quadratic of the pixel position,
+ * stepped along a row by forward differences (value += d, d += dd): two
+ * additions per pixel, whatever the value's cost at a point.
+ *
+ * CONVENTIONS
+ *   Nodes (fx_quad_node): screen barycentrics in sixths. 0..2 the corners,
+ *   3..5 the edges' middles (01, 12, 02), 6 the centroid, 7..9 points of
+ *   three distinct weights. The fit takes nodes 0..5; 6..9 check it (cubic
+ *   error terms that vanish at the six fit nodes show at 7..9, the bubble
+ *   term at 6).
+ *   Pixels: X, Y integer offsets from the reference pixel (the one holding
+ *   corner 0); the barycentrics l1 = u, l2 = v are u = u0 + ux X + uy Y
+ *   (likewise v) in Q28 (fx_quad_frame_t, set up by the rasterizer).
+ *   Coefficients c0..c5 of 1, X, Y, X^2, XY, Y^2 in units of value 2^-sc.
+ */
+#ifndef FIXEL_QUAD_H
+#define FIXEL_QUAD_H
+
+#include <stdint.h>
+#include "fixel/geometry.h"
+
+enum { FX_QUAD_FIT = 6, FX_QUAD_CENTRE = 6, FX_QUAD_NODES = 10 };
+extern const uint8_t fx_quad_node[FX_QUAD_NODES][3];
+
+typedef struct fx_quad_frame {
+    int32_t qx, qy;                 /* the reference pixel */
+    int64_t ux, uy, vx, vy, u0, v0; /* Q28, each |.| <= 2^28 (fx_quad_frame_ok) */
+} fx_quad_frame_t;
+
+/* 1 when every gradient is at most 1 per pixel (slivers fail: their
+ * coefficients could pass 2^63). */
+int fx_quad_frame_ok(const fx_quad_frame_t *g);
+
+/* Attributes 0 .. na-1 (na <= 6) at the screen point with barycentrics b
+ * (sixths), perspective-correct: corner i weighted by b_i q_i (q = near/w),
+ * x = sum b_i q_i x_i / sum b_i q_i (FX_PERSPECTIVE 0: the rasterizer's
+ * affine weights b_i). Within 1 LSB of the exact mean. */
+void fx_quad_persp(const fx_vert_t *const v[3], const uint8_t b[3], int na, int32_t *out);
+
+/* 36 times the quadratic's value at node k (k >= FX_QUAD_FIT) from the
+ * values f at the fit nodes: Q = sum s_i l_i (2 l_i - 1) + 4 sum m_ij l_i l_j. */
+int64_t fx_quad_at36(const int64_t f[FX_QUAD_FIT], int k);
+
+/* c0..c5 of the quadratic through f (|f| < 2^25), units value 2^-sc (sc <= 40). */
+void fx_quad_coeffs(const int64_t f[FX_QUAD_FIT], const fx_quad_frame_t *g, int sc, int64_t c[6]);
+
+/* The value and its forward differences along a row at pixel (X, Y)
+ * (wrapping arithmetic: exact wherever the value fits, i.e. inside the
+ * triangle). */
+static inline void fx_quad_row(const int64_t c[6], int64_t X, int64_t Y, uint64_t *val, uint64_t *d,
+                               uint64_t *dd)
+{
+    *val = (uint64_t)c[0] + (uint64_t)c[1] * (uint64_t)X + (uint64_t)c[2] * (uint64_t)Y +
+           (uint64_t)c[3] * (uint64_t)(X * X) + (uint64_t)c[4] * (uint64_t)(X * Y) +
+           (uint64_t)c[5] * (uint64_t)(Y * Y);
+    *d = (uint64_t)c[1] + (uint64_t)c[3] * (uint64_t)(2 * X + 1) + (uint64_t)c[4] * (uint64_t)Y;
+    *dd = (uint64_t)c[3] * 2u;
+}
+
+#endif /* FIXEL_QUAD_H */

@@ -1,0 +1,101 @@
+/*
+ * The Phong span evaluator (fixel/shade.h, the span paths of src/raster.c)
+ * against the general evaluator at every pixel: the same scene rendered both
+ * ways (fx_render_opts_t.shade_span) must agree within 1 LSB on every pixel,
+ * in scenes that take each of its paths: the colour or the samples as
+ * quadratics over triangles, runs along spans (three lights), large
+ * triangles near a light, shininess 2 to 200, every band height.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "../sim/load.h"
+#include "harness.h"
+#include "testutil.h"
+
+/* Renders scene_rel (relative to tests/) both ways; returns the largest
+ * channel difference and counts the pixels that differ at all. */
+static int span_vs_general(const char *scene_rel, int shading, int band, size_t *ndiff)
+{
+    char path[512], err[512];
+    fx_scene_t s;
+    sim_scene_mem_t mem;
+    fx_render_opts_t o;
+    uint8_t *a, *b;
+    size_t n;
+    int maxd = -1;
+
+    memset(&mem, 0, sizeof mem);
+    *ndiff = 0;
+    snprintf(path, sizeof path, "%s/%s", fx_test_dir, scene_rel);
+    if (sim_load_scene(path, &s, &mem, err, sizeof err) < 0) {
+        CHECK_MSG(0, "%s", err);
+        return -1;
+    }
+    n = (size_t)s.width * (size_t)s.height * 3;
+    a = calloc(n, 1);
+    b = calloc(n, 1);
+    fx_render_opts_default(&o);
+    o.shading_override = shading;
+    CHECK_EQ(tu_render_opts(&s, &o, band, FX_FORMAT_RGB888, a, NULL), 0);
+    o.shade_span = 0;
+    CHECK_EQ(tu_render_opts(&s, &o, band, FX_FORMAT_RGB888, b, NULL), 0);
+    maxd = 0;
+    for (size_t i = 0; i < n; i += 3) {
+        int d = 0;
+        for (int c = 0; c < 3; c++) {
+            int e = abs((int)a[i + c] - (int)b[i + c]);
+            d = e > d ? e : d;
+        }
+        *ndiff += d != 0;
+        maxd = d > maxd ? d : maxd;
+    }
+    printf("span vs general, %-28s band %2d: max %d LSB, %zu of %zu pixels differ\n", scene_rel, band,
+           maxd, *ndiff, n / 3);
+    free(a);
+    free(b);
+    sim_scene_free(&mem);
+    return maxd;
+}
+
+FX_TEST(span_sphere_phong)
+{
+    size_t nd;
+    if (!FX_ENABLE_PHONG)
+        return;
+    CHECK(span_vs_general("../scenes/peer/sphere.scene", FX_SHADE_PHONG, 16, &nd) <= 1);
+    CHECK(nd * 10 < 240 * 240); /* both approximate the model: < 10 % off by one */
+}
+
+FX_TEST(span_two_lights)
+{
+    size_t nd;
+    if (!FX_ENABLE_PHONG)
+        return;
+    CHECK(span_vs_general("data/span/two.scene", -1, 16, &nd) <= 1);
+    CHECK(nd * 10 < 200 * 150);
+}
+
+FX_TEST(span_three_lights_every_band)
+{
+    static const int bands[] = {1, 7, 16, 150};
+    size_t nd;
+    if (!FX_ENABLE_PHONG)
+        return;
+    for (size_t i = 0; i < sizeof bands / sizeof bands[0]; i++) {
+        CHECK(span_vs_general("data/span/lights.scene", -1, bands[i], &nd) <= 1);
+        CHECK(nd * 10 < 200 * 150);
+    }
+}
+
+/* A light that the span evaluator does not cover (spot): the general
+ * evaluator runs either way, so the images are the same. */
+FX_TEST(span_scene_not_covered)
+{
+    size_t nd;
+    if (!FX_ENABLE_PHONG)
+        return;
+    CHECK_EQ(span_vs_general("../scenes/shadow/spot.scene", FX_SHADE_PHONG, 16, &nd), 0);
+    CHECK_EQ(nd, 0);
+}
