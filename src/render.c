@@ -111,9 +111,23 @@ int fx_render(const fx_scene_t *scene, const fx_render_opts_t *opts, void *work,
 
     band.width = scene->width;
     band.format = t->format;
-    band.pixels = t->line_buf;
     band.depth = t->depth_buf;
-    for (int b = 0; b < bins.nbands; b++) {
+    /* Band b is drawn into buffer b % 2 when the target has a second line
+     * buffer, else into line_buf; a buffer handed to flush is waited for
+     * (t->wait) before it is drawn into again, and at the end. */
+    uint8_t *bufs[2] = {t->line_buf, t->line_buf2 ? t->line_buf2 : t->line_buf};
+    int busy[2] = {0, 0};
+    rc = 0;
+    for (int b = 0; b < bins.nbands && rc == 0; b++) {
+        int k = t->line_buf2 ? (b & 1) : 0;
+        if (busy[k] && t->wait) {
+            busy[k] = 0;
+            rc = t->wait(t->flush_ctx, bufs[k]);
+            if (rc < 0)
+                break;
+            rc = 0;
+        }
+        band.pixels = bufs[k];
         band.y0 = b * t->band_lines;
         band.lines = scene->height - band.y0 < t->band_lines ? scene->height - band.y0 : t->band_lines;
         uint32_t npx = (uint32_t)band.lines * (uint32_t)band.width;
@@ -126,8 +140,16 @@ int fx_render(const fx_scene_t *scene, const fx_render_opts_t *opts, void *work,
         for (uint32_t i = bins.active; i; i = frame.tris[i - 1].next)
             fx_raster_triangle(&frame, &band, &frame.tris[i - 1]);
         rc = t->flush(t->flush_ctx, band.y0, band.lines, band.pixels);
-        if (rc < 0)
-            return rc;
+        busy[k] = rc >= 0;
+        if (rc > 0)
+            rc = 0;
     }
-    return 0;
+    for (int k = 0; k < 2; k++) {
+        if (busy[k] && t->wait) {
+            int wrc = t->wait(t->flush_ctx, bufs[k]);
+            if (rc >= 0 && wrc < 0)
+                rc = wrc;
+        }
+    }
+    return rc < 0 ? rc : 0;
 }

@@ -395,6 +395,115 @@ FX_TEST(render_flush_error_stops_frame)
     CHECK_EQ(info.bands, 2);
 }
 
+/* An asynchronous "panel": flush only records the band, the bytes are read
+ * when the renderer waits for the buffer (as a DMA engine reads them late).
+ * A renderer that drew into a buffer still in flight would corrupt the
+ * delayed copy, so the picture proves the waits come in time. */
+typedef struct async_sink {
+    const uint8_t *pending[2];  /* buffers handed out, not yet waited for */
+    int y0[2], lines[2];
+    int width, flushes, waits, wrong, fail_wait_at;
+    const uint8_t *seen[2];     /* the distinct buffers flush saw */
+    uint8_t *rgb;
+} async_sink_t;
+
+static int async_flush(void *ctx, int y0, int lines, const uint8_t *px)
+{
+    async_sink_t *a = ctx;
+    int slot = a->pending[0] ? 1 : 0;
+    if (a->pending[slot] || (a->pending[0] == px))
+        a->wrong++;             /* two bands in flight in one buffer */
+    a->pending[slot] = px;
+    a->y0[slot] = y0;
+    a->lines[slot] = lines;
+    if (!a->seen[0] || a->seen[0] == px)
+        a->seen[0] = px;
+    else
+        a->seen[1] = px;
+    a->flushes++;
+    return 0;
+}
+
+static int async_wait(void *ctx, const uint8_t *px)
+{
+    async_sink_t *a = ctx;
+    if (++a->waits == a->fail_wait_at)
+        return -ETIMEDOUT;
+    for (int s = 0; s < 2; s++) {
+        if (a->pending[s] == px) {
+            memcpy(a->rgb + (size_t)a->y0[s] * (size_t)a->width * 3, px,
+                   (size_t)a->lines[s] * (size_t)a->width * 3);
+            a->pending[s] = NULL;
+            return 0;
+        }
+    }
+    a->wrong++;                 /* a wait for a buffer that is not in flight */
+    return 0;
+}
+
+static int async_render(const fx_scene_t *s, int band, int two, async_sink_t *a)
+{
+    static uint8_t lb[2][61 * 47 * 3];
+    static fx_depth_t depth[61 * 47];
+    static uint64_t work[16384];
+    fx_render_opts_t opts;
+    fx_render_opts_default(&opts);
+    memset(lb, 0x5A, sizeof lb);
+    a->width = s->width;
+    a->rgb = img2;
+    fx_target_t t = {.line_buf = lb[0], .depth_buf = depth, .band_lines = band,
+                     .format = FX_FORMAT_RGB888, .flush = async_flush, .flush_ctx = a,
+                     .line_buf2 = two ? lb[1] : NULL, .wait = async_wait};
+    if (fx_render_work_size(s) > sizeof work)
+        return -ENOMEM;
+    return fx_render(s, &opts, work, sizeof work, &t);
+}
+
+FX_TEST(render_double_buffer_async_flush_equals_direct)
+{
+    fx_scene_t s;
+    tu_quad_mesh_t q;
+    fx_material_t m;
+    fx_object_t o[4];
+    static const int bands[] = {1, 5, 16, 46, 47};
+    busy_scene(&s, &q, &m, o);
+    CHECK_EQ(tu_render(&s, -1, 47, FX_FORMAT_RGB888, img, NULL), 0);
+    for (int two = 0; two < 2; two++) {
+        for (size_t i = 0; i < sizeof bands / sizeof bands[0]; i++) {
+            async_sink_t a;
+            memset(&a, 0, sizeof a);
+            memset(img2, 0, sizeof img2);
+            CHECK_EQ(async_render(&s, bands[i], two, &a), 0);
+            int nb = (47 + bands[i] - 1) / bands[i];
+            CHECK_MSG(memcmp(img, img2, 61 * 47 * 3) == 0, "band %d, %d buffers: differs", bands[i],
+                      1 + two);
+            CHECK_EQ(a.flushes, nb);
+            CHECK_EQ(a.waits, nb);      /* every buffer waited for, the last ones at the end */
+            CHECK_EQ(a.wrong, 0);
+            CHECK(a.pending[0] == NULL && a.pending[1] == NULL);
+            /* two buffers alternate as soon as there are two bands */
+            CHECK_EQ(a.seen[1] != NULL, two && nb > 1);
+        }
+    }
+}
+
+FX_TEST(render_double_buffer_wait_error_stops_frame)
+{
+    fx_scene_t s;
+    tu_quad_mesh_t q;
+    fx_material_t m;
+    fx_object_t o[4];
+    async_sink_t a;
+    busy_scene(&s, &q, &m, o);
+    memset(&a, 0, sizeof a);
+    a.fail_wait_at = 2;         /* the wait before band 3 fails */
+    CHECK_EQ(async_render(&s, 5, 1, &a), -ETIMEDOUT);
+    CHECK_EQ(a.flushes, 3);     /* bands 0, 1 sent; band 2 drawn after wait 1; then wait 2 fails */
+    /* the other buffer still in flight is waited for before fx_render returns */
+    CHECK_EQ(a.waits, 3);
+    CHECK(a.pending[0] == NULL || a.pending[1] == NULL);
+}
+
 #if FX_ENABLE_SHADOWS
 /* Shadow buffer scene: a 0.5 x 0.5 caster quad at y = 1 over a ground quad
  * at y = 0, a directional light travelling along (1, -1, 0): the shadow is

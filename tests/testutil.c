@@ -41,7 +41,7 @@ int tu_render(const fx_scene_t *scene, int shading_override, int band_lines, fx_
 {
     tu_render_t local;
     fx_render_opts_t opts;
-    fx_target_t t;
+    fx_target_t t = {0};   /* fields added later stay zero */
     ctx_t c;
     size_t ws = fx_render_work_size(scene);
     void *work = malloc(ws ? ws : 8);

@@ -37,6 +37,14 @@ static inline int fx_format_bpp(fx_format_t f) { return f == FX_FORMAT_RGB565 ? 
  * frame (fx_render returns that value). */
 typedef int (*fx_flush_fn)(void *ctx, int y0, int lines, const uint8_t *pixels);
 
+/* Optional: called before the renderer draws into a buffer it has passed
+ * to flush, and, before fx_render returns, once for every buffer still
+ * handed out. Returns when the transfer that reads `pixels` is complete
+ * (0), or negative to stop the frame. A flush that sends asynchronously
+ * (DMA, a transfer thread) starts the transfer and returns; this hook is
+ * its completion. */
+typedef int (*fx_wait_fn)(void *ctx, const uint8_t *pixels);
+
 typedef struct fx_target {
     uint8_t *line_buf;      /* band_lines * width * bpp bytes */
     fx_depth_t *depth_buf;  /* band_lines * width entries */
@@ -47,6 +55,13 @@ typedef struct fx_target {
 #if FX_TRACK_IDS
     uint32_t *id_buf;       /* band_lines * width: triangle IDs of the band being flushed */
 #endif
+    /* Double buffering (optional; NULL / NULL for one buffer). With
+     * line_buf2, bands alternate between line_buf and line_buf2, so band
+     * n + 1 is drawn while band n is still being sent; `wait` (called with
+     * flush_ctx) says when a buffer is free again. Without `wait`, a buffer
+     * is free when flush returns. */
+    uint8_t *line_buf2;     /* NULL, or a second buffer of line_buf's size */
+    fx_wait_fn wait;        /* NULL: flush is synchronous */
 } fx_target_t;
 
 /* An id band value: the triangle ID (FX_ID_MASK; 0 = background) and, on
@@ -69,7 +84,8 @@ size_t fx_render_work_size(const fx_scene_t *scene);
 /* Render one frame. Returns 0, -EINVAL for a bad scene/target/options,
  * -ENOMEM when work_size is too small, -ENOTSUP for a scene with more lights
  * flagged `shadow` than FX_MAX_SHADOW_LIGHTS (or shadow buffers compiled
- * out), or the flush callback's negative value. */
+ * out), or the flush (or wait) callback's negative value. When it returns,
+ * every buffer handed to a successful flush has been waited for. */
 int fx_render(const fx_scene_t *scene, const fx_render_opts_t *opts, void *work, size_t work_size,
               const fx_target_t *target);
 
