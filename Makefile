@@ -106,6 +106,9 @@ clean:
 
 -include $(shell find $(B) -name '*.d' 2>/dev/null)
 
+# Panel drivers, the Linux port (fixel-panel), the simulated panel.
+-include port/port.mk
+
 # Cortex-M firmware (QEMU mps2-an385) and the scene-to-C tool.
 -include port/cortex-m/firmware.mk
 

@@ -5,6 +5,7 @@
  *   fixel-sim SCENE -o OUT.png [--shading flat|gouraud|phong] [--band B]
  *             [--format rgb888|rgb565] [--ids OUT.ids] [--stats] [--pcf] [--quiet]
  *   fixel-sim SCENE --stats [--band B] [--format F]     (buffer sizes only)
+ *   fixel-sim SCENE -o OUT.png --panel NAME [--rotate R] [--bus-stats] [--hz N]
  *
  * The flush callback plays the panel: it decodes each band's bytes (RGB888
  * as they are; RGB565 big-endian, as SPI panels take it) into a full RGB
@@ -18,6 +19,12 @@
  * one line: "fixel-sim: ram line=L depth=D work=W total=T" (bytes; total =
  * L + D + W; an ID build appends " ids=N", the id band, which a product
  * does not have and which is not in the total).
+ *
+ * --panel renders through the panel driver (port/panel) into the simulated
+ * panel (sim/panel.h), which decodes the SPI bytes, and writes what its
+ * glass shows (the picture turned by the rotation, black around it);
+ * --bus-stats prints the bytes that crossed the bus and the frame time at
+ * --hz.
  *
  * Exit status: 0 written; 1 the scene could not be read or parsed, the
  * render or the write failed; 2 usage error (unknown option, missing or
@@ -38,12 +45,14 @@
 #include "fixel/render.h"
 #include "fixel/scene.h"
 #include "load.h"
+#include "panelsim.h"
 #include "png.h"
 
 #define EXIT_OK 0
 #define EXIT_ERROR 1
 #define EXIT_USAGE 2
 #define DEFAULT_BAND 16
+#define DEFAULT_HZ 40000000
 
 static const char usage_text[] =
     "usage: fixel-sim SCENE -o OUT.png [options]\n"
@@ -68,6 +77,13 @@ static const char usage_text[] =
     "                      without -o nothing is rendered\n"
     "  --pcf               soften shadow-buffer edges with the 2 x 2\n"
     "                      percentage-closer filter\n"
+    "  --panel NAME        render through the panel driver into the simulated\n"
+    "                      panel and write what its glass shows; NAME is one of\n"
+    "                      st7789 st7789-240x320 st7789-135x240 ili9341 st7735\n"
+    "                      st7735-80x160 gc9a01 ('--panel list' describes them)\n"
+    "  --rotate R          panel rotation 0..3, R x 90 degrees clockwise (default 0)\n"
+    "  --bus-stats         print the bytes sent to the panel and the frame time\n"
+    "  --hz N              SPI clock for --bus-stats, Hz (default 40000000)\n"
     "  -q, --quiet         do not print the summary line\n"
     "  -h, --help          show this text\n"
     "\n"
@@ -104,6 +120,23 @@ static int parse_int(const char *s, int *out)
             return -1;
     }
     *out = (int)v;
+    return 0;
+}
+
+/* A clock in Hz: 1 .. 1000000000, decimal. */
+static int parse_hz(const char *s, uint32_t *out)
+{
+    uint32_t v = 0;
+    if (!*s)
+        return -1;
+    for (; *s; s++) {
+        if (*s < '0' || *s > '9' || v > 100000000u)
+            return -1;
+        v = v * 10u + (uint32_t)(*s - '0');
+    }
+    if (v < 1 || v > 1000000000u)
+        return -1;
+    *out = v;
     return 0;
 }
 
@@ -242,10 +275,72 @@ static const char *option_value(int argc, char **argv, int *i, const char *eq)
     return argv[++*i];
 }
 
+static void print_rate(const char *what, uint64_t us)
+{
+    /* frames per second with one decimal, rounded */
+    uint64_t fps10 = us ? (10000000u * 2u / us + 1u) / 2u : 0;
+    printf("%s %llu.%03llu ms (%llu.%llu fps)", what, (unsigned long long)(us / 1000u),
+           (unsigned long long)(us % 1000u), (unsigned long long)(fps10 / 10u),
+           (unsigned long long)(fps10 % 10u));
+}
+
+/* fixel-sim --panel: render into the simulated panel, write its glass. */
+static int run_panel(const fx_scene_t *scene, const fx_render_opts_t *opts, const char *name,
+                     int rotate, int band, int bus_stats, uint32_t hz, int quiet, const char *out)
+{
+    sim_panel_run_t run = {.rotation = rotate, .band_lines = band, .async = 1, .opts = opts};
+    char msg[256];
+    run.desc = fx_panel_find(name);
+    if (!run.desc)
+        return usage_error("--panel: unknown panel '%s' (see --panel list)", name);
+    if (sim_panel_render(scene, &run, msg, sizeof msg) != 0) {
+        fprintf(stderr, "fixel-sim: %s\n", msg);
+        return EXIT_ERROR;
+    }
+    img_error_t err;
+    int rc = img_write(out, run.rgb, run.width, run.height, &err);
+    free(run.rgb);
+    if (rc != 0) {
+        fprintf(stderr, "fixel-sim: %s\n", err.message);
+        return EXIT_ERROR;
+    }
+    if (bus_stats) {
+        const sim_panel_stats_t *f = &run.frame;
+        printf("fixel-sim: bus init and clear %llu bytes (%llu commands); frame %llu bytes: %llu windows, "
+               "%llu command and %llu parameter bytes, %llu pixel bytes\n",
+               (unsigned long long)run.init.bytes, (unsigned long long)run.init.commands,
+               (unsigned long long)f->bytes, (unsigned long long)run.windows,
+               (unsigned long long)f->commands, (unsigned long long)f->params,
+               (unsigned long long)f->pixel_bytes);
+        printf("fixel-sim: bus at %lu Hz:", (unsigned long)hz);
+        print_rate(" frame", sim_panel_bus_us(f->bytes, hz));
+        putchar('\n');
+        if (f->lost || f->early || run.init.early)
+            printf("fixel-sim: bus %llu pixel bytes lost, %llu commands too early\n",
+                   (unsigned long long)f->lost, (unsigned long long)(f->early + run.init.early));
+    }
+    if (!quiet)
+        printf("fixel-sim: wrote %s (panel %s, rotation %d, %dx%d glass)\n", out, name, rotate,
+               run.width, run.height);
+    return EXIT_OK;
+}
+
+static int list_panels(void)
+{
+    for (int i = 0; fx_panel_list[i]; i++) {
+        const fx_panel_desc_t *d = fx_panel_list[i];
+        printf("%-16s %-8s %3dx%-3d %s\n", d->name, d->controller, d->width, d->height, d->module);
+    }
+    return EXIT_OK;
+}
+
 int main(int argc, char **argv)
 {
     const char *scene_path = NULL, *out_path = NULL, *ids_path = NULL, *mask_path = NULL;
     int shading = -1, band = 0, band_given = 0, quiet = 0, stats = 0, pcf = 0;
+    const char *panel_name = NULL;
+    int rotate = 0, bus_stats = 0, rotate_given = 0, hz_given = 0;
+    uint32_t hz = DEFAULT_HZ;
     fx_format_t format = FX_FORMAT_RGB888;
     int only_positional = 0;
 
@@ -274,7 +369,8 @@ int main(int argc, char **argv)
         int is_quiet = !strcmp(name, "-q") || !strcmp(name, "--quiet");
         int is_stats = !strcmp(name, "--stats");
         int is_pcf = !strcmp(name, "--pcf");
-        if ((is_help || is_quiet || is_stats || is_pcf) && eq)
+        int is_bus = !strcmp(name, "--bus-stats");
+        if ((is_help || is_quiet || is_stats || is_pcf || is_bus) && eq)
             return usage_error("option '%s' takes no value", name);
         if (is_help) {
             fputs(usage_text, stdout);
@@ -292,11 +388,16 @@ int main(int argc, char **argv)
             pcf = 1;
             continue;
         }
+        if (is_bus) {
+            bus_stats = 1;
+            continue;
+        }
         if ((!strcmp(name, "--ids") || !strcmp(name, "--shadow-mask")) && !FX_TRACK_IDS)
             return usage_error("%s: " NO_IDS_MESSAGE, name);
         int is_out = !strcmp(name, "-o") || !strcmp(name, "--output");
         if (!is_out && strcmp(name, "--shading") && strcmp(name, "--band") &&
-            strcmp(name, "--format") && strcmp(name, "--ids") && strcmp(name, "--shadow-mask"))
+            strcmp(name, "--format") && strcmp(name, "--ids") && strcmp(name, "--shadow-mask") &&
+            strcmp(name, "--panel") && strcmp(name, "--rotate") && strcmp(name, "--hz"))
             return usage_error("unknown option '%s'", a);
         const char *v = option_value(argc, argv, &i, eq);
         if (!v)
@@ -322,6 +423,18 @@ int main(int argc, char **argv)
             if (!*v)
                 return usage_error("%s: empty file name", name);
             mask_path = v;
+        } else if (!strcmp(name, "--panel")) {
+            if (!strcmp(v, "list"))
+                return list_panels();
+            panel_name = v;
+        } else if (!strcmp(name, "--rotate")) {
+            rotate_given = 1;
+            if (parse_int(v, &rotate) || rotate > 3)
+                return usage_error("--rotate must be 0, 1, 2 or 3, not '%s'", v);
+        } else if (!strcmp(name, "--hz")) {
+            hz_given = 1;
+            if (parse_hz(v, &hz))
+                return usage_error("--hz: bad clock '%s' (1..1000000000 Hz)", v);
         } else if (!strcmp(name, "--band")) {
             if (parse_int(v, &band))
                 return usage_error("--band: bad number '%s'", v);
@@ -344,6 +457,11 @@ int main(int argc, char **argv)
     if (mask_path && ((out_path && !strcmp(out_path, mask_path)) || (ids_path && !strcmp(ids_path, mask_path))))
         return usage_error("--shadow-mask names the same file as another output ('%s')", mask_path);
 
+    if (!panel_name && (rotate_given || hz_given || bus_stats))
+        return usage_error("--rotate, --hz and --bus-stats go with --panel");
+    if (panel_name && (ids_path || mask_path || stats))
+        return usage_error("--panel does not go with --ids, --shadow-mask or --stats");
+
     fx_scene_t scene;
     sim_scene_mem_t mem;
     char msg[512];
@@ -364,6 +482,17 @@ int main(int argc, char **argv)
         fprintf(stderr, "fixel-sim: --band must be 1..%d\nTry 'fixel-sim --help'.\n", h);
         sim_scene_free(&mem);
         return EXIT_USAGE;
+    }
+
+    if (panel_name) {
+        fx_render_opts_t opts;
+        fx_render_opts_default(&opts);
+        if (shading >= 0)
+            opts.shading_override = shading;
+        opts.shadow_pcf = pcf;
+        int prc = run_panel(&scene, &opts, panel_name, rotate, band, bus_stats, hz, quiet, out_path);
+        sim_scene_free(&mem);
+        return prc;
     }
 
     size_t work_size = fx_render_work_size(&scene);

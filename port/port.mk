@@ -1,0 +1,57 @@
+# fixel's port layer: panel drivers (port/panel), the Linux port over
+# spidev and libgpiod (port/linux, build/fixel-panel), the simulated panel
+# in fixel-sim, and their tests (build/fixel-port-tests). Included from the
+# top-level Makefile, whose variables (B, CC, ALL_CFLAGS, ...) it uses.
+#
+#   make build/fixel-panel        the Linux program (needs libgpiod-dev)
+#   make build/fixel-port-tests   panel tables, simulated panel, Linux port
+#   make port-check               run them (tests/port.sh)
+
+PANEL_SRC := $(sort $(wildcard port/panel/*.c))
+PANEL_OBJ := $(PANEL_SRC:%.c=$(B)/%.o)
+SIMPANEL_OBJ := $(B)/sim/panel.o $(B)/sim/panelsim.o
+
+# fixel-sim --panel
+$(B)/fixel-sim: $(SIMPANEL_OBJ) $(PANEL_OBJ)
+
+# ---- libgpiod: 1.x or 2.x API, from the major of the pkg-config version
+GPIOD_VERSION := $(shell $(PKG_CONFIG) --modversion libgpiod 2>/dev/null)
+GPIOD_MAJOR := $(firstword $(subst ., ,$(GPIOD_VERSION)))
+GPIOD_CFLAGS := $(shell $(PKG_CONFIG) --cflags libgpiod 2>/dev/null)
+GPIOD_LIBS := $(shell $(PKG_CONFIG) --libs libgpiod 2>/dev/null)
+GPIOD_LIBDIR := $(shell $(PKG_CONFIG) --variable=libdir libgpiod 2>/dev/null)
+GPIOD_SRC := port/linux/gpio_v$(if $(filter 1,$(GPIOD_MAJOR)),1,2).c
+LINUX_SRC := port/linux/spidev.c port/linux/board.c $(GPIOD_SRC)
+LINUX_OBJ := $(LINUX_SRC:%.c=$(B)/%.o)
+GPIOD_MISSING := libgpiod not found by $(PKG_CONFIG) (version '$(GPIOD_VERSION)'): \
+    apt-get install libgpiod-dev pkg-config
+
+ifneq ($(GPIOD_MAJOR),)
+all: $(B)/fixel-panel
+$(LINUX_OBJ) $(B)/port/linux/main.o: ALL_CFLAGS += $(GPIOD_CFLAGS) -DFXL_GPIOD_MAJOR=$(GPIOD_MAJOR)
+$(B)/fixel-panel: $(B)/port/linux/main.o $(LINUX_OBJ) $(PANEL_OBJ) $(B)/sim/load.o $(B)/libfixel.a
+	$(CC) $(ALL_CFLAGS) $^ -o $@ $(ALL_LDFLAGS) $(GPIOD_LIBS)
+else
+$(B)/fixel-panel $(B)/fixel-port-tests:
+	@echo "$(GPIOD_MISSING)" >&2; exit 1
+endif
+
+# ---- tests: the real libgpiod (static archive, so that its system calls
+# can be wrapped) with open/ioctl/... routed into a fake kernel that drives
+# the simulated panel (tests/port/fakedev.c).
+PORT_TEST_SRC := $(sort $(wildcard tests/port/*.c))
+PORT_TEST_OBJ := $(PORT_TEST_SRC:%.c=$(B)/%.o)
+PORT_WRAP := open close read ioctl lstat stat access realpath scandir usleep nanosleep
+PORT_TEST_LDFLAGS := $(foreach f,$(PORT_WRAP),-Wl,--wrap=$(f))
+ifneq ($(GPIOD_MAJOR),)
+$(PORT_TEST_OBJ): ALL_CFLAGS += $(GPIOD_CFLAGS) -DFXL_GPIOD_MAJOR=$(GPIOD_MAJOR) -Iport/linux
+$(B)/fixel-port-tests: $(B)/tests/runner.o $(PORT_TEST_OBJ) $(LINUX_OBJ) $(SIMPANEL_OBJ) \
+        $(PANEL_OBJ) $(SIMLIB_OBJ) $(B)/libfixel.a
+	@test -f $(GPIOD_LIBDIR)/libgpiod.a || { echo "$(GPIOD_LIBDIR)/libgpiod.a missing: the port \
+	tests link libgpiod statically (apt-get install libgpiod-dev)" >&2; exit 1; }
+	$(CC) $(ALL_CFLAGS) $^ $(GPIOD_LIBDIR)/libgpiod.a -o $@ $(ALL_LDFLAGS) $(PORT_TEST_LDFLAGS) -lm
+endif
+
+.PHONY: port-check
+port-check: $(B)/fixel-port-tests $(B)/fixel-sim
+	B=$(B) sh tests/port.sh
