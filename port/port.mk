@@ -21,7 +21,7 @@ GPIOD_CFLAGS := $(shell $(PKG_CONFIG) --cflags libgpiod 2>/dev/null)
 GPIOD_LIBS := $(shell $(PKG_CONFIG) --libs libgpiod 2>/dev/null)
 GPIOD_LIBDIR := $(shell $(PKG_CONFIG) --variable=libdir libgpiod 2>/dev/null)
 GPIOD_SRC := port/linux/gpio_v$(if $(filter 1,$(GPIOD_MAJOR)),1,2).c
-LINUX_SRC := port/linux/spidev.c port/linux/board.c $(GPIOD_SRC)
+LINUX_SRC := port/linux/spidev.c port/linux/board.c port/linux/gpio_common.c $(GPIOD_SRC)
 LINUX_OBJ := $(LINUX_SRC:%.c=$(B)/%.o)
 GPIOD_MISSING := libgpiod not found by $(PKG_CONFIG) (version '$(GPIOD_VERSION)'): \
     apt-get install libgpiod-dev pkg-config
