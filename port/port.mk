@@ -40,7 +40,7 @@ endif
 # can be wrapped) with open/ioctl/... routed into a fake kernel that drives
 # the simulated panel (tests/port/fakedev.c).
 PORT_TEST_SRC := $(sort $(wildcard tests/port/*.c))
-PORT_TEST_OBJ := $(PORT_TEST_SRC:%.c=$(B)/%.o)
+PORT_TEST_OBJ := $(PORT_TEST_SRC:%.c=$(B)/%.o) $(B)/tests/testutil.o
 PORT_WRAP := open close read ioctl lstat stat access realpath scandir usleep nanosleep
 PORT_TEST_LDFLAGS := $(foreach f,$(PORT_WRAP),-Wl,--wrap=$(f))
 ifneq ($(GPIOD_MAJOR),)
