@@ -106,11 +106,12 @@ clean:
 
 -include $(shell find $(B) -name '*.d' 2>/dev/null)
 
-# Panel drivers, the Linux port (fixel-panel), the simulated panel.
--include port/port.mk
-
 # Cortex-M firmware (QEMU mps2-an385) and the scene-to-C tool.
 -include port/cortex-m/firmware.mk
+
+# Panel drivers, the Linux port (fixel-panel), the simulated panel, the
+# panel firmware (after firmware.mk, whose variables it uses).
+-include port/port.mk
 
 # Benchmark: run time against error (make bench).
 -include tools/bench/bench.mk

@@ -55,3 +55,64 @@ endif
 .PHONY: port-check
 port-check: $(B)/fixel-port-tests $(B)/fixel-sim
 	B=$(B) sh tests/port.sh
+
+# ---- Cortex-M panel firmware (port/cortex-m/panel_main.c) ---------------
+# The ST7789 driver through the board interface (port/cortex-m/board.h):
+# FWP_SCENE on the QEMU board, whose SPI is the simulated panel (checked
+# against fixel-sim --panel by tests/panelfw.sh), and the same firmware on
+# board_template.c, the starting point of a real board, for its size.
+#
+#   make firmware         .elf, .bin and .hex (QEMU board with and without
+#                         DMA, template board)
+#   make firmware-size    arm-none-eabi-size of the ELFs and the driver objects
+#   make panelfw-check    tests/panelfw.sh
+FWP_CFG ?= cortex-m0-Os
+FWP_SCENE ?= peer/sphere
+ARM_OBJCOPY ?= arm-none-eabi-objcopy
+FWP_DIR := $(FW_DIR)/panel/$(FWP_CFG)
+FWP_NAME := $(notdir $(FWP_SCENE))
+FWP_PANEL_OBJ := $(FWP_DIR)/panel/panel.o $(FWP_DIR)/panel/st7789.o
+FWP_COMMON := $(FWP_PANEL_OBJ) $(FWP_DIR)/board_io.o $(FW_PORT_OBJ:%=$(FW_DIR)/$(FWP_CFG)/port/%.o) \
+              $(FW_DIR)/$(FWP_CFG)/scene/$(FWP_SCENE).o $(FW_DIR)/$(FWP_CFG)/libfixel.a
+FWP_QEMU := $(FWP_DIR)/$(FWP_NAME)-st7789-qemu
+FWP_QEMU_SYNC := $(FWP_DIR)/$(FWP_NAME)-st7789-qemu-nodma
+FWP_TEMPLATE := $(FWP_DIR)/$(FWP_NAME)-st7789-template
+fwp_cflags = $(call fw_port_cflags,$(FWP_CFG)) -DFX_FW_BAND_LINES=$(FW_BAND)
+
+$(FWP_DIR)/panel/%.o: port/panel/%.c
+	@mkdir -p $(@D)
+	$(ARM_CC) $(fwp_cflags) -MMD -MP -c $< -o $@
+$(FWP_DIR)/sim/panel.o: sim/panel.c
+	@mkdir -p $(@D)
+	$(ARM_CC) $(fwp_cflags) -MMD -MP -c $< -o $@
+$(FWP_DIR)/%.o: port/cortex-m/%.c
+	@mkdir -p $(@D)
+	$(ARM_CC) $(fwp_cflags) -MMD -MP -c $< -o $@
+$(FWP_DIR)/main-dma.o: port/cortex-m/panel_main.c $(FW_DIR)/scene/$(FWP_SCENE).h
+	@mkdir -p $(@D)
+	$(ARM_CC) $(fwp_cflags) -DFX_FW_DMA=1 -include $(FW_DIR)/scene/$(FWP_SCENE).h -MMD -MP -c $< -o $@
+$(FWP_DIR)/main-sync.o: port/cortex-m/panel_main.c $(FW_DIR)/scene/$(FWP_SCENE).h
+	@mkdir -p $(@D)
+	$(ARM_CC) $(fwp_cflags) -DFX_FW_DMA=0 -include $(FW_DIR)/scene/$(FWP_SCENE).h -MMD -MP -c $< -o $@
+
+$(FWP_QEMU).elf: $(FWP_DIR)/main-dma.o $(FWP_DIR)/board_qemu.o $(FWP_DIR)/sim/panel.o $(FWP_COMMON) \
+        $(FW_LDSCRIPT)
+	$(ARM_CC) $(call fw_arch,$(FWP_CFG)) $(FW_LDFLAGS) -Wl,-Map=$(@:.elf=.map) $(filter %.o %.a,$^) -o $@
+$(FWP_QEMU_SYNC).elf: $(FWP_DIR)/main-sync.o $(FWP_DIR)/board_qemu.o $(FWP_DIR)/sim/panel.o \
+        $(FWP_COMMON) $(FW_LDSCRIPT)
+	$(ARM_CC) $(call fw_arch,$(FWP_CFG)) $(FW_LDFLAGS) -Wl,-Map=$(@:.elf=.map) $(filter %.o %.a,$^) -o $@
+$(FWP_TEMPLATE).elf: $(FWP_DIR)/main-sync.o $(FWP_DIR)/board_template.o $(FWP_COMMON) $(FW_LDSCRIPT)
+	$(ARM_CC) $(call fw_arch,$(FWP_CFG)) $(FW_LDFLAGS) -Wl,-Map=$(@:.elf=.map) $(filter %.o %.a,$^) -o $@
+%.bin: %.elf
+	$(ARM_OBJCOPY) -O binary $< $@
+%.hex: %.elf
+	$(ARM_OBJCOPY) -O ihex $< $@
+
+.PHONY: firmware firmware-size
+firmware: $(foreach f,$(FWP_QEMU) $(FWP_QEMU_SYNC) $(FWP_TEMPLATE),$(f).elf $(f).bin $(f).hex)
+firmware-size: $(FWP_QEMU).elf $(FWP_TEMPLATE).elf $(FWP_PANEL_OBJ) $(FWP_DIR)/board_io.o
+	$(ARM_SIZE) $^
+
+.PHONY: panelfw-check
+panelfw-check:
+	B=$(B) MAKE=$(MAKE) sh tests/panelfw.sh

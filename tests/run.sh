@@ -4,7 +4,7 @@
 # non-zero on any failure.
 #
 # Stages: build; unit tests; program tests (fixel-sim, fixel-meshgen,
-# fixel-ref/diff); the unit tests again under ASan+UBSan; the library built
+# fixel-ref/diff, the port layer: tests/port.sh); the unit tests again under ASan+UBSan; the library built
 # for Cortex-M0 and M3 with no soft-float routine referenced; the bundled
 # scenes under QEMU bit-exact with the host; a matrix of configurations
 # (4 sub-pixel bits, 32-bit depth, affine spans, Gouraud only, triangle IDs).
@@ -87,6 +87,11 @@ stage meshgen sh tests/meshgen.sh build/fixel-meshgen
 stage ref sh tests/ref.sh build
 stage bench sh tests/bench.sh build
 stage shadowmask sh tests/shadowmask.sh build build/ids
+# the port layer: panel tables, simulated panel, Linux port on a fake
+# kernel, fixel-sim --panel and fixel-panel command lines
+check port-build $MAKE $JOBS B=build CFLAGS="-Werror" build/fixel-port-tests build/fixel-panel
+stage port env B=build sh tests/port.sh
+check port-nofloat sh tests/port-nofloat.sh
 
 # 4. Sanitizers: the unit tests and the simulator built with ASan+UBSan.
 check asan-build $MAKE $JOBS B=build/asan SAN=1 build/asan/fixel-tests build/asan/fixel-sim
@@ -95,6 +100,10 @@ if [ -x build/asan/fixel-tests ]; then
         UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 build/asan/fixel-tests
     [ -f tests/cli.sh ] && stage asan-cli sh tests/cli.sh build/asan/fixel-sim
 fi
+check asan-port-build $MAKE $JOBS B=build/asan SAN=1 build/asan/fixel-port-tests
+[ -x build/asan/fixel-port-tests ] &&
+    stage asan-port env FIXEL_TEST_DIR=tests ASAN_OPTIONS=detect_leaks=1 \
+        UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 build/asan/fixel-port-tests
 
 # 5. Integer only: the library for Cortex-M0 (and M3) references no soft-float routine.
 if command -v arm-none-eabi-gcc >/dev/null 2>&1; then
@@ -109,6 +118,9 @@ fi
 # 6. Bit-exact everywhere: the bundled scenes compiled into Cortex-M0/M3
 #    firmware, run under QEMU, must give fixel-sim's bytes exactly.
 stage qemu sh tests/qemu.sh
+# the panel firmware: ST7789 driver through the board interface, its bytes
+# decoded by the simulated panel inside the firmware under QEMU
+stage panelfw env B=build sh tests/panelfw.sh
 
 # 7. Configuration matrix: the unit tests in other configurations (golden
 #    images are for the default configuration only).

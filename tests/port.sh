@@ -1,0 +1,99 @@
+#!/bin/sh
+# The port layer's program tests (make port-check; a stage of make test):
+# the unit tests of build/fixel-port-tests (panel tables, simulated panel,
+# the Linux port on a fake kernel), then the command lines of
+# fixel-sim --panel and fixel-panel: exit status, messages, no output file
+# after a failure.
+#
+#   B=build sh tests/port.sh
+#
+# One line per failure, "N passed, N failed" last; exit status 1 on failure.
+set -u
+cd "$(dirname "$0")/.."
+B=${B:-build}
+SIM=$(pwd)/$B/fixel-sim
+PANEL=$(pwd)/$B/fixel-panel
+TESTS=$(pwd)/$B/fixel-port-tests
+pass=0
+fail=0
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); printf 'FAIL %s\n' "$*"; }
+tmp=$(mktemp -d "${TMPDIR:-/tmp}/fixel-port-XXXXXX") || exit 1
+trap 'rm -rf "$tmp"' EXIT INT TERM
+SCENE=$(pwd)/tests/data/peer/sphere.scene
+
+for p in "$SIM" "$PANEL" "$TESTS"; do
+    if [ ! -x "$p" ]; then
+        echo "missing $p (make $B/fixel-sim $B/fixel-panel $B/fixel-port-tests)"
+        echo "0 passed, 1 failed"
+        exit 1
+    fi
+done
+
+# ---- unit tests ------------------------------------------------------------
+FIXEL_TEST_DIR=tests "$TESTS" >"$tmp/unit.txt" 2>&1
+rc=$?
+cat "$tmp/unit.txt" | grep '^FAIL'
+line=$(grep -E '^[0-9]+ passed, [0-9]+ failed' "$tmp/unit.txt" | tail -n 1)
+if [ -n "$line" ]; then
+    pass=$((pass + ${line%% passed*}))
+    f=${line#*passed, }
+    fail=$((fail + ${f%% failed*}))
+fi
+[ $rc -eq 0 ] || [ -n "$line" ] || bad "fixel-port-tests exited with status $rc"
+
+# expect NAME STATUS CMD...: exit status STATUS
+expect() {
+    name=$1 want=$2
+    shift 2
+    "$@" >"$tmp/out" 2>"$tmp/err"
+    got=$?
+    if [ "$got" -eq "$want" ]; then ok; else bad "$name: status $got, wanted $want: $(head -n 2 "$tmp/err")"; fi
+}
+# has NAME FILE REGEX
+has() {
+    if grep -Eq "$3" "$2"; then ok; else bad "$1: no /$3/ in: $(head -n 3 "$2")"; fi
+}
+
+# ---- fixel-sim --panel ---------------------------------------------------
+# rotation 0 of a 240x240 scene on the 240x240 ST7789 shows exactly the
+# direct RGB565 render
+expect "sim panel" 0 "$SIM" "$SCENE" -o "$tmp/panel.ppm" --panel st7789 --bus-stats --hz 62500000
+has "sim bus-stats bytes" "$tmp/out" 'frame 115365 bytes: 15 windows, 45 command and 120 parameter bytes, 115200 pixel bytes'
+has "sim bus-stats time" "$tmp/out" 'at 62500000 Hz: frame 14\.767 ms \(67\.7 fps\)'
+expect "sim direct" 0 "$SIM" "$SCENE" -o "$tmp/direct.ppm" --format rgb565 -q
+if cmp -s "$tmp/panel.ppm" "$tmp/direct.ppm"; then ok; else bad "sim panel rotation 0 differs from the direct render"; fi
+expect "sim panel rotate 3" 0 "$SIM" "$SCENE" -o "$tmp/r3.png" --panel gc9a01 --rotate 3 -q
+[ -s "$tmp/r3.png" ] && ok || bad "sim panel rotate 3: no image"
+expect "sim panel list" 0 "$SIM" --panel list
+[ "$(wc -l <"$tmp/out")" -eq 7 ] && ok || bad "sim panel list: $(wc -l <"$tmp/out") lines"
+expect "sim unknown panel" 2 "$SIM" "$SCENE" -o "$tmp/x.png" --panel st9999
+has "sim unknown panel message" "$tmp/err" "unknown panel 'st9999'"
+expect "sim bad rotate" 2 "$SIM" "$SCENE" -o "$tmp/x.png" --panel st7789 --rotate 4
+expect "sim rotate without panel" 2 "$SIM" "$SCENE" -o "$tmp/x.png" --rotate 1
+expect "sim bad hz" 2 "$SIM" "$SCENE" -o "$tmp/x.png" --panel st7789 --bus-stats --hz 0
+expect "sim panel with ids" 2 "$SIM" "$SCENE" -o "$tmp/x.png" --panel st7789 --stats
+expect "sim scene larger than panel" 1 "$SIM" "$SCENE" -o "$tmp/x.png" --panel st7735-80x160
+has "sim larger message" "$tmp/err" 'the scene is 240x240; panel st7735-80x160 at rotation 0 shows 80x160'
+[ ! -e "$tmp/x.png" ] && [ ! -e "$tmp/x.png.tmp" ] && ok || bad "sim: output left after a failure"
+"$SIM" --help | grep -q -- '--panel NAME' && ok || bad "sim --help lacks --panel"
+
+# ---- fixel-panel (no hardware here: the errors) ---------------------------
+expect "panel help" 0 "$PANEL" --help
+has "panel help text" "$tmp/out" '^usage: fixel-panel --panel NAME'
+expect "panel list" 0 "$PANEL" --panel list
+has "panel list st7789" "$tmp/out" '^st7789 '
+expect "panel no args" 2 "$PANEL"
+expect "panel unknown" 2 "$PANEL" --panel nope --spi /dev/spidev0.0 --gpiochip 0 --dc 25 "$SCENE"
+expect "panel spi and bitbang" 2 "$PANEL" --panel st7789 --spi /dev/spidev0.0 --bitbang --gpiochip 0 --dc 25 "$SCENE"
+expect "panel bitbang lines" 2 "$PANEL" --panel st7789 --bitbang --gpiochip 0 --dc 25 "$SCENE"
+expect "panel bad hz" 2 "$PANEL" --panel st7789 --spi /dev/spidev0.0 --gpiochip 0 --dc 25 --hz 12x "$SCENE"
+expect "panel unknown option" 2 "$PANEL" --panel st7789 --frobnicate "$SCENE"
+expect "panel missing spidev" 1 "$PANEL" --panel st7789 --spi "$tmp/spidev9.9" --gpiochip 0 --dc 25 "$SCENE"
+has "panel missing spidev message" "$tmp/err" "spidev9\\.9: No such file or directory \\(enable SPI: dtparam=spi=on"
+expect "panel missing scene" 1 "$PANEL" --panel st7789 --spi /dev/spidev0.0 --gpiochip 0 --dc 25 "$tmp/none.scene"
+expect "panel scene too large" 1 "$PANEL" --panel st7735 --spi /dev/spidev0.0 --gpiochip 0 --dc 25 "$SCENE"
+has "panel too large message" "$tmp/err" 'the scene is 240x240; st7735 at rotation 0 shows 128x160'
+
+printf '%s passed, %s failed\n' "$pass" "$fail"
+[ "$fail" -eq 0 ]
