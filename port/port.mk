@@ -30,9 +30,9 @@ ifneq ($(GPIOD_MAJOR),)
 all: $(B)/fixel-panel
 $(LINUX_OBJ) $(B)/port/linux/main.o: ALL_CFLAGS += $(GPIOD_CFLAGS) -DFXL_GPIOD_MAJOR=$(GPIOD_MAJOR)
 $(B)/fixel-panel: $(B)/port/linux/main.o $(LINUX_OBJ) $(PANEL_OBJ) $(B)/sim/load.o $(B)/libfixel.a
-	$(CC) $(ALL_CFLAGS) $^ -o $@ $(ALL_LDFLAGS) $(GPIOD_LIBS)
+	$(CC) $(ALL_CFLAGS) $^ -o $@ $(ALL_LDFLAGS) $(GPIOD_LIBS) -pthread
 else
-$(B)/fixel-panel $(B)/fixel-port-tests:
+$(B)/fixel-panel $(B)/fixel-port-tests $(B)/fixel-panel-fake:
 	@echo "$(GPIOD_MISSING)" >&2; exit 1
 endif
 
@@ -49,11 +49,17 @@ $(B)/fixel-port-tests: $(B)/tests/runner.o $(PORT_TEST_OBJ) $(LINUX_OBJ) $(SIMPA
         $(PANEL_OBJ) $(SIMLIB_OBJ) $(B)/libfixel.a
 	@test -f $(GPIOD_LIBDIR)/libgpiod.a || { echo "$(GPIOD_LIBDIR)/libgpiod.a missing: the port \
 	tests link libgpiod statically (apt-get install libgpiod-dev)" >&2; exit 1; }
-	$(CC) $(ALL_CFLAGS) $^ $(GPIOD_LIBDIR)/libgpiod.a -o $@ $(ALL_LDFLAGS) $(PORT_TEST_LDFLAGS) -lm
+	$(CC) $(ALL_CFLAGS) $^ $(GPIOD_LIBDIR)/libgpiod.a -o $@ $(ALL_LDFLAGS) $(PORT_TEST_LDFLAGS) -lm -pthread
+
+# fixel-panel's own main on the fake kernel (tests/port.sh)
+$(B)/tests/port/fake/main_hook.o: ALL_CFLAGS += $(GPIOD_CFLAGS)
+$(B)/fixel-panel-fake: $(B)/port/linux/main.o $(B)/tests/port/fake/main_hook.o \
+        $(B)/tests/port/fakedev.o $(LINUX_OBJ) $(PANEL_OBJ) $(SIMPANEL_OBJ) $(SIMLIB_OBJ) $(B)/libfixel.a
+	$(CC) $(ALL_CFLAGS) $^ $(GPIOD_LIBDIR)/libgpiod.a -o $@ $(ALL_LDFLAGS) $(PORT_TEST_LDFLAGS) -pthread
 endif
 
 .PHONY: port-check
-port-check: $(B)/fixel-port-tests $(B)/fixel-sim
+port-check: $(B)/fixel-port-tests $(B)/fixel-panel-fake $(B)/fixel-sim
 	B=$(B) sh tests/port.sh
 
 # ---- Cortex-M panel firmware (port/cortex-m/panel_main.c) ---------------

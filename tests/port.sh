@@ -14,6 +14,7 @@ B=${B:-build}
 SIM=$(pwd)/$B/fixel-sim
 PANEL=$(pwd)/$B/fixel-panel
 TESTS=$(pwd)/$B/fixel-port-tests
+FAKE=$(pwd)/$B/fixel-panel-fake
 pass=0
 fail=0
 ok() { pass=$((pass + 1)); }
@@ -22,9 +23,9 @@ tmp=$(mktemp -d "${TMPDIR:-/tmp}/fixel-port-XXXXXX") || exit 1
 trap 'rm -rf "$tmp"' EXIT INT TERM
 SCENE=$(pwd)/tests/data/peer/sphere.scene
 
-for p in "$SIM" "$PANEL" "$TESTS"; do
+for p in "$SIM" "$PANEL" "$TESTS" "$FAKE"; do
     if [ ! -x "$p" ]; then
-        echo "missing $p (make $B/fixel-sim $B/fixel-panel $B/fixel-port-tests)"
+        echo "missing $p (make $B/fixel-sim $B/fixel-panel $B/fixel-port-tests $B/fixel-panel-fake)"
         echo "0 passed, 1 failed"
         exit 1
     fi
@@ -94,6 +95,37 @@ has "panel missing spidev message" "$tmp/err" "spidev9\\.9: No such file or dire
 expect "panel missing scene" 1 "$PANEL" --panel st7789 --spi /dev/spidev0.0 --gpiochip 0 --dc 25 "$tmp/none.scene"
 expect "panel scene too large" 1 "$PANEL" --panel st7735 --spi /dev/spidev0.0 --gpiochip 0 --dc 25 "$SCENE"
 has "panel too large message" "$tmp/err" 'the scene is 240x240; st7735 at rotation 0 shows 128x160'
+
+# ---- fixel-panel's own main on the fake kernel (build/fixel-panel-fake):
+# the picture that reaches the simulated panel = fixel-sim --panel
+WIRING="--gpiochip gpiochip0 --dc 25 --rst 27 --bl 18"
+for r in 0 1; do
+    expect "sim ref rotate $r" 0 "$SIM" "$SCENE" -o "$tmp/ref$r.ppm" --panel st7789 --rotate $r -q
+    # shellcheck disable=SC2086
+    expect "fake spidev rotate $r" 0 env FIXEL_FAKE_OUT="$tmp/fake$r.ppm" "$FAKE" --panel st7789 \
+        --spi /dev/spidev0.0 $WIRING --rotate $r "$SCENE"
+    has "fake spidev rotate $r rate" "$tmp/out" '1 frame: [0-9]+\.[0-9]+ fps; per frame .* render .* transfer .*\(overlapped; .*\(115365 bytes per frame\)'
+    cmp -s "$tmp/fake$r.ppm" "$tmp/ref$r.ppm" && ok || bad "fake spidev rotate $r: picture differs from fixel-sim --panel"
+done
+# shellcheck disable=SC2086
+expect "fake spidev sync, odd bufsiz" 0 env FIXEL_FAKE_OUT="$tmp/sync.ppm" FIXEL_FAKE_BUFSIZ=999 \
+    "$FAKE" --panel st7789 --spi /dev/spidev0.0 $WIRING --sync "$SCENE"
+cmp -s "$tmp/sync.ppm" "$tmp/ref0.ppm" && ok || bad "fake spidev --sync: picture differs"
+# shellcheck disable=SC2086
+expect "fake spin" 0 "$FAKE" --panel st7789 --spi /dev/spidev0.0 $WIRING --spin --frames 12 "$SCENE"
+has "fake spin frames" "$tmp/out" '12 frames: '
+expect "fake bitbang" 0 env FIXEL_FAKE_OUT="$tmp/bb.ppm" "$FAKE" --panel st7789 --bitbang \
+    --sclk 11 --mosi 10 --cs 8 --gpiochip pinctrl-test --dc GPIO25 --rst 27 "$SCENE"
+cmp -s "$tmp/bb.ppm" "$tmp/ref0.ppm" && ok || bad "fake bitbang: picture differs"
+# shellcheck disable=SC2086
+expect "fake line in use" 1 env FIXEL_FAKE_INUSE=27 "$FAKE" --panel st7789 --spi /dev/spidev0.0 $WIRING "$SCENE"
+has "fake line in use message" "$tmp/err" "reset: GPIO line 27 on gpiochip0 is in use by 'spi0 CS0'"
+# shellcheck disable=SC2086
+expect "fake failed transfer" 1 env FIXEL_FAKE_FAIL=1000 "$FAKE" --panel st7789 --spi /dev/spidev0.0 $WIRING "$SCENE"
+has "fake failed transfer message" "$tmp/err" 'frame 0: /dev/spidev0\.0: SPI transfer of [0-9]+ bytes failed: Input/output error'
+# shellcheck disable=SC2086
+expect "fake missing chip" 1 "$FAKE" --panel st7789 --spi /dev/spidev0.0 --gpiochip gpiochip4 --dc 25 "$SCENE"
+has "fake missing chip message" "$tmp/err" "GPIO chip 'gpiochip4'"
 
 printf '%s passed, %s failed\n' "$pass" "$fail"
 [ "$fail" -eq 0 ]

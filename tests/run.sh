@@ -89,7 +89,8 @@ stage bench sh tests/bench.sh build
 stage shadowmask sh tests/shadowmask.sh build build/ids
 # the port layer: panel tables, simulated panel, Linux port on a fake
 # kernel, fixel-sim --panel and fixel-panel command lines
-check port-build $MAKE $JOBS B=build CFLAGS="-Werror" build/fixel-port-tests build/fixel-panel
+check port-build $MAKE $JOBS B=build CFLAGS="-Werror" build/fixel-port-tests build/fixel-panel \
+    build/fixel-panel-fake
 stage port env B=build sh tests/port.sh
 check port-nofloat sh tests/port-nofloat.sh
 

@@ -31,6 +31,56 @@ static int request(fxl_board_t *b, int which, const char *spec, int value, const
     return 0;
 }
 
+/* The transfer thread: sends each job handed over by write_start. */
+static void *transfer_thread(void *arg)
+{
+    fxl_board_t *b = arg;
+    char err[sizeof b->err];
+    pthread_mutex_lock(&b->lock);
+    for (;;) {
+        while (!b->job && !b->quit)
+            pthread_cond_wait(&b->cond, &b->lock);
+        if (b->quit)
+            break;
+        const uint8_t *d = b->job;
+        size_t n = b->job_len;
+        pthread_mutex_unlock(&b->lock);
+        uint64_t t0 = now_ns();
+        err[0] = '\0';
+        int rc = fxl_spi_write(&b->spi, d, n, b->hz, err, sizeof err);
+        uint64_t dt = now_ns() - t0;
+        pthread_mutex_lock(&b->lock);
+        b->write_ns += dt;
+        b->job_rc = rc;
+        if (rc < 0)
+            memcpy(b->err, err, sizeof err);
+        b->job = NULL;
+        pthread_cond_broadcast(&b->cond);
+    }
+    pthread_mutex_unlock(&b->lock);
+    return NULL;
+}
+
+static int thread_start(fxl_board_t *b)
+{
+    if (pthread_mutex_init(&b->lock, NULL) != 0)
+        goto fail;
+    if (pthread_cond_init(&b->cond, NULL) != 0) {
+        pthread_mutex_destroy(&b->lock);
+        goto fail;
+    }
+    if (pthread_create(&b->thread, NULL, transfer_thread, b) != 0) {
+        pthread_cond_destroy(&b->cond);
+        pthread_mutex_destroy(&b->lock);
+        goto fail;
+    }
+    b->thread_on = 1;
+    return 0;
+fail:
+    snprintf(b->err, sizeof b->err, "cannot start the transfer thread");
+    return -EAGAIN;
+}
+
 int fxl_board_open(fxl_board_t *b, const fxl_board_cfg_t *c)
 {
     int rc;
@@ -74,6 +124,8 @@ int fxl_board_open(fxl_board_t *b, const fxl_board_cfg_t *c)
         if (rc == 0)
             rc = request(b, FXL_MOSI, c->mosi, 0, "MOSI");
     }
+    if (rc == 0 && c->spi && !c->sync)
+        rc = thread_start(b);
     if (rc < 0)
         fxl_board_close(b);
     return rc;
@@ -81,6 +133,16 @@ int fxl_board_open(fxl_board_t *b, const fxl_board_cfg_t *c)
 
 void fxl_board_close(fxl_board_t *b)
 {
+    if (b->thread_on) {
+        pthread_mutex_lock(&b->lock);
+        b->quit = 1;
+        pthread_cond_broadcast(&b->cond);
+        pthread_mutex_unlock(&b->lock);
+        pthread_join(b->thread, NULL);
+        pthread_cond_destroy(&b->cond);
+        pthread_mutex_destroy(&b->lock);
+        b->thread_on = 0;
+    }
     fxl_spi_close(&b->spi);
     fxl_gpio_close(b->gpio);
     b->gpio = NULL;
@@ -125,7 +187,38 @@ static int io_write(void *ctx, const uint8_t *data, size_t n, int pixels)
         rc = fxl_spi_write(&b->spi, data, n, pixels ? b->hz : b->cmd_hz, b->err, sizeof b->err);
     else
         rc = bitbang(b, data, n);
-    b->write_ns += now_ns() - t0;
+    uint64_t dt = now_ns() - t0;
+    b->write_ns += dt;
+    b->sync_ns += dt;
+    return rc;
+}
+
+static int io_write_start(void *ctx, const uint8_t *data, size_t n)
+{
+    fxl_board_t *b = ctx;
+    pthread_mutex_lock(&b->lock);
+    int busy = b->job != NULL;
+    if (!busy) {
+        b->job = data;
+        b->job_len = n;
+        b->job_rc = 0;
+        pthread_cond_broadcast(&b->cond);
+    }
+    pthread_mutex_unlock(&b->lock);
+    return busy ? -EBUSY : 0;
+}
+
+static int io_write_wait(void *ctx)
+{
+    fxl_board_t *b = ctx;
+    uint64_t t0 = now_ns();
+    pthread_mutex_lock(&b->lock);
+    while (b->job)
+        pthread_cond_wait(&b->cond, &b->lock);
+    int rc = b->job_rc;
+    b->job_rc = 0;
+    pthread_mutex_unlock(&b->lock);
+    b->wait_ns += now_ns() - t0;
     return rc;
 }
 
@@ -152,3 +245,16 @@ const fx_panel_io_t fxl_board_io = {
     .set_line = io_set_line,
     .delay_ms = io_delay_ms,
 };
+
+const fx_panel_io_t fxl_board_io_async = {
+    .write = io_write,
+    .write_start = io_write_start,
+    .write_wait = io_write_wait,
+    .set_line = io_set_line,
+    .delay_ms = io_delay_ms,
+};
+
+const fx_panel_io_t *fxl_board_io_for(const fxl_board_t *b)
+{
+    return b->thread_on ? &fxl_board_io_async : &fxl_board_io;
+}

@@ -6,7 +6,8 @@
  *   fixel-panel --panel st7789 --spi /dev/spidev0.0 --gpiochip gpiochip0 \
  *               --dc 25 --rst 27 --bl 18 [--rotate R] [--hz N] [--frames N] [--spin] SCENE
  *
- * Prints frames per second, split into render and transfer time. Exit
+ * Prints frames per second, split into render and transfer time (the
+ * transfer overlaps the next band's rendering unless --sync). Exit
  * status: 0 done; 1 the scene, the device, a line or a transfer failed
  * (the message names it); 2 usage error.
  */
@@ -45,6 +46,8 @@ static const char usage_text[] =
     "                    most --hz)\n"
     "  --mode M          SPI mode 0..3 (default 0)\n"
     "  --band B          lines per band (default 16)\n"
+    "  --sync            send in the renderer's thread (default: a transfer thread\n"
+    "                    sends band n while band n + 1 is drawn; spidev only)\n"
     "  --frames N        frames to draw (default 1, 100 with --spin)\n"
     "  --spin            turn every object 3 degrees about y per frame\n"
     "  -q, --quiet       print only errors\n"
@@ -130,6 +133,10 @@ static int parse_args(int argc, char **argv, args_t *a)
         }
         if (!strcmp(o, "--bitbang")) {
             a->bitbang = 1;
+            continue;
+        }
+        if (!strcmp(o, "--sync")) {
+            a->cfg.sync = 1;
             continue;
         }
         if (!strcmp(o, "--spin")) {
@@ -257,7 +264,7 @@ int main(int argc, char **argv)
     int band = a.band < scene.height ? a.band : scene.height;
     size_t px = (size_t)band * (size_t)scene.width;
     size_t ws = fx_render_work_size(&scene);
-    uint8_t *line = malloc(px * 2);
+    uint8_t *line = malloc(px * 4);     /* two RGB565 line buffers */
     fx_depth_t *depth = malloc(px * sizeof *depth);
     void *work = malloc(ws ? ws : 8);
     fx_object_t *objs = malloc(((size_t)scene.nobjects + 1u) * sizeof *objs);
@@ -280,11 +287,13 @@ int main(int argc, char **argv)
     }
     if (board.warn[0] && !a.quiet)
         fprintf(stderr, "fixel-panel: warning: %s\n", board.warn);
-    rc = fx_panel_open(&panel, d, a.rotate, &fxl_board_io, &board);
+    const fx_panel_io_t *io = fxl_board_io_for(&board);
+    int async = io->write_start != NULL;
+    rc = fx_panel_open(&panel, d, a.rotate, io, &board);
     if (rc == 0)
         rc = fx_panel_fill(&panel, 0x0000);
     if (rc == 0)
-        rc = fx_panel_set_frame(&panel, 0, 0, scene.width, scene.height, 0);
+        rc = fx_panel_set_frame(&panel, 0, 0, scene.width, scene.height, async);
     if (rc < 0) {
         fprintf(stderr, "fixel-panel: %s: %s\n", d->name, board.err[0] ? board.err : strerror(-rc));
         status = 1;
@@ -294,9 +303,9 @@ int main(int argc, char **argv)
     fx_render_opts_t opts;
     fx_render_opts_default(&opts);
     fx_target_t t;
-    fx_panel_target(&panel, &t, line, NULL, depth, band);
+    fx_panel_target(&panel, &t, line, async ? line + px * 2 : NULL, depth, band);
     uint64_t spi0 = board.spi.bytes;
-    board.write_ns = 0;
+    board.write_ns = board.sync_ns = board.wait_ns = 0;
     uint64_t t0 = now_ns();
     for (uint32_t f = 0; f < a.frames; f++) {
         if (a.spin && f) {
@@ -316,14 +325,19 @@ int main(int argc, char **argv)
     uint64_t total = now_ns() - t0;
     if (status == 0 && !a.quiet) {
         uint64_t per = total / a.frames, xfer = board.write_ns / a.frames;
+        uint64_t waited = (board.sync_ns + board.wait_ns) / a.frames;
         uint64_t fps100 = total ? (uint64_t)a.frames * 100000000000u / total : 0;
         printf("fixel-panel: %s, %dx%d at rotation %d, %lu frame%s: %llu.%02llu fps;",
                d->name, scene.width, scene.height, a.rotate, (unsigned long)a.frames,
                a.frames == 1 ? "" : "s", (unsigned long long)(fps100 / 100u),
                (unsigned long long)(fps100 % 100u));
         print_ms(" per frame", per);
-        print_ms(" = render", per > xfer ? per - xfer : 0);
-        print_ms(" + transfer", xfer);
+        print_ms(": render", per > waited ? per - waited : 0);
+        print_ms(", transfer", xfer);
+        if (async) {
+            print_ms(" (overlapped; waited", board.wait_ns / a.frames);
+            putchar(')');
+        }
         if (board.use_spi)
             printf(" (%llu bytes per frame)",
                    (unsigned long long)((board.spi.bytes - spi0) / a.frames));

@@ -47,17 +47,20 @@ static int run_board(const fxl_board_cfg_t *cfg, const char *name, int r, const 
     int rc = fxl_board_open(b, cfg);
     if (rc < 0)
         return rc;
-    rc = fx_panel_open(&p, d, r, &fxl_board_io, b);
+    const fx_panel_io_t *io = fxl_board_io_for(b);
+    int async = io->write_start != NULL;
+    CHECK_EQ(async, cfg->spi && !cfg->sync);
+    rc = fx_panel_open(&p, d, r, io, b);
     if (rc == 0)
         rc = fx_panel_fill(&p, 0);
     if (rc == 0)
-        rc = fx_panel_set_frame(&p, 0, 0, s->width, s->height, 0);
+        rc = fx_panel_set_frame(&p, 0, 0, s->width, s->height, async);
     size_t px = (size_t)band * (size_t)s->width, ws = fx_render_work_size(s);
-    uint8_t *line = malloc(px * 2);
+    uint8_t *line = malloc(px * 4);
     fx_depth_t *depth = malloc(px * sizeof *depth);
     void *work = malloc(ws);
     if (rc == 0) {
-        fx_panel_target(&p, &t, line, NULL, depth, band);
+        fx_panel_target(&p, &t, line, async ? line + px * 2 : NULL, depth, band);
         fx_render_opts_t opts;
         fx_render_opts_default(&opts);
         rc = fx_render(s, &opts, work, ws, &t);
@@ -88,7 +91,14 @@ FX_TEST(linux_spidev_picture_equals_direct)
     fxl_board_cfg_t c = spi_cfg();
     if (pt_load("peer/sphere.scene", &s, &m) != 0)
         return;
+    /* in the renderer's thread */
+    c.sync = 1;
+    CHECK_EQ(run_board(&c, "st7789", 1, &s, 16, &b, 1), 0);
+    CHECK_EQ(fake.open_fds, 0);
+    /* through the transfer thread, double-buffered */
+    c.sync = 0;
     CHECK_EQ(run_board(&c, "st7789", 2, &s, 16, &b, 1), 0);
+    CHECK(b.write_ns > 0);
     CHECK_EQ(fake.mode_set, 0);
     CHECK_EQ(fake.hz_set, 40000000u);
     CHECK(fake.max_len <= 4096 && fake.max_len == 4096);    /* 7680-byte bands: chunked */
@@ -171,18 +181,19 @@ FX_TEST(linux_spidev_failed_transfer_reported)
     fake_reset(&model);
     fx_panel_t p;
     CHECK_EQ(fxl_board_open(&b, &c), 0);
-    CHECK_EQ(fx_panel_open(&p, fx_panel_find("st7789"), 0, &fxl_board_io, &b), 0);
+    CHECK(fxl_board_io_for(&b) == &fxl_board_io_async);
+    CHECK_EQ(fx_panel_open(&p, fx_panel_find("st7789"), 0, fxl_board_io_for(&b), &b), 0);
     CHECK_EQ(fx_panel_fill(&p, 0), 0);
-    CHECK_EQ(fx_panel_set_frame(&p, 0, 0, 72, 56, 0), 0);
+    CHECK_EQ(fx_panel_set_frame(&p, 0, 0, 72, 56, 1), 0);
     uint64_t before = fake.messages;
     fake.fail_message = (int)before + 10;
-    static uint8_t line[72 * 2 * 2];
+    static uint8_t line[2][72 * 2 * 2];
     static fx_depth_t depth[72 * 2];
     static uint64_t work[8192];
     fx_target_t t;
     fx_render_opts_t opts;
     fx_render_opts_default(&opts);
-    fx_panel_target(&p, &t, line, NULL, depth, 2);
+    fx_panel_target(&p, &t, line[0], line[1], depth, 2);
     CHECK_EQ(fx_render(&s, &opts, work, sizeof work, &t), -EIO);
     CHECK(strstr(b.err, "/dev/spidev0.0") && strstr(b.err, "SPI transfer"));
     CHECK_EQ(fake.messages, before + 10);   /* the frame stopped at the failure */
