@@ -9,6 +9,7 @@
  *   FIXEL_FAKE_INUSE   a GPIO line offset held by someone else
  *   FIXEL_FAKE_FAIL    the SPI message (1-based) that fails with EIO
  *   FIXEL_FAKE_BUFSIZ  the spidev bufsiz module parameter
+ *   FIXEL_FAKE_STATS   set: print the GPIO line sets and SPI messages at exit
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -23,6 +24,10 @@ static sim_panel_t model;
 static void write_picture(void)
 {
     const char *out = getenv("FIXEL_FAKE_OUT");
+    if (getenv("FIXEL_FAKE_STATS"))
+        fprintf(stderr, "fixel-panel-fake: %llu GPIO line sets, %llu SPI messages, %llu bytes\n",
+                (unsigned long long)fake.line_sets, (unsigned long long)fake.messages,
+                (unsigned long long)fake.spi_bytes);
     if (!out)
         return;
     uint8_t *rgb = malloc((size_t)model.g.width * model.g.height * 3);
