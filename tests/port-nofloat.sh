@@ -27,5 +27,17 @@ for f in port/linux/*.c port/panel/*.c sim/panel.c sim/panelsim.c; do
         status=1
     fi
 done
-[ $status -eq 0 ] && echo "port layer: integer only"
+# with libgpiod 1.x installed, gpio_v2.c must at least compile against the
+# 2.x declarations of tests/port/gpiod2 (written from the 2.x API docs)
+extra=""
+if [ "$major" -lt 2 ]; then
+    if $CC -std=c11 -D_POSIX_C_SOURCE=200809L -O2 -Wall -Wextra -Wconversion -Werror -Iinclude \
+        -mgeneral-regs-only -Itests/port/gpiod2 -c port/linux/gpio_v2.c -o "$T/v2.o"; then
+        extra="; port/linux/gpio_v2.c compiles against the libgpiod 2.x declarations"
+    else
+        echo "port/linux/gpio_v2.c does not compile against tests/port/gpiod2/gpiod.h"
+        status=1
+    fi
+fi
+[ $status -eq 0 ] && echo "port layer: integer only$extra"
 exit $status

@@ -35,6 +35,7 @@
 
 #include "fixel/render.h"
 #include "fw_port.h"
+#include "fw_text.h"
 
 #ifndef FIXEL_SCENE_WIDTH
 #error "build with -include SCENE.h, the header that fixel-scene2c --header writes"
@@ -81,50 +82,6 @@ _Static_assert(FX_FW_SHADING >= -1 && FX_FW_SHADING <= FX_SHADE_PHONG,
 static uint8_t fw_line_buf[FW_BAND * FW_ROW_BYTES];
 static fx_depth_t fw_depth_buf[(size_t)FW_BAND * FIXEL_SCENE_WIDTH];
 static uint64_t fw_work[(FX_FW_WORK_BYTES + 7u) / 8u];   /* fx_render wants 8-byte alignment */
-
-/* ---- text without printf (keeps the M0 image small, and float-free) ---- */
-
-typedef struct fw_text {
-    char buf[200];
-    size_t n;
-} fw_text_t;
-
-static void text_str(fw_text_t *t, const char *s)
-{
-    while (*s && t->n + 1 < sizeof t->buf)
-        t->buf[t->n++] = *s++;
-    t->buf[t->n] = '\0';
-}
-
-static void text_u64(fw_text_t *t, uint64_t v)
-{
-    char d[21];
-    size_t k = sizeof d - 1;
-    d[k] = '\0';
-    do {
-        d[--k] = (char)('0' + (int)(v % 10u));
-        v /= 10u;
-    } while (v);
-    text_str(t, d + k);
-}
-
-static void text_int(fw_text_t *t, long v)
-{
-    if (v < 0) {
-        text_str(t, "-");
-        text_u64(t, (uint64_t)(-(v + 1)) + 1u);
-    } else {
-        text_u64(t, (uint64_t)v);
-    }
-}
-
-static void text_line(fw_text_t *t, FILE *f)
-{
-    text_str(t, "\n");
-    fputs(t->buf, f);
-    t->n = 0;
-    t->buf[0] = '\0';
-}
 
 /* ---- the panel: a PPM file on the host --------------------------------- */
 

@@ -24,6 +24,7 @@
 #include "board.h"
 #include "fixel/render.h"
 #include "fw_port.h"
+#include "fw_text.h"
 
 #ifndef FIXEL_SCENE_WIDTH
 #error "build with -include SCENE.h, the header that fixel-scene2c --header writes"
@@ -60,50 +61,15 @@ static uint8_t fw_line_buf[1 + FX_FW_DMA][FW_LINE_BYTES];
 static fx_depth_t fw_depth_buf[(size_t)FW_BAND * FIXEL_SCENE_WIDTH];
 static uint64_t fw_work[(FX_FW_WORK_BYTES + 7u) / 8u];
 
-/* ---- text without printf ------------------------------------------------ */
-
-static char text[160];
-static size_t text_n;
-
-static void put(const char *s)
-{
-    while (*s && text_n + 1 < sizeof text)
-        text[text_n++] = *s++;
-    text[text_n] = '\0';
-}
-
-static void put_u(uint64_t v)
-{
-    char d[21];
-    size_t k = sizeof d - 1;
-    d[k] = '\0';
-    do {
-        d[--k] = (char)('0' + (int)(v % 10u));
-        v /= 10u;
-    } while (v);
-    put(d + k);
-}
-
-static void line_out(FILE *f)
-{
-    put("\n");
-    fputs(text, f);
-    text_n = 0;
-}
-
 static int fail(const char *what, int rc)
 {
-    put("fixel: ");
-    put(what);
-    put(" failed (");
-    if (rc < 0) {
-        put("-");
-        put_u((uint64_t)(-(int64_t)rc));
-    } else {
-        put_u((uint64_t)rc);
-    }
-    put(")");
-    line_out(stderr);
+    fw_text_t t = {.n = 0};
+    text_str(&t, "fixel: ");
+    text_str(&t, what);
+    text_str(&t, " failed (");
+    text_int(&t, rc);
+    text_str(&t, ")");
+    text_line(&t, stderr);
     return 1;
 }
 
@@ -113,6 +79,7 @@ int main(void)
     fx_panel_t panel;
     fx_target_t target;
     fx_render_opts_t opts;
+    fw_text_t t = {.n = 0};
     int rc;
 
     if (fx_render_work_size(scene) > sizeof fw_work)
@@ -142,31 +109,31 @@ int main(void)
     if (rc < 0)
         return fail("frame output", rc);
 
-    put("fixel: panel ");
-    put(FX_FW_PANEL.name);
-    put(" rotation ");
-    put_u(FX_FW_ROTATION);
-    put(", scene ");
-    put_u(FIXEL_SCENE_WIDTH);
-    put("x");
-    put_u(FIXEL_SCENE_HEIGHT);
-    put(", band ");
-    put_u(FW_BAND);
-    put(FX_FW_DMA ? " lines, DMA on" : " lines, DMA off");
-    line_out(stdout);
+    text_str(&t, "fixel: panel ");
+    text_str(&t, FX_FW_PANEL.name);
+    text_str(&t, " rotation ");
+    text_u64(&t, FX_FW_ROTATION);
+    text_str(&t, ", scene ");
+    text_u64(&t, FIXEL_SCENE_WIDTH);
+    text_str(&t, "x");
+    text_u64(&t, FIXEL_SCENE_HEIGHT);
+    text_str(&t, ", band ");
+    text_u64(&t, FW_BAND);
+    text_str(&t, FX_FW_DMA ? " lines, DMA on" : " lines, DMA off");
+    text_line(&t, stdout);
     if (fw_counter_present()) {
-        put("fixel: frame instructions ");
-        put_u(t1 - t0);
-        put(" (render and transfer)");
-        line_out(stdout);
+        text_str(&t, "fixel: frame instructions ");
+        text_u64(&t, t1 - t0);
+        text_str(&t, " (render and transfer)");
+        text_line(&t, stdout);
     }
-    put("fixel: ram line buffers ");
-    put_u(sizeof fw_line_buf);
-    put(" + depth band ");
-    put_u(sizeof fw_depth_buf);
-    put(" + workspace ");
-    put_u(sizeof fw_work);
-    put(" bytes");
-    line_out(stdout);
+    text_str(&t, "fixel: ram line buffers ");
+    text_u64(&t, sizeof fw_line_buf);
+    text_str(&t, " + depth band ");
+    text_u64(&t, sizeof fw_depth_buf);
+    text_str(&t, " + workspace ");
+    text_u64(&t, sizeof fw_work);
+    text_str(&t, " bytes");
+    text_line(&t, stdout);
     return 0;
 }

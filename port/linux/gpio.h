@@ -33,7 +33,24 @@ void fxl_gpio_close(fxl_gpio_t *g);
 /* Which API this build uses: 1 or 2. */
 int fxl_gpio_api(void);
 
-/* Shared by both: "25" -> 25, else -1 (a line name). */
+/* ---- shared by gpio_v1.c and gpio_v2.c (gpio_common.c) ---- */
+
+/* The first member of both backends' struct fxl_gpio. */
+typedef struct fxl_gpio_head {
+    int n;                      /* lines requested */
+    char consumer[32];
+    char name[64];              /* the chip as the user named it */
+} fxl_gpio_head_t;
+
+/* calloc an fxl_gpio of `size` bytes and fill its head; NULL (message in
+ * err) when out of memory. */
+void *fxl_gpio_alloc(size_t size, const char *chip, const char *consumer, char *err, size_t errlen);
+/* The chip did not open (errno says why): message in err, g freed, NULL. */
+void *fxl_gpio_open_failed(void *g, const char *chip, char *err, size_t errlen);
+/* -EINVAL (message in err) when no more lines can be requested, else 0. */
+int fxl_gpio_check_room(const fxl_gpio_head_t *h, const char *line, char *err, size_t errlen);
+
+/* "25" -> 25, else -1 (a line name). */
 long fxl_gpio_parse_offset(const char *s);
 
 /* The message for a failed line request (errno e). */

@@ -3,6 +3,7 @@
  */
 #include <errno.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "gpio.h"
@@ -46,4 +47,32 @@ void fxl_gpio_request_error(char *err, size_t errlen, const char *chip, const ch
                  line, chip);
     else
         snprintf(err, errlen, "GPIO line %s on %s: %s", line, chip, strerror(e));
+}
+
+void *fxl_gpio_alloc(size_t size, const char *chip, const char *consumer, char *err, size_t errlen)
+{
+    fxl_gpio_head_t *h = calloc(1, size);
+    if (!h) {
+        snprintf(err, errlen, "out of memory");
+        return NULL;
+    }
+    snprintf(h->consumer, sizeof h->consumer, "%s", consumer);
+    snprintf(h->name, sizeof h->name, "%s", chip);
+    errno = 0;
+    return h;
+}
+
+void *fxl_gpio_open_failed(void *g, const char *chip, char *err, size_t errlen)
+{
+    fxl_gpio_open_error(err, errlen, chip, errno ? errno : ENOENT);
+    free(g);
+    return NULL;
+}
+
+int fxl_gpio_check_room(const fxl_gpio_head_t *h, const char *line, char *err, size_t errlen)
+{
+    if (h->n < FXL_GPIO_MAX_LINES)
+        return 0;
+    snprintf(err, errlen, "GPIO line %s: more than %d lines", line, FXL_GPIO_MAX_LINES);
+    return -EINVAL;
 }

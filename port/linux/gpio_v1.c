@@ -17,11 +17,9 @@
 #endif
 
 struct fxl_gpio {
+    fxl_gpio_head_t h;          /* first */
     struct gpiod_chip *chip;
     struct gpiod_line *lines[FXL_GPIO_MAX_LINES];
-    int n;
-    char consumer[32];
-    char name[64];
 };
 
 int fxl_gpio_api(void)
@@ -31,21 +29,11 @@ int fxl_gpio_api(void)
 
 fxl_gpio_t *fxl_gpio_open(const char *chip, const char *consumer, char *err, size_t errlen)
 {
-    fxl_gpio_t *g = calloc(1, sizeof *g);
-    if (!g) {
-        snprintf(err, errlen, "out of memory");
+    fxl_gpio_t *g = fxl_gpio_alloc(sizeof *g, chip, consumer, err, errlen);
+    if (!g)
         return NULL;
-    }
-    errno = 0;
     g->chip = gpiod_chip_open_lookup(chip);
-    if (!g->chip) {
-        fxl_gpio_open_error(err, errlen, chip, errno ? errno : ENOENT);
-        free(g);
-        return NULL;
-    }
-    snprintf(g->consumer, sizeof g->consumer, "%s", consumer);
-    snprintf(g->name, sizeof g->name, "%s", chip);
-    return g;
+    return g->chip ? g : fxl_gpio_open_failed(g, chip, err, errlen);
 }
 
 int fxl_gpio_request(fxl_gpio_t *g, const char *line, int value, char *err, size_t errlen)
@@ -53,14 +41,12 @@ int fxl_gpio_request(fxl_gpio_t *g, const char *line, int value, char *err, size
     long off = fxl_gpio_parse_offset(line);
     struct gpiod_line *l;
 
-    if (g->n >= FXL_GPIO_MAX_LINES) {
-        snprintf(err, errlen, "GPIO line %s: more than %d lines", line, FXL_GPIO_MAX_LINES);
+    if (fxl_gpio_check_room(&g->h, line, err, errlen) < 0)
         return -EINVAL;
-    }
     errno = 0;
     if (off >= 0) {
         if ((unsigned long)off >= gpiod_chip_num_lines(g->chip)) {
-            snprintf(err, errlen, "GPIO line %s: %s has %u lines (0..%u)", line, g->name,
+            snprintf(err, errlen, "GPIO line %s: %s has %u lines (0..%u)", line, g->h.name,
                      gpiod_chip_num_lines(g->chip), gpiod_chip_num_lines(g->chip) - 1u);
             return -EINVAL;
         }
@@ -72,21 +58,21 @@ int fxl_gpio_request(fxl_gpio_t *g, const char *line, int value, char *err, size
     }
     if (!l) {
         int e = errno ? errno : ENOENT;
-        fxl_gpio_request_error(err, errlen, g->name, line, e, NULL);
+        fxl_gpio_request_error(err, errlen, g->h.name, line, e, NULL);
         return -e;
     }
-    if (gpiod_line_request_output(l, g->consumer, value ? 1 : 0) < 0) {
+    if (gpiod_line_request_output(l, g->h.consumer, value ? 1 : 0) < 0) {
         int e = errno ? errno : EIO;
-        fxl_gpio_request_error(err, errlen, g->name, line, e, gpiod_line_consumer(l));
+        fxl_gpio_request_error(err, errlen, g->h.name, line, e, gpiod_line_consumer(l));
         return -e;
     }
-    g->lines[g->n] = l;
-    return g->n++;
+    g->lines[g->h.n] = l;
+    return g->h.n++;
 }
 
 int fxl_gpio_set(fxl_gpio_t *g, int handle, int value)
 {
-    if (!g || handle < 0 || handle >= g->n)
+    if (!g || handle < 0 || handle >= g->h.n)
         return -EINVAL;
     if (gpiod_line_set_value(g->lines[handle], value ? 1 : 0) < 0)
         return errno ? -errno : -EIO;

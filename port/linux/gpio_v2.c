@@ -19,12 +19,10 @@
 #endif
 
 struct fxl_gpio {
+    fxl_gpio_head_t h;          /* first */
     struct gpiod_chip *chip;
     struct gpiod_line_request *req[FXL_GPIO_MAX_LINES];
     unsigned int off[FXL_GPIO_MAX_LINES];
-    int n;
-    char consumer[32];
-    char name[64];
 };
 
 int fxl_gpio_api(void)
@@ -64,13 +62,10 @@ static struct gpiod_chip *open_by_label(const char *label)
 
 fxl_gpio_t *fxl_gpio_open(const char *chip, const char *consumer, char *err, size_t errlen)
 {
-    fxl_gpio_t *g = calloc(1, sizeof *g);
+    fxl_gpio_t *g = fxl_gpio_alloc(sizeof *g, chip, consumer, err, errlen);
     char path[300];
-    if (!g) {
-        snprintf(err, errlen, "out of memory");
+    if (!g)
         return NULL;
-    }
-    errno = 0;
     if (chip[0] == '/')
         snprintf(path, sizeof path, "%s", chip);
     else if (fxl_gpio_parse_offset(chip) >= 0)
@@ -80,14 +75,7 @@ fxl_gpio_t *fxl_gpio_open(const char *chip, const char *consumer, char *err, siz
     g->chip = gpiod_chip_open(path);
     if (!g->chip && chip[0] != '/')
         g->chip = open_by_label(chip);
-    if (!g->chip) {
-        fxl_gpio_open_error(err, errlen, chip, errno ? errno : ENOENT);
-        free(g);
-        return NULL;
-    }
-    snprintf(g->consumer, sizeof g->consumer, "%s", consumer);
-    snprintf(g->name, sizeof g->name, "%s", chip);
-    return g;
+    return g->chip ? g : fxl_gpio_open_failed(g, chip, err, errlen);
 }
 
 int fxl_gpio_request(fxl_gpio_t *g, const char *line, int value, char *err, size_t errlen)
@@ -100,14 +88,12 @@ int fxl_gpio_request(fxl_gpio_t *g, const char *line, int value, char *err, size
     unsigned int o;
     int e = 0;
 
-    if (g->n >= FXL_GPIO_MAX_LINES) {
-        snprintf(err, errlen, "GPIO line %s: more than %d lines", line, FXL_GPIO_MAX_LINES);
+    if (fxl_gpio_check_room(&g->h, line, err, errlen) < 0)
         return -EINVAL;
-    }
     if (off < 0) {
         int r = gpiod_chip_get_line_offset_from_name(g->chip, line);
         if (r < 0) {
-            fxl_gpio_request_error(err, errlen, g->name, line, ENOENT, NULL);
+            fxl_gpio_request_error(err, errlen, g->h.name, line, ENOENT, NULL);
             return -ENOENT;
         }
         off = r;
@@ -122,31 +108,34 @@ int fxl_gpio_request(fxl_gpio_t *g, const char *line, int value, char *err, size
         gpiod_line_settings_set_output_value(ls, value ? GPIOD_LINE_VALUE_ACTIVE
                                                        : GPIOD_LINE_VALUE_INACTIVE) == 0 &&
         gpiod_line_config_add_line_settings(lc, &o, 1, ls) == 0) {
-        gpiod_request_config_set_consumer(rc, g->consumer);
+        gpiod_request_config_set_consumer(rc, g->h.consumer);
         req = gpiod_chip_request_lines(g->chip, rc, lc);
     }
     e = errno ? errno : EIO;
-    gpiod_line_settings_free(ls);
-    gpiod_line_config_free(lc);
-    gpiod_request_config_free(rc);
+    if (ls)
+        gpiod_line_settings_free(ls);
+    if (lc)
+        gpiod_line_config_free(lc);
+    if (rc)
+        gpiod_request_config_free(rc);
     if (!req) {
         const char *holder = NULL;
         struct gpiod_line_info *info = gpiod_chip_get_line_info(g->chip, o);
         if (info)
             holder = gpiod_line_info_get_consumer(info);
-        fxl_gpio_request_error(err, errlen, g->name, line, e, holder);
+        fxl_gpio_request_error(err, errlen, g->h.name, line, e, holder);
         if (info)
             gpiod_line_info_free(info);
         return -e;
     }
-    g->req[g->n] = req;
-    g->off[g->n] = o;
-    return g->n++;
+    g->req[g->h.n] = req;
+    g->off[g->h.n] = o;
+    return g->h.n++;
 }
 
 int fxl_gpio_set(fxl_gpio_t *g, int handle, int value)
 {
-    if (!g || handle < 0 || handle >= g->n)
+    if (!g || handle < 0 || handle >= g->h.n)
         return -EINVAL;
     if (gpiod_line_request_set_value(g->req[handle], g->off[handle],
                                      value ? GPIOD_LINE_VALUE_ACTIVE : GPIOD_LINE_VALUE_INACTIVE) < 0)
@@ -158,7 +147,7 @@ void fxl_gpio_close(fxl_gpio_t *g)
 {
     if (!g)
         return;
-    for (int i = 0; i < g->n; i++)
+    for (int i = 0; i < g->h.n; i++)
         gpiod_line_request_release(g->req[i]);
     gpiod_chip_close(g->chip);
     free(g);

@@ -30,55 +30,82 @@ static fxl_board_cfg_t bitbang_cfg(void)
     return c;
 }
 
-/* Render `s` through the Linux board onto the panel `name` (rotation r);
- * compare with the direct render. Returns fx_render's or the open's rc. */
-static int run_board(const fxl_board_cfg_t *cfg, const char *name, int r, const fx_scene_t *s,
-                     int band, fxl_board_t *b, int compare)
+/* The model of panel `name` (reset, timing on), the board opened with
+ * cfg, the panel opened (rotation r), cleared, a w x h frame at (0, 0),
+ * asynchronous when the board has its transfer thread. The fake must be
+ * set up already. 0 or the first negative value. */
+static int open_panel(const fxl_board_cfg_t *cfg, const char *name, int r, int w, int h,
+                      fxl_board_t *b, fx_panel_t *p, int *async)
 {
     const fx_panel_desc_t *d = fx_panel_find(name);
     sim_glass_t g;
-    fx_panel_t p;
-    fx_target_t t;
     sim_glass_from_desc(&g, d);
     sim_panel_init(&model, &g, pmem);
     model.timing = 1;           /* delays arrive through the wrapped nanosleep */
-    fake_reset(&model);
+    fake.panel = &model;
     fake.cmd_hz = cfg->cmd_hz;
     int rc = fxl_board_open(b, cfg);
     if (rc < 0)
         return rc;
     const fx_panel_io_t *io = fxl_board_io_for(b);
-    int async = io->write_start != NULL;
-    CHECK_EQ(async, cfg->spi && !cfg->sync);
-    rc = fx_panel_open(&p, d, r, io, b);
+    *async = io->write_start != NULL;
+    CHECK_EQ(*async, cfg->spi && !cfg->sync);
+    rc = fx_panel_open(p, d, r, io, b);
     if (rc == 0)
-        rc = fx_panel_fill(&p, 0);
+        rc = fx_panel_fill(p, 0);
     if (rc == 0)
-        rc = fx_panel_set_frame(&p, 0, 0, s->width, s->height, async);
+        rc = fx_panel_set_frame(p, 0, 0, w, h, *async);
+    return rc;
+}
+
+/* Render s onto the open panel, bands of `band` lines (two buffers when
+ * async). fx_render's result. */
+static int render(fx_panel_t *p, const fx_scene_t *s, int band, int async)
+{
     size_t px = (size_t)band * (size_t)s->width, ws = fx_render_work_size(s);
     uint8_t *line = malloc(px * 4);
     fx_depth_t *depth = malloc(px * sizeof *depth);
     void *work = malloc(ws);
-    if (rc == 0) {
-        fx_panel_target(&p, &t, line, async ? line + px * 2 : NULL, depth, band);
-        fx_render_opts_t opts;
-        fx_render_opts_default(&opts);
-        rc = fx_render(s, &opts, work, ws, &t);
-    }
-    if (rc == 0 && compare) {
-        uint8_t *direct = malloc((size_t)s->width * s->height * 3);
-        uint8_t *want = malloc((size_t)g.width * g.height * 3);
-        uint8_t *got = malloc((size_t)g.width * g.height * 3);
+    fx_target_t t;
+    fx_render_opts_t opts;
+    fx_render_opts_default(&opts);
+    fx_panel_target(p, &t, line, async ? line + px * 2 : NULL, depth, band);
+    int rc = line && depth && work ? fx_render(s, &opts, work, ws, &t) : -ENOMEM;
+    free(line), free(depth), free(work);
+    return rc;
+}
+
+/* The model's glass against the direct render of s turned by r. */
+static void check_picture(const fx_scene_t *s, int r, const char *what)
+{
+    int gw = model.g.width, gh = model.g.height;
+    uint8_t *direct = malloc((size_t)s->width * s->height * 3);
+    uint8_t *want = malloc((size_t)gw * gh * 3), *got = malloc((size_t)gw * gh * 3);
+    CHECK(direct && want && got);
+    if (direct && want && got) {
         CHECK_EQ(pt_direct(s, direct), 0);
-        CHECK_EQ(sim_panel_expect(direct, s->width, s->height, r, want, g.width, g.height), 0);
+        CHECK_EQ(sim_panel_expect(direct, s->width, s->height, r, want, gw, gh), 0);
         sim_panel_show(&model, got);
-        CHECK_MSG(memcmp(got, want, (size_t)g.width * g.height * 3) == 0,
-                  "%s rotation %d: the picture differs from the direct render", name, r);
+        CHECK_MSG(memcmp(got, want, (size_t)gw * gh * 3) == 0,
+                  "%s, rotation %d: the picture differs from the direct render", what, r);
         CHECK_EQ(model.st.lost, 0);
         CHECK_EQ(model.st.early, 0);
-        free(direct), free(want), free(got);
     }
-    free(line), free(depth), free(work);
+    free(direct), free(want), free(got);
+}
+
+/* The whole path on a fresh fake: open, render, compare, close. */
+static int run_board(const fxl_board_cfg_t *cfg, const char *name, int r, const fx_scene_t *s,
+                     int band, fxl_board_t *b)
+{
+    fx_panel_t p;
+    int async;
+    fake_reset(&model);
+    int rc = open_panel(cfg, name, r, s->width, s->height, b, &p, &async);
+    if (rc == 0)
+        rc = render(&p, s, band, async);
+    if (rc == 0)
+        check_picture(s, r, name);
     fxl_board_close(b);
     return rc;
 }
@@ -93,11 +120,11 @@ FX_TEST(linux_spidev_picture_equals_direct)
         return;
     /* in the renderer's thread */
     c.sync = 1;
-    CHECK_EQ(run_board(&c, "st7789", 1, &s, 16, &b, 1), 0);
+    CHECK_EQ(run_board(&c, "st7789", 1, &s, 16, &b), 0);
     CHECK_EQ(fake.open_fds, 0);
     /* through the transfer thread, double-buffered */
     c.sync = 0;
-    CHECK_EQ(run_board(&c, "st7789", 2, &s, 16, &b, 1), 0);
+    CHECK_EQ(run_board(&c, "st7789", 2, &s, 16, &b), 0);
     CHECK(b.write_ns > 0);
     CHECK_EQ(fake.mode_set, 0);
     CHECK_EQ(fake.hz_set, 40000000u);
@@ -128,42 +155,18 @@ FX_TEST(linux_spidev_chunks_at_odd_bufsiz)
         CHECK_EQ(fxl_spi_read_bufsiz(FXL_SPI_BUFSIZ_PATH), want[i]);
     }
     /* the whole frame through 777-byte and 1-byte messages */
-    static const char *const odd[] = {"777\n", "1\n"};
+    static const size_t odd[] = {777, 1};
     for (int i = 0; i < 2; i++) {
-        sim_glass_t g;
-        sim_glass_from_desc(&g, fx_panel_find("st7735"));
-        sim_panel_init(&model, &g, pmem);
-        fake_reset(&model);
-        size_t lim = (size_t)atoi(odd[i]);
-        /* run_board resets the fake: set the limit through a wrapper run */
-        fake.bufsiz = lim;
-        snprintf(fake.bufsiz_text, sizeof fake.bufsiz_text, "%s", odd[i]);
-        /* a copy of run_board's set-up that keeps bufsiz */
-        const fx_panel_desc_t *d = fx_panel_find("st7735");
         fx_panel_t p;
-        fx_target_t t;
-        static uint8_t line[72 * 7 * 2];
-        static fx_depth_t depth[72 * 7];
-        static uint64_t work[8192];
-        model.timing = 1;
-        fake.cmd_hz = c.cmd_hz;
-        CHECK_EQ(fxl_board_open(&b, &c), 0);
-        CHECK_EQ(b.spi.bufsiz, lim);
-        CHECK_EQ(fx_panel_open(&p, d, 1, &fxl_board_io, &b), 0);
-        CHECK_EQ(fx_panel_fill(&p, 0), 0);
-        CHECK_EQ(fx_panel_set_frame(&p, 0, 0, 72, 56, 0), 0);
-        fx_panel_target(&p, &t, line, NULL, depth, 7);
-        fx_render_opts_t opts;
-        fx_render_opts_default(&opts);
-        CHECK(fx_render_work_size(&s) <= sizeof work);
-        CHECK_EQ(fx_render(&s, &opts, work, sizeof work, &t), 0);
-        CHECK_EQ(fake.max_len, lim);
-        uint8_t direct[72 * 56 * 3];
-        static uint8_t want_img[128 * 160 * 3], got[128 * 160 * 3];
-        CHECK_EQ(pt_direct(&s, direct), 0);
-        CHECK_EQ(sim_panel_expect(direct, 72, 56, 1, want_img, 128, 160), 0);
-        sim_panel_show(&model, got);
-        CHECK_MSG(memcmp(got, want_img, sizeof got) == 0, "bufsiz %zu: picture differs", lim);
+        int async;
+        fake_reset(&model);
+        fake.bufsiz = odd[i];
+        snprintf(fake.bufsiz_text, sizeof fake.bufsiz_text, "%zu\n", odd[i]);
+        CHECK_EQ(open_panel(&c, "st7735", 1, 72, 56, &b, &p, &async), 0);
+        CHECK_EQ(b.spi.bufsiz, odd[i]);
+        CHECK_EQ(render(&p, &s, 7, async), 0);
+        CHECK_EQ(fake.max_len, odd[i]);
+        check_picture(&s, 1, "odd bufsiz");
         fxl_board_close(&b);
     }
 }
@@ -172,29 +175,16 @@ FX_TEST(linux_spidev_failed_transfer_reported)
 {
     fx_scene_t s;
     fxl_board_t b;
+    fx_panel_t p;
+    int async;
     fxl_board_cfg_t c = spi_cfg();
     CHECK_EQ(pt_small_scene(&s, 72, 56), 0);
-    /* fail the tenth message of the frame */
-    sim_glass_t g;
-    sim_glass_from_desc(&g, fx_panel_find("st7789"));
-    sim_panel_init(&model, &g, pmem);
     fake_reset(&model);
-    fx_panel_t p;
-    CHECK_EQ(fxl_board_open(&b, &c), 0);
-    CHECK(fxl_board_io_for(&b) == &fxl_board_io_async);
-    CHECK_EQ(fx_panel_open(&p, fx_panel_find("st7789"), 0, fxl_board_io_for(&b), &b), 0);
-    CHECK_EQ(fx_panel_fill(&p, 0), 0);
-    CHECK_EQ(fx_panel_set_frame(&p, 0, 0, 72, 56, 1), 0);
+    CHECK_EQ(open_panel(&c, "st7789", 0, 72, 56, &b, &p, &async), 0);
+    CHECK(async);               /* the failure comes back from the transfer thread */
     uint64_t before = fake.messages;
-    fake.fail_message = (int)before + 10;
-    static uint8_t line[2][72 * 2 * 2];
-    static fx_depth_t depth[72 * 2];
-    static uint64_t work[8192];
-    fx_target_t t;
-    fx_render_opts_t opts;
-    fx_render_opts_default(&opts);
-    fx_panel_target(&p, &t, line[0], line[1], depth, 2);
-    CHECK_EQ(fx_render(&s, &opts, work, sizeof work, &t), -EIO);
+    fake.fail_message = (int)before + 10;   /* the tenth message of the frame */
+    CHECK_EQ(render(&p, &s, 2, async), -EIO);
     CHECK(strstr(b.err, "/dev/spidev0.0") && strstr(b.err, "SPI transfer"));
     CHECK_EQ(fake.messages, before + 10);   /* the frame stopped at the failure */
     fxl_board_close(&b);
@@ -262,7 +252,7 @@ FX_TEST(linux_bitbang_picture_equals_direct)
     fxl_board_t b;
     fxl_board_cfg_t c = bitbang_cfg();
     CHECK_EQ(pt_small_scene(&s, 72, 56), 0);
-    CHECK_EQ(run_board(&c, "st7735-80x160", 3, &s, 8, &b, 1), 0);
+    CHECK_EQ(run_board(&c, "st7735-80x160", 3, &s, 8, &b), 0);
     /* about 8 x (1 + 2) line sets per byte: the bytes came from the toggles */
     CHECK(fake.line_sets > 80 * 160 * 2 * 8 * 2);
     CHECK_EQ(fake.spi_bytes, 0);
