@@ -32,8 +32,14 @@ $(LINUX_OBJ) $(B)/port/linux/main.o: ALL_CFLAGS += $(GPIOD_CFLAGS) -DFXL_GPIOD_M
 $(B)/fixel-panel: $(B)/port/linux/main.o $(LINUX_OBJ) $(PANEL_OBJ) $(B)/sim/load.o $(B)/libfixel.a
 	$(CC) $(ALL_CFLAGS) $^ -o $@ $(ALL_LDFLAGS) $(GPIOD_LIBS) -pthread
 else
+# without libgpiod: `make` skips fixel-panel; asking for it says why
+.PHONY: $(B)/fixel-panel $(B)/fixel-port-tests $(B)/fixel-panel-fake
 $(B)/fixel-panel $(B)/fixel-port-tests $(B)/fixel-panel-fake:
 	@echo "$(GPIOD_MISSING)" >&2; exit 1
+all: gpiod-note
+.PHONY: gpiod-note
+gpiod-note:
+	@echo "note: $(B)/fixel-panel not built: $(GPIOD_MISSING)" >&2
 endif
 
 # ---- tests: the real libgpiod (static archive, so that its system calls
