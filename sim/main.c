@@ -339,7 +339,7 @@ int main(int argc, char **argv)
     const char *scene_path = NULL, *out_path = NULL, *ids_path = NULL, *mask_path = NULL;
     int shading = -1, band = 0, band_given = 0, quiet = 0, stats = 0, pcf = 0;
     const char *panel_name = NULL;
-    int rotate = 0, bus_stats = 0, rotate_given = 0, hz_given = 0;
+    int rotate = 0, bus_stats = 0, rotate_given = 0, hz_given = 0, format_given = 0;
     uint32_t hz = DEFAULT_HZ;
     fx_format_t format = FX_FORMAT_RGB888;
     int only_positional = 0;
@@ -440,6 +440,7 @@ int main(int argc, char **argv)
                 return usage_error("--band: bad number '%s'", v);
             band_given = 1;
         } else {
+            format_given = 1;
             if (!strcmp(v, "rgb888"))
                 format = FX_FORMAT_RGB888;
             else if (!strcmp(v, "rgb565"))
@@ -459,8 +460,9 @@ int main(int argc, char **argv)
 
     if (!panel_name && (rotate_given || hz_given || bus_stats))
         return usage_error("--rotate, --hz and --bus-stats go with --panel");
-    if (panel_name && (ids_path || mask_path || stats))
-        return usage_error("--panel does not go with --ids, --shadow-mask or --stats");
+    if (panel_name && (ids_path || mask_path || stats || format_given))
+        return usage_error("--panel does not go with --ids, --shadow-mask, --stats or --format "
+                           "(panels take RGB565)");
 
     fx_scene_t scene;
     sim_scene_mem_t mem;

@@ -73,7 +73,8 @@ has "sim unknown panel message" "$tmp/err" "unknown panel 'st9999'"
 expect "sim bad rotate" 2 "$SIM" "$SCENE" -o "$tmp/x.png" --panel st7789 --rotate 4
 expect "sim rotate without panel" 2 "$SIM" "$SCENE" -o "$tmp/x.png" --rotate 1
 expect "sim bad hz" 2 "$SIM" "$SCENE" -o "$tmp/x.png" --panel st7789 --bus-stats --hz 0
-expect "sim panel with ids" 2 "$SIM" "$SCENE" -o "$tmp/x.png" --panel st7789 --stats
+expect "sim panel with stats" 2 "$SIM" "$SCENE" -o "$tmp/x.png" --panel st7789 --stats
+expect "sim panel with format" 2 "$SIM" "$SCENE" -o "$tmp/x.png" --panel st7789 --format rgb888
 expect "sim scene larger than panel" 1 "$SIM" "$SCENE" -o "$tmp/x.png" --panel st7735-80x160
 has "sim larger message" "$tmp/err" 'the scene is 240x240; panel st7735-80x160 at rotation 0 shows 80x160'
 [ ! -e "$tmp/x.png" ] && [ ! -e "$tmp/x.png.tmp" ] && ok || bad "sim: output left after a failure"
