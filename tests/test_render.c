@@ -446,6 +446,9 @@ static int async_render(const fx_scene_t *s, int band, int two, async_sink_t *a)
     static uint8_t lb[2][61 * 47 * 3];
     static fx_depth_t depth[61 * 47];
     static uint64_t work[16384];
+#if FX_TRACK_IDS
+    static uint32_t ids[61 * 47];
+#endif
     fx_render_opts_t opts;
     fx_render_opts_default(&opts);
     memset(lb, 0x5A, sizeof lb);
@@ -453,6 +456,9 @@ static int async_render(const fx_scene_t *s, int band, int two, async_sink_t *a)
     a->rgb = img2;
     fx_target_t t = {.line_buf = lb[0], .depth_buf = depth, .band_lines = band,
                      .format = FX_FORMAT_RGB888, .flush = async_flush, .flush_ctx = a,
+#if FX_TRACK_IDS
+                     .id_buf = ids,
+#endif
                      .line_buf2 = two ? lb[1] : NULL, .wait = async_wait};
     if (fx_render_work_size(s) > sizeof work)
         return -ENOMEM;
