@@ -47,7 +47,7 @@ endif
 # the simulated panel (tests/port/fakedev.c).
 PORT_TEST_SRC := $(sort $(wildcard tests/port/*.c))
 PORT_TEST_OBJ := $(PORT_TEST_SRC:%.c=$(B)/%.o) $(B)/tests/testutil.o
-PORT_WRAP := open close read ioctl lstat stat access realpath scandir usleep nanosleep
+PORT_WRAP := open close read ioctl lstat stat access scandir nanosleep
 PORT_TEST_LDFLAGS := $(foreach f,$(PORT_WRAP),-Wl,--wrap=$(f))
 ifneq ($(GPIOD_MAJOR),)
 $(PORT_TEST_OBJ): ALL_CFLAGS += $(GPIOD_CFLAGS) -DFXL_GPIOD_MAJOR=$(GPIOD_MAJOR) -Iport/linux

@@ -310,7 +310,8 @@ int main(int argc, char **argv)
     for (uint32_t f = 0; f < a.frames; f++) {
         if (a.spin && f) {
             for (int i = 0; i < scene.nobjects; i++) {
-                q16_16_t y = objs[i].rotate_deg.y + 3 * 65536;
+                /* Q16.16 degrees, kept in (-360, 360): no overflow */
+                q16_16_t y = objs[i].rotate_deg.y % (360 * 65536) + 3 * 65536;
                 objs[i].rotate_deg.y = y >= 360 * 65536 ? y - 360 * 65536 : y;
             }
         }

@@ -32,10 +32,8 @@ int __real_ioctl(int fd, unsigned long req, ...);
 int __real_lstat(const char *path, struct stat *st);
 int __real_stat(const char *path, struct stat *st);
 int __real_access(const char *path, int mode);
-char *__real_realpath(const char *path, char *resolved);
 int __real_scandir(const char *dir, struct dirent ***list, int (*filter)(const struct dirent *),
                    int (*compar)(const struct dirent **, const struct dirent **));
-int __real_usleep(useconds_t us);
 int __real_nanosleep(const struct timespec *req, struct timespec *rem);
 
 /* the wrappers, declared for -Wmissing-prototypes */
@@ -46,10 +44,8 @@ int __wrap_ioctl(int fd, unsigned long req, ...);
 int __wrap_lstat(const char *path, struct stat *st);
 int __wrap_stat(const char *path, struct stat *st);
 int __wrap_access(const char *path, int mode);
-char *__wrap_realpath(const char *path, char *resolved);
 int __wrap_scandir(const char *dir, struct dirent ***list, int (*filter)(const struct dirent *),
                    int (*compar)(const struct dirent **, const struct dirent **));
-int __wrap_usleep(useconds_t us);
 int __wrap_nanosleep(const struct timespec *req, struct timespec *rem);
 
 fake_dev_t fake;
@@ -214,11 +210,6 @@ int __wrap_access(const char *path, int mode)
     return __real_access(path, mode);
 }
 
-char *__wrap_realpath(const char *path, char *resolved)
-{
-    return __real_realpath(path, resolved);
-}
-
 int __wrap_scandir(const char *dir, struct dirent ***list, int (*filter)(const struct dirent *),
                    int (*compar)(const struct dirent **, const struct dirent **))
 {
@@ -244,15 +235,6 @@ int __wrap_scandir(const char *dir, struct dirent ***list, int (*filter)(const s
     l[0] = e;
     *list = l;
     return 1;
-}
-
-int __wrap_usleep(useconds_t us)
-{
-    if (fake.active && fake.panel) {
-        sim_panel_advance_us(fake.panel, us);
-        return 0;
-    }
-    return __real_usleep(us);
 }
 
 int __wrap_nanosleep(const struct timespec *req, struct timespec *rem)
