@@ -49,7 +49,7 @@ int tu_render_opts(const fx_scene_t *scene, const fx_render_opts_t *opts, int ba
                    fx_format_t format, uint8_t *rgb, tu_render_t *info)
 {
     tu_render_t local;
-    fx_target_t t;
+    fx_target_t t = {0};   /* fields added later stay zero */
     ctx_t c;
     size_t ws = fx_render_work_size(scene);
     void *work = malloc(ws ? ws : 8);
