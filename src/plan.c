@@ -60,6 +60,21 @@ int fx_plan_init(fx_plan_t *plan, const fx_scene_t *scene, const fx_render_opts_
             plan->shadow_size = scene->shadow_size;
 #endif
         }
+    } else if (scene->shadow_mode == FX_SHADOWS_PLANE) {
+        /* ground-plane projection: the first shadow light, when some object casts */
+        int casters = 0;
+        for (int i = 0; i < scene->nobjects; i++)
+            casters |= scene->objects[i].cast;
+        for (int li = 0; li < scene->nlights && casters && !plan->nshadow; li++)
+            if (scene->lights[li].shadow) {
+#if !FX_ENABLE_SHADOWS
+                return -ENOTSUP;
+#else
+                plan->shadow_light[plan->nshadow++] = (uint8_t)li;
+                plan->shadow_split = 1u << li;
+                plan->shadow_plane = 1;
+#endif
+            }
     }
     plan->bg_rgb[0] = fx_channel8(scene->background.r);
     plan->bg_rgb[1] = fx_channel8(scene->background.g);

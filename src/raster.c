@@ -7,6 +7,7 @@
 
 #include "fixel/clip.h"
 #include "fixel/pixel.h"
+#include "fixel/planeshadow.h"
 #include "fixel/raster.h"
 #include "fixel/shadow.h"
 
@@ -363,10 +364,16 @@ static void span_shadowed(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
             uint32_t lit[FX_MAX_SHADOW_LIGHTS];
             if (mode == FX_SHADE_PHONG)
                 nrm = fx_vec3(attr_at(st, a, 3, r, k), attr_at(st, a, 4, r, k), attr_at(st, a, 5, r, k));
-            for (int j = 0; j < ns; j++)
-                lit[j] = (uint32_t)fx_shadow_lit(&sh->maps[j], pos, nrm, sh->pcf);
+            if (!st->plan->shadow_plane) {
+                for (int j = 0; j < ns; j++)
+                    lit[j] = (uint32_t)fx_shadow_lit(&sh->maps[j], pos, nrm, sh->pcf);
+            } else {
+                /* ground plane: a receiver under the casters' mask */
+                lit[0] = sh->plane && fx_pshadow_masked(sh->plane, (size_t)(zb - sh->pbase)) ? 0u
+                                                                                           : 1u << 16;
+            }
 #if FX_TRACK_IDS
-            {
+            if (!st->plan->shadow_plane || sh->plane) {
                 uint32_t flags = FX_ID_SHADOW_TESTED;
                 for (int j = 0; j < ns; j++)
                     flags |= lit[j] < (1u << 15) ? FX_ID_SHADOWED : 0u;
@@ -784,6 +791,17 @@ void fx_raster_triangle(const fx_frame_t *f, const fx_band_t *band, const fx_tri
     if (f->plan->nshadow) {
         sh.maps = f->maps;
         sh.pcf = f->shadow_pcf;
+        sh.plane = NULL;
+        sh.pbase = band->depth;
+        if (f->plan->shadow_plane && f->pshadow->active) {
+            /* a receiver when its three world positions lie on the plane
+             * (gouraud keeps them in attr[3..5], flat and phong in 0..2) */
+            const int j = shading == FX_SHADE_GOURAUD ? 3 : 0;
+            if (fx_pshadow_coplanar(f->pshadow, fx_vec3(a->attr[j], a->attr[j + 1], a->attr[j + 2]),
+                                    fx_vec3(b->attr[j], b->attr[j + 1], b->attr[j + 2]),
+                                    fx_vec3(c->attr[j], c->attr[j + 1], c->attr[j + 2])))
+                sh.plane = f->pshadow;
+        }
         if (shading == FX_SHADE_FLAT) {
             /* the illumination of the whole triangle, split by shadow light */
             fx_vec3_t w[3] = {fx_vec3(a->attr[0], a->attr[1], a->attr[2]),

@@ -8,6 +8,7 @@
 #include "fixel/bin.h"
 #include "fixel/pixel.h"
 #include "fixel/plan.h"
+#include "fixel/planeshadow.h"
 #include "fixel/raster.h"
 #include "fixel/shadow.h"
 
@@ -21,35 +22,45 @@ void fx_render_opts_default(fx_render_opts_t *opts)
 
 /* Workspace: plan | geometry | band heads. Band heads are sized for
  * one-line bands, the most any band height needs. */
-static size_t shadow_work_size(const fx_plan_t *plan)
+static size_t shadow_work_size(const fx_scene_t *scene, const fx_plan_t *plan, int band_lines)
 {
 #if FX_ENABLE_SHADOWS
+    if (plan->shadow_plane)
+        return align8(sizeof(fx_pshadow_t)) + align8(fx_pshadow_work_size(scene, band_lines));
     return (size_t)plan->nshadow *
            (align8(sizeof(fx_shadow_map_t)) + align8(fx_shadow_texel_bytes(plan->shadow_size)));
 #else
+    (void)scene;
     (void)plan;
+    (void)band_lines;
     return 0;
 #endif
 }
 
-/* Workspace: plan | geometry | band heads | shadow maps and texels. */
-static size_t work_size(const fx_scene_t *scene, const fx_plan_t *plan)
+/* Workspace: plan | geometry | band heads | shadow maps and texels, or the
+ * ground-plane shadow (caster vertices, band mask). */
+static size_t work_size(const fx_scene_t *scene, const fx_plan_t *plan, int band_lines)
 {
     return align8(sizeof(fx_plan_t)) + align8(fx_geometry_work_size(scene, plan)) +
-           align8(fx_bins_work_size(scene->height, 1)) + shadow_work_size(plan);
+           align8(fx_bins_work_size(scene->height, 1)) + shadow_work_size(scene, plan, band_lines);
 }
 
 size_t fx_render_work_size(const fx_scene_t *scene)
 {
+    return scene ? fx_render_work_size_band(scene, scene->height) : 0;
+}
+
+size_t fx_render_work_size_band(const fx_scene_t *scene, int band_lines)
+{
     fx_plan_t plan;
     fx_render_opts_t opts;
 
-    if (!scene)
+    if (!scene || band_lines < 1)
         return 0;
     fx_render_opts_default(&opts);
     if (fx_plan_init(&plan, scene, &opts) < 0)
         return 0;
-    return work_size(scene, &plan);
+    return work_size(scene, &plan, band_lines < scene->height ? band_lines : scene->height);
 }
 
 int fx_render(const fx_scene_t *scene, const fx_render_opts_t *opts, void *work, size_t work_size_,
@@ -82,7 +93,7 @@ int fx_render(const fx_scene_t *scene, const fx_render_opts_t *opts, void *work,
         return rc;
     if (t->band_lines < 1 || t->band_lines > scene->height)
         return -EINVAL;
-    if (work_size_ < work_size(scene, plan))
+    if (work_size_ < work_size(scene, plan, t->band_lines))
         return -ENOMEM;
     w += align8(sizeof(fx_plan_t));
     rc = fx_geometry_run(&frame, scene, plan, w, fx_geometry_work_size(scene, plan));
@@ -93,7 +104,17 @@ int fx_render(const fx_scene_t *scene, const fx_render_opts_t *opts, void *work,
     w += align8(fx_bins_work_size(scene->height, 1));
     fx_bins_build(&bins, &frame, heads, scene->height, t->band_lines);
 #if FX_ENABLE_SHADOWS
-    if (plan->nshadow) {
+    fx_pshadow_t *ps = NULL;
+    if (plan->shadow_plane) {
+        /* Ground-plane shadows: the casters' projections, drawn per band. */
+        size_t bytes = fx_pshadow_work_size(scene, t->band_lines);
+        ps = (fx_pshadow_t *)(void *)w;
+        w += align8(sizeof(fx_pshadow_t));
+        rc = fx_pshadow_build(ps, scene, plan, plan->shadow_light[0], t->band_lines, w, bytes);
+        if (rc < 0)
+            return rc;
+        frame.pshadow = ps;
+    } else if (plan->nshadow) {
         /* The shadow pass: one depth map per shadow light, before the bands. */
         fx_shadow_map_t *maps = (fx_shadow_map_t *)(void *)w;
         w += (size_t)plan->nshadow * align8(sizeof(fx_shadow_map_t));
@@ -121,6 +142,10 @@ int fx_render(const fx_scene_t *scene, const fx_render_opts_t *opts, void *work,
         memset(band.depth, 0, (size_t)npx * sizeof(fx_depth_t));
 #if FX_TRACK_IDS
         memset(band.ids, 0, (size_t)npx * sizeof(uint32_t));
+#endif
+#if FX_ENABLE_SHADOWS
+        if (ps)
+            fx_pshadow_band(ps, band.y0, band.lines);
 #endif
         fx_bins_enter(&bins, &frame, b);
         for (uint32_t i = bins.active; i; i = frame.tris[i - 1].next)

@@ -70,6 +70,7 @@ typedef struct fx_frame {
 #if FX_ENABLE_SHADOWS
     const struct fx_shadow_map *maps; /* plan->nshadow maps, in light order */
     int shadow_pcf;             /* 2 x 2 percentage-closer filter */
+    const struct fx_pshadow *pshadow; /* plan->shadow_plane: the ground-plane mask */
 #endif
 } fx_frame_t;
 

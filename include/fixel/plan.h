@@ -29,11 +29,13 @@ typedef struct fx_plan {
     uint32_t total_tris;        /* sum of the objects' mesh triangles */
     uint8_t bg_rgb[3];          /* background as 8-bit channels */
     /* Shadow buffers: lights flagged `shadow` under `shadows buffer N`, when
-     * some object casts. 0 when the scene needs no shadow pass. */
+     * some object casts; `shadows plane`: the first of them. 0 when the
+     * scene needs no shadow pass. */
     int nshadow;
     int shadow_size;                        /* N */
     unsigned shadow_split;                  /* bit per light index of the shadow lights */
     uint8_t shadow_light[FX_MAX_LIGHTS];    /* their indices, in order */
+    uint8_t shadow_plane;                   /* 1: `shadows plane`, nshadow = 1, no maps */
 } fx_plan_t;
 
 /* Prepare the plan. Returns 0 or -EINVAL (bad scene or options). */

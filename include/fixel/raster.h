@@ -38,6 +38,11 @@ typedef struct fx_band {
 typedef struct fx_raster_shadow {
     const struct fx_shadow_map *maps;   /* plan->nshadow */
     int pcf;
+    /* plan->shadow_plane: the band's mask when the triangle lies on the
+     * plane, else NULL (lit, not a receiver); pbase: the band's depth start
+     * (a pixel's index in the mask is its offset from it) */
+    const struct fx_pshadow *plane;
+    const fx_depth_t *pbase;
     uint32_t rest[3];                   /* flat: the centroid's colour without the shadow lights */
     uint32_t parts[FX_MAX_SHADOW_LIGHTS][3]; /* flat: each shadow light's terms */
 } fx_raster_shadow_t;

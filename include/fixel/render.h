@@ -63,8 +63,13 @@ typedef struct fx_render_opts {
 
 void fx_render_opts_default(fx_render_opts_t *opts);
 
-/* Bytes of geometry workspace the scene needs (0 when the scene is invalid). */
+/* Bytes of geometry workspace the scene needs (0 when the scene is invalid),
+ * for any band height. */
 size_t fx_render_work_size(const fx_scene_t *scene);
+
+/* The same for bands of at most band_lines lines: smaller when the scene
+ * has ground-plane shadows (whose mask is one bit per pixel of a band). */
+size_t fx_render_work_size_band(const fx_scene_t *scene, int band_lines);
 
 /* Render one frame. Returns 0, -EINVAL for a bad scene/target/options,
  * -ENOMEM when work_size is too small, -ENOTSUP for a scene with more lights
