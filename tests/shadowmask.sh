@@ -1,7 +1,9 @@
 #!/bin/sh
 # Shadow masks: fixel-sim --shadow-mask (ID builds), fixel-diff --shadow-test/
 # --shadow-ref, and the shadow agreement of a bundled scene with fixel-ref's
-# exact ray-cast shadows (>= 99 %, the shadow issue's target at N = 64).
+# exact ray-cast shadows (>= 99 %, the shadow issue's target at N = 64), and
+# of the ground-plane scene (>= 99.5 % on the plane, the same at every band
+# height and in every shading mode; no receiver off the plane).
 #   sh tests/shadowmask.sh BUILD_DIR ID_BUILD_DIR
 # Last line "N passed, N failed"; exit 1 on any failure.
 B=${1:-build}
@@ -27,5 +29,23 @@ if [ ! -e "$T/b.png" ] && [ ! -e "$T/b.pgm" ]; then ok; else no "output left by 
 agree=$("$B/fixel-diff" "$T/a.png" "$T/r.png" --shadow-test "$T/a.pgm" --shadow-ref "$T/r.pgm" | sed -n 's/^shadow agreement: \([0-9.]*\)%.*/\1/p')
 if [ -n "$agree" ] && awk -v a="$agree" 'BEGIN { exit !(a >= 99.0) }'; then ok; else no "agreement with fixel-ref ${agree:-?} % < 99 %"; fi
 echo "shadow agreement with fixel-ref on $S: $agree %"
+
+# Ground-plane mode: only the plane receives.
+P=scenes/shadow/plane.scene
+for sh in flat gouraud phong; do
+    "$B/fixel-ref" "$P" -o "$T/pr-$sh.png" --shadow-mask "$T/pr-$sh.pgm" --shading $sh >/dev/null 2>&1
+    for band in 1 16 240; do
+        "$IB/fixel-sim" "$P" -o "$T/p-$sh-$band.png" --shadow-mask "$T/p-$sh-$band.pgm" --shading $sh --band $band -q
+    done
+    if cmp -s "$T/p-$sh-1.png" "$T/p-$sh-240.png" && cmp -s "$T/p-$sh-16.png" "$T/p-$sh-240.png" &&
+        cmp -s "$T/p-$sh-1.pgm" "$T/p-$sh-240.pgm"; then ok; else no "plane $sh: frames differ between band heights"; fi
+    pa=$("$B/fixel-diff" "$T/p-$sh-16.png" "$T/pr-$sh.png" --shadow-test "$T/p-$sh-16.pgm" --shadow-ref "$T/pr-$sh.pgm" | sed -n 's/^shadow agreement: \([0-9.]*\)%.*/\1/p')
+    if [ -n "$pa" ] && awk -v a="$pa" 'BEGIN { exit !(a >= 99.5) }'; then ok; else no "plane $sh: agreement ${pa:-?} % < 99.5 %"; fi
+    echo "shadow agreement with fixel-ref on $P ($sh): $pa %"
+done
+# the receivers (mask value 1 or 2) of both are the same pixels: the plane's
+tested=$(tail -c 57600 "$T/p-phong-16.pgm" | od -An -v -tu1 | tr -s ' ' '\n' | grep -c '^[12]$')
+reft=$(tail -c 57600 "$T/pr-phong.pgm" | od -An -v -tu1 | tr -s ' ' '\n' | grep -c '^[12]$')
+if [ "$tested" -gt 10000 ] && [ $((tested - reft)) -le 100 ] && [ $((reft - tested)) -le 100 ]; then ok; else no "plane receivers: $tested vs fixel-ref $reft"; fi
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -47,7 +47,7 @@
  * band), a division per edge per row covered; per receiver pixel, one bit
  * read. Measured figures: README "Shadows".
  *
- * RAM (workspace, fx_pshadow_work_size): 36 bytes per caster vertex plus
+ * RAM (workspace, fx_pshadow_work_size): 40 bytes per caster vertex plus
  * the mask, ceil(band_lines * width / 32) * 4 bytes.
  *
  * LIMITS: projected points saturate at +-32767 world units (a directional
