@@ -152,6 +152,28 @@ if [ $status -eq 0 ]; then ok; else bad "quoted CSV: $(cat "$T/quoted.err")"; fi
 has "quoted names" '^\| p,q \| flat \| 10 \|' "$T/quoted/report.md"
 has "scene with odd characters" '^!\[q1\.svg\]' "$T/quoted/report.md"
 
+# ---- shadow agreement --------------------------------------------------------------
+# A scene with shadow_agree_pct ranks and plots on it instead of pct_le1: n64
+# (more instructions, higher agreement) and n16 are on the frontier although
+# n16's pct_le1 is the lower; n32 (more than n16, lower agreement) is not.
+cat >"$T/shadow.csv" <<EOF
+$HEAD,shadow_agree_pct
+shadow/spot,n16,phong,100,,,,,,,99.9,,,97.5
+shadow/spot,n32,phong,200,,,,,,,99.0,,,97.0
+shadow/spot,n64,phong,400,,,,,,,98.0,,,99.5
+s1,a,flat,100,,,,,,,99.0,,,
+EOF
+plot shadow "$T/shadow.csv"
+R=$T/shadow/report.md
+if [ $status -eq 0 ]; then ok; else bad "shadow CSV: status $status, $(cat "$T/shadow.err")"; fi
+pareto "shadow frontier" n16 phong yes
+pareto "shadow frontier" n64 phong yes
+pareto "shadow dominated" n32 phong no
+pareto "no shadow column: pct_le1" a flat yes
+has "shadow column" '^\| n64 \| phong \|.*\| 99\.500 \| yes \|$' "$R"
+has "shadow y axis" "shadow agreement with fixel-ref" "$T/shadow/spot.svg"
+if grep -q "shadow agreement" "$T/shadow/s1.svg"; then bad "s1 plotted on shadow agreement"; else ok; fi
+
 # ---- bad CSVs: exit 1, FILE:LINE message, nothing written -----------------------
 # reject NAME MESSAGE-PATTERN: $T/bad.csv must be refused
 reject() {

@@ -15,7 +15,7 @@
  *   host_ir, m0_insn, m3_insn, ram_bytes, code_bytes, psnr_db, max_err,
  *   pct_le1, coverage_diff_pct. Optional, used when present: pct_le2,
  *   psnr_all_db, max_err_all, pct_le1_all, m0_ram_bytes, fixel_code_bytes,
- *   fw_frame_ok, band, flags. A measurement may be empty (not measured);
+ *   fw_frame_ok, band, flags, shadow_agree_pct. A measurement may be empty (not measured);
  *   a present one must be a number: counts are >= 0, shares 0..100, PSNR a
  *   number or "inf". scene, config and shading are non-empty and each
  *   (scene, config, shading) appears once.
@@ -64,7 +64,7 @@ enum {
     C_SCENE, C_CONFIG, C_SHADING, C_HOST_IR, C_M0, C_M3, C_RAM, C_CODE, C_PSNR, C_MAXERR,
     C_LE1, C_COV, /* required above, optional below */
     C_LE2, C_PSNR_ALL, C_MAXERR_ALL, C_LE1_ALL, C_M0_RAM, C_FIXEL_CODE, C_FW_OK, C_BAND,
-    C_FLAGS, C_NKNOWN
+    C_FLAGS, C_SHADOW, C_NKNOWN
 };
 #define C_NREQUIRED (C_COV + 1)
 
@@ -96,6 +96,7 @@ static const col_def_t cols[C_NKNOWN] = {
     {"fw_frame_ok", K_TEXT, "fw frame"},
     {"band", K_TEXT, "band"},
     {"flags", K_TEXT, "flags"},
+    {"shadow_agree_pct", K_PCT, "shadow agree %"},
 };
 
 /* ---- the table ---------------------------------------------------------- */
@@ -392,6 +393,7 @@ out:
 typedef struct scene_set {
     const char *name;
     int xcol;               /* C_HOST_IR, C_M0, C_M3, or -1 */
+    int ycol;               /* C_SHADOW when a row of the scene has it, else C_LE1 */
 } scene_set_t;
 
 /* Distinct scenes in order of first appearance; -1 when more than max. */
@@ -407,11 +409,15 @@ static int scenes_list(const table_t *t, scene_set_t *out, int max)
         if (!seen) {
             out[n].name = t->rows[i].f[C_SCENE];
             out[n].xcol = -1;
+            out[n].ycol = C_LE1;
             n++;
         }
     }
     for (int k = 0; k < n; k++) {
         static const int pref[3] = {C_HOST_IR, C_M0, C_M3};
+        for (int i = 0; i < t->nrows; i++)
+            if (!strcmp(t->rows[i].f[C_SCENE], out[k].name) && t->rows[i].has[C_SHADOW])
+                out[k].ycol = C_SHADOW;
         for (int p = 0; p < 3 && out[k].xcol < 0; p++)
             for (int i = 0; i < t->nrows; i++)
                 if (!strcmp(t->rows[i].f[C_SCENE], out[k].name) && t->rows[i].has[pref[p]]) {
@@ -422,27 +428,28 @@ static int scenes_list(const table_t *t, scene_set_t *out, int max)
     return n;
 }
 
-static int rankable(const row_t *r, int xcol)
+/* A row with the scene's x (instructions) and y (error) metrics. */
+static int rankable(const row_t *r, const scene_set_t *sc)
 {
-    return xcol >= 0 && r->has[xcol] && r->has[C_LE1];
+    return sc->xcol >= 0 && r->has[sc->xcol] && r->has[sc->ycol];
 }
 
 static void mark_pareto(table_t *t, const scene_set_t *sc, int nsc)
 {
     for (int s = 0; s < nsc; s++) {
-        int x = sc[s].xcol;
+        int x = sc[s].xcol, y = sc[s].ycol;
         for (int i = 0; i < t->nrows; i++) {
             row_t *a = &t->rows[i];
-            if (strcmp(a->f[C_SCENE], sc[s].name) || !rankable(a, x))
+            if (strcmp(a->f[C_SCENE], sc[s].name) || !rankable(a, &sc[s]))
                 continue;
             a->pareto = 1;
             for (int j = 0; j < t->nrows && a->pareto; j++) {
                 const row_t *b = &t->rows[j];
                 if (j == i || strcmp(b->f[C_SCENE], a->f[C_SCENE]) ||
-                    strcmp(b->f[C_SHADING], a->f[C_SHADING]) || !rankable(b, x))
+                    strcmp(b->f[C_SHADING], a->f[C_SHADING]) || !rankable(b, &sc[s]))
                     continue;
-                if (b->v[x] <= a->v[x] && b->v[C_LE1] >= a->v[C_LE1] &&
-                    (b->v[x] < a->v[x] || b->v[C_LE1] > a->v[C_LE1]))
+                if (b->v[x] <= a->v[x] && b->v[y] >= a->v[y] &&
+                    (b->v[x] < a->v[x] || b->v[y] > a->v[y]))
                     a->pareto = 0;
             }
         }
@@ -648,7 +655,7 @@ static void place_label(double px, double py, size_t len, int lines, rect_t *pla
 static int write_svg(const table_t *t, const scene_set_t *sc, const char *path)
 {
     FILE *f = fopen(path, "w");
-    int x = sc->xcol, n = 0;
+    int x = sc->xcol, y = sc->ycol, n = 0;
     double xmin = HUGE_VAL, xmax = -HUGE_VAL, ymin = 100.0;
     char buf[64];
 
@@ -656,12 +663,12 @@ static int write_svg(const table_t *t, const scene_set_t *sc, const char *path)
         return fail("%s: %s", path, strerror(errno));
     for (int i = 0; i < t->nrows; i++) {
         const row_t *r = &t->rows[i];
-        if (strcmp(r->f[C_SCENE], sc->name) || !rankable(r, x) || r->v[x] <= 0.0)
+        if (strcmp(r->f[C_SCENE], sc->name) || !rankable(r, sc) || r->v[x] <= 0.0)
             continue;
         n++;
         xmin = fmin(xmin, r->v[x]);
         xmax = fmax(xmax, r->v[x]);
-        ymin = fmin(ymin, r->v[C_LE1]);
+        ymin = fmin(ymin, r->v[y]);
     }
     fprintf(f, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
                "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%d\" height=\"%d\" "
@@ -674,7 +681,7 @@ static int write_svg(const table_t *t, const scene_set_t *sc, const char *path)
     xml_text(f, sc->name);
     fputs(" - instructions per frame against error</text>\n", f);
 
-    axis_t ax, ay;
+    axis_t ax = {0.0, 1.0, 0.0, 1.0}, ay = {0.0, 1.0, 0.0, 1.0};
     double step = 1.0;
     int nyticks = 0;
     if (n > 0) {
@@ -766,14 +773,15 @@ static int write_svg(const table_t *t, const scene_set_t *sc, const char *path)
             SVG_H - PB + 34.0);
     xml_text(f, xcol_title(x));
     fputs(", log scale</text>\n", f);
-    fprintf(f, "<text transform=\"translate(22 %.1f) rotate(-90)\" text-anchor=\"middle\">"
-               "same-coverage pixels within 1 LSB of fixel-ref (%%)</text>\n",
-            (PT + SVG_H - PB) / 2.0);
+    fprintf(f, "<text transform=\"translate(22 %.1f) rotate(-90)\" text-anchor=\"middle\">%s</text>\n",
+            (PT + SVG_H - PB) / 2.0,
+            y == C_SHADOW ? "shadow agreement with fixel-ref's ray-cast shadows (%)"
+                          : "same-coverage pixels within 1 LSB of fixel-ref (%)");
 
     if (n == 0) {
         fprintf(f, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">no row has both an "
-                   "instruction count and pct_le1</text>\n",
-                (PL + SVG_W - PR) / 2.0, (PT + SVG_H - PB) / 2.0);
+                   "instruction count and %s</text>\n",
+                (PL + SVG_W - PR) / 2.0, (PT + SVG_H - PB) / 2.0, cols[y].name);
     } else {
         /* frontier staircases, one per shading mode */
         int *idx = malloc((size_t)t->nrows * sizeof *idx);
@@ -795,7 +803,7 @@ static int write_svg(const table_t *t, const scene_set_t *sc, const char *path)
                 int v = idx[a], b = a;
                 while (b > 0 && (t->rows[idx[b - 1]].v[x] > t->rows[v].v[x] ||
                                  (t->rows[idx[b - 1]].v[x] == t->rows[v].v[x] &&
-                                  t->rows[idx[b - 1]].v[C_LE1] > t->rows[v].v[C_LE1]))) {
+                                  t->rows[idx[b - 1]].v[y] > t->rows[v].v[y]))) {
                     idx[b] = idx[b - 1];
                     b--;
                 }
@@ -808,7 +816,7 @@ static int write_svg(const table_t *t, const scene_set_t *sc, const char *path)
                     shade_colour[s]);
             for (int a = 0; a < m; a++) {
                 const row_t *r = &t->rows[idx[a]];
-                double px = axis_px(&ax, log10(r->v[x])), py = axis_px(&ay, r->v[C_LE1]);
+                double px = axis_px(&ax, log10(r->v[x])), py = axis_px(&ay, r->v[y]);
                 if (a == 0)
                     fprintf(f, "M%.1f %.1f", px, py);
                 else
@@ -830,9 +838,9 @@ static int write_svg(const table_t *t, const scene_set_t *sc, const char *path)
         }
         for (int i = 0; i < t->nrows; i++) {
             const row_t *r = &t->rows[i];
-            if (strcmp(r->f[C_SCENE], sc->name) || !rankable(r, x) || r->v[x] <= 0.0)
+            if (strcmp(r->f[C_SCENE], sc->name) || !rankable(r, sc) || r->v[x] <= 0.0)
                 continue;
-            double px = axis_px(&ax, log10(r->v[x])), py = axis_px(&ay, r->v[C_LE1]);
+            double px = axis_px(&ax, log10(r->v[x])), py = axis_px(&ay, r->v[y]);
             int s = shading_index(r->f[C_SHADING]);
             points[np].x0 = px - 4.0;
             points[np].x1 = px + 4.0;
@@ -848,7 +856,7 @@ static int write_svg(const table_t *t, const scene_set_t *sc, const char *path)
             xml_text(f, r->f[C_SHADING]);
             fmt_count(r->v[x], buf, sizeof buf);
             fprintf(f, ": %s instructions, ", buf);
-            fmt_pct(r->v[C_LE1], buf, sizeof buf);
+            fmt_pct(r->v[y], buf, sizeof buf);
             fprintf(f, "%s %% within 1 LSB</title></circle>\n", buf);
             if (!r->pareto) /* hollow points still show their mode by the ring colour */
                 fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"2\" fill=\"%s\"/>\n", px, py,
@@ -866,7 +874,7 @@ static int write_svg(const table_t *t, const scene_set_t *sc, const char *path)
         }
         for (int i = 0; i < t->nrows; i++) {
             const row_t *r = &t->rows[i];
-            lead[i] = strcmp(r->f[C_SCENE], sc->name) || !rankable(r, x) || r->v[x] <= 0.0
+            lead[i] = strcmp(r->f[C_SCENE], sc->name) || !rankable(r, sc) || r->v[x] <= 0.0
                           ? -2      /* not plotted */
                           : -1;     /* not yet labelled */
         }
@@ -874,7 +882,7 @@ static int write_svg(const table_t *t, const scene_set_t *sc, const char *path)
             if (lead[i] != -1)
                 continue;
             const row_t *r = &t->rows[i];
-            double px = axis_px(&ax, log10(r->v[x])), py = axis_px(&ay, r->v[C_LE1]);
+            double px = axis_px(&ax, log10(r->v[x])), py = axis_px(&ay, r->v[y]);
             char text[LABEL_LINES][LABEL_CHARS + 40];
             int lines = 1;
             size_t longest = 0;
@@ -883,7 +891,7 @@ static int write_svg(const table_t *t, const scene_set_t *sc, const char *path)
                 const row_t *o = &t->rows[j];
                 if (lead[j] != -1 || strcmp(o->f[C_SHADING], r->f[C_SHADING]) ||
                     fabs(axis_px(&ax, log10(o->v[x])) - px) > CLUSTER_PX ||
-                    fabs(axis_px(&ay, o->v[C_LE1]) - py) > CLUSTER_PX)
+                    fabs(axis_px(&ay, o->v[y]) - py) > CLUSTER_PX)
                     continue;
                 lead[j] = i;
                 const char *name = o->f[C_CONFIG];
@@ -949,7 +957,7 @@ static int write_svg(const table_t *t, const scene_set_t *sc, const char *path)
         missing[0] = '\0';
         for (int i = 0; i < t->nrows; i++) {
             const row_t *r = &t->rows[i];
-            if (strcmp(r->f[C_SCENE], sc->name) || (rankable(r, x) && r->v[x] > 0.0))
+            if (strcmp(r->f[C_SCENE], sc->name) || (rankable(r, sc) && r->v[x] > 0.0))
                 continue;
             int k = snprintf(missing + len, sizeof missing - len, "%s%s %s", len ? ", " : "",
                              r->f[C_CONFIG], r->f[C_SHADING]);
@@ -1067,7 +1075,7 @@ static int write_report(const table_t *t, const scene_set_t *sc, int nsc, const 
     static const int table_cols[] = {C_CONFIG, C_SHADING, C_HOST_IR, C_M0, C_M3, C_RAM,
                                      C_CODE, C_PSNR, C_MAXERR, C_LE1, C_LE2, C_COV,
                                      C_PSNR_ALL, C_MAXERR_ALL, C_M0_RAM, C_FIXEL_CODE,
-                                     C_FW_OK, C_BAND, C_FLAGS};
+                                     C_FW_OK, C_BAND, C_FLAGS, C_SHADOW};
     const int ntc = (int)(sizeof table_cols / sizeof table_cols[0]);
 
     if (!f)
@@ -1141,9 +1149,13 @@ static int write_report(const table_t *t, const scene_set_t *sc, int nsc, const 
                "over every pixel, coverage differences included.\n"
                "- **fw frame**: `same` when the firmware's frame equals fixel-sim's byte "
                "for byte (both Cortex-M builds), `DIFFERS` otherwise.\n"
+               "- **shadow agree %%** (`shadow_agree_pct`): share of the receiver pixels "
+               "(those both renderers test against a shadow light) that fixel "
+               "(`fixel-sim --shadow-mask`, ID build) and fixel-ref's exact ray cast both "
+               "call lit or both call shadowed (`fixel-diff --shadow-test --shadow-ref`).\n"
                "- **Pareto**: `yes` when no row of the same scene and shading mode has fewer "
                "or equal instructions and a higher or equal <=1 LSB share (one of them "
-               "strictly).\n"
+               "strictly); on a scene with shadow agreement, that share instead.\n"
                "- `-`: not measured (see the notes).\n\n");
 
     for (int s = 0; s < nsc; s++) {
@@ -1182,7 +1194,7 @@ static int write_report(const table_t *t, const scene_set_t *sc, int nsc, const 
                 md_text(f, buf);
                 fputs(" |", f);
             }
-            fprintf(f, " %s |\n", r->pareto ? "yes" : rankable(r, sc[s].xcol) ? "no" : "-");
+            fprintf(f, " %s |\n", r->pareto ? "yes" : rankable(r, &sc[s]) ? "no" : "-");
         }
         fputc('\n', f);
     }
