@@ -3,7 +3,8 @@
  * band through the line buffer, and save the frame as PNG or PPM.
  *
  *   fixel-sim SCENE -o OUT.png [--shading flat|gouraud|phong] [--band B]
- *             [--format rgb888|rgb565] [--ids OUT.ids] [--stats] [--pcf] [--quiet]
+ *             [--format rgb888|rgb565] [--ids OUT.ids] [--stats] [--pcf]
+ *             [--shadow-size N] [--no-shadows] [--quiet]
  *   fixel-sim SCENE --stats [--band B] [--format F]     (buffer sizes only)
  *
  * The flush callback plays the panel: it decodes each band's bytes (RGB888
@@ -68,6 +69,9 @@ static const char usage_text[] =
     "                      without -o nothing is rendered\n"
     "  --pcf               soften shadow-buffer edges with the 2 x 2\n"
     "                      percentage-closer filter\n"
+    "  --shadow-size N     shadow buffers of N x N texels (8..512) instead of\n"
+    "                      the scene's `shadows buffer N`\n"
+    "  --no-shadows        render as with `shadows none`\n"
     "  -q, --quiet         do not print the summary line\n"
     "  -h, --help          show this text\n"
     "\n"
@@ -246,6 +250,7 @@ int main(int argc, char **argv)
 {
     const char *scene_path = NULL, *out_path = NULL, *ids_path = NULL, *mask_path = NULL;
     int shading = -1, band = 0, band_given = 0, quiet = 0, stats = 0, pcf = 0;
+    int shadow_size = 0, no_shadows = 0;
     fx_format_t format = FX_FORMAT_RGB888;
     int only_positional = 0;
 
@@ -274,7 +279,8 @@ int main(int argc, char **argv)
         int is_quiet = !strcmp(name, "-q") || !strcmp(name, "--quiet");
         int is_stats = !strcmp(name, "--stats");
         int is_pcf = !strcmp(name, "--pcf");
-        if ((is_help || is_quiet || is_stats || is_pcf) && eq)
+        int is_noshadow = !strcmp(name, "--no-shadows");
+        if ((is_help || is_quiet || is_stats || is_pcf || is_noshadow) && eq)
             return usage_error("option '%s' takes no value", name);
         if (is_help) {
             fputs(usage_text, stdout);
@@ -292,11 +298,16 @@ int main(int argc, char **argv)
             pcf = 1;
             continue;
         }
+        if (is_noshadow) {
+            no_shadows = 1;
+            continue;
+        }
         if ((!strcmp(name, "--ids") || !strcmp(name, "--shadow-mask")) && !FX_TRACK_IDS)
             return usage_error("%s: " NO_IDS_MESSAGE, name);
         int is_out = !strcmp(name, "-o") || !strcmp(name, "--output");
         if (!is_out && strcmp(name, "--shading") && strcmp(name, "--band") &&
-            strcmp(name, "--format") && strcmp(name, "--ids") && strcmp(name, "--shadow-mask"))
+            strcmp(name, "--format") && strcmp(name, "--ids") && strcmp(name, "--shadow-mask") &&
+            strcmp(name, "--shadow-size"))
             return usage_error("unknown option '%s'", a);
         const char *v = option_value(argc, argv, &i, eq);
         if (!v)
@@ -322,6 +333,9 @@ int main(int argc, char **argv)
             if (!*v)
                 return usage_error("%s: empty file name", name);
             mask_path = v;
+        } else if (!strcmp(name, "--shadow-size")) {
+            if (parse_int(v, &shadow_size) || shadow_size < 8 || shadow_size > 512)
+                return usage_error("--shadow-size must be 8..512, not '%s'", v);
         } else if (!strcmp(name, "--band")) {
             if (parse_int(v, &band))
                 return usage_error("--band: bad number '%s'", v);
@@ -351,6 +365,10 @@ int main(int argc, char **argv)
         fprintf(stderr, "fixel-sim: %s\n", msg);
         return EXIT_ERROR;
     }
+    if (shadow_size)
+        scene.shadow_size = shadow_size;
+    if (no_shadows)
+        scene.shadow_mode = FX_SHADOWS_NONE;
     int w = scene.width, h = scene.height;
     if (w < 1 || h < 1 || w > FX_SCENE_MAX_SIZE || h > FX_SCENE_MAX_SIZE) {
         fprintf(stderr, "fixel-sim: %s: image size %dx%d outside 1..%d\n", scene_path, w, h,
@@ -366,7 +384,7 @@ int main(int argc, char **argv)
         return EXIT_USAGE;
     }
 
-    size_t work_size = fx_render_work_size(&scene);
+    size_t work_size = fx_render_work_size_band(&scene, band);
     if (work_size == 0) {
         fprintf(stderr, "fixel-sim: %s: invalid scene (no workspace size)\n", scene_path);
         sim_scene_free(&mem);

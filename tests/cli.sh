@@ -22,6 +22,7 @@ case $SIM in
 /*) ;;
 *) SIM=$(pwd)/$SIM ;;
 esac
+ROOT_DIR=$(pwd)
 case $IDSIM in
 /* | '') ;;
 *) IDSIM=$(pwd)/$IDSIM ;;
@@ -267,6 +268,38 @@ ids_cases() {
     expect "--ids parse error ($2)" 1 "$S/bad.scene:3: "
     no_output "--ids parse error ($2)" "$tmp/o.ids"
 }
+# shadow options: --shadow-size N overrides `shadows buffer N`, --no-shadows
+# renders as `shadows none` would
+SH=$ROOT_DIR/scenes/shadow/spot.scene
+mkdir -p "$tmp/scenes/shadow" "$tmp/scenes/meshes" &&
+    cp "$ROOT_DIR"/scenes/meshes/sphere.obj "$ROOT_DIR"/scenes/meshes/torus.obj \
+        "$ROOT_DIR"/scenes/meshes/plane.obj "$tmp/scenes/meshes/" &&
+    sed 's/^shadows buffer 64$/shadows none/' "$SH" >"$tmp/scenes/shadow/none.scene"
+run "$SH" --shadow-size 7 -o "$tmp/s.png"
+expect "--shadow-size 7" 2 "--shadow-size must be 8..512"
+no_output "--shadow-size 7" "$tmp/s.png"
+run "$SH" --shadow-size 64x -o "$tmp/s.png"
+expect "--shadow-size 64x" 2 "--shadow-size must be 8..512"
+run "$SH" --no-shadows=1 -o "$tmp/s.png"
+expect "--no-shadows=1" 2 "takes no value"
+run "$SH" --stats
+w64=$(sed -n 's/.* work=\([0-9]*\).*/\1/p' "$tmp/out")
+run "$SH" --stats --shadow-size 128
+w128=$(sed -n 's/.* work=\([0-9]*\).*/\1/p' "$tmp/out")
+# one shadow light: 2 (128^2 - 64^2) more texel bytes
+if [ -n "$w64" ] && [ -n "$w128" ] && [ $((w128 - w64)) -eq 24576 ]; then ok; else bad "--shadow-size 128: work $w64 -> $w128"; fi
+run "$SH" -o "$tmp/sh.ppm" -q
+run "$SH" -o "$tmp/ns.ppm" -q --no-shadows
+run "$tmp/scenes/shadow/none.scene" -o "$tmp/none.ppm" -q
+if [ $status -eq 0 ] && cmp -s "$tmp/ns.ppm" "$tmp/none.ppm" && ! cmp -s "$tmp/ns.ppm" "$tmp/sh.ppm"; then
+    ok
+else
+    bad "--no-shadows: not the 'shadows none' frame"
+fi
+run "$SH" -o "$tmp/s16.ppm" -q --shadow-size 16
+if [ $status -eq 0 ] && ! cmp -s "$tmp/s16.ppm" "$tmp/sh.ppm"; then ok; else bad "--shadow-size 16 changes nothing"; fi
+rm -f "$tmp"/*.ppm
+
 MAIN_SIM=$SIM
 [ $IDS_BUILD -eq 1 ] && ids_cases "$MAIN_SIM" fixel-sim
 if [ -n "$IDSIM" ]; then

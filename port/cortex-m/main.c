@@ -60,11 +60,35 @@
 #define FX_FW_OUTPUT "frame.ppm"
 #endif
 
+/* Shadow options of the benchmark (fixel-sim --shadow-size, --pcf,
+ * --no-shadows): FX_FW_SHADOW_SIZE 0 = the scene's `shadows buffer N`, or
+ * 8..512 texels per side instead; FX_FW_PCF 1 = the 2 x 2 percentage-closer
+ * filter; FX_FW_NO_SHADOWS 1 = render as with `shadows none`. Overriding
+ * the scene copies its description (not its meshes) to RAM, ~1 KB. */
+#ifndef FX_FW_SHADOW_SIZE
+#define FX_FW_SHADOW_SIZE 0
+#endif
+#ifndef FX_FW_PCF
+#define FX_FW_PCF 0
+#endif
+#ifndef FX_FW_NO_SHADOWS
+#define FX_FW_NO_SHADOWS 0
+#endif
+#if FX_FW_SHADOW_SIZE != 0 && (FX_FW_SHADOW_SIZE < 8 || FX_FW_SHADOW_SIZE > 512)
+#error "FX_FW_SHADOW_SIZE must be 0 (the scene's) or 8..512"
+#endif
+#if (FX_FW_PCF != 0 && FX_FW_PCF != 1) || (FX_FW_NO_SHADOWS != 0 && FX_FW_NO_SHADOWS != 1)
+#error "FX_FW_PCF and FX_FW_NO_SHADOWS must be 0 or 1"
+#endif
+
 /* Geometry workspace reserved, bytes. The default is what fixel-scene2c
- * measured on its host, an upper bound for 32-bit targets; the exact need
- * is checked (and printed) at run time. */
+ * measured on its host, an upper bound for 32-bit targets (plus, for
+ * FX_FW_SHADOW_SIZE, that size's maps); the exact need is checked (and
+ * printed) at run time. */
 #ifndef FX_FW_WORK_BYTES
-#define FX_FW_WORK_BYTES FIXEL_SCENE_WORK_BYTES
+#define FX_FW_WORK_BYTES                                                                  \
+    (FIXEL_SCENE_WORK_BYTES +                                                             \
+     (size_t)FX_MAX_SHADOW_LIGHTS * 2u * (size_t)FX_FW_SHADOW_SIZE * (size_t)FX_FW_SHADOW_SIZE)
 #endif
 
 #if FX_FW_BAND_LINES < 1 || FX_FW_BAND_LINES > 2048
@@ -181,17 +205,28 @@ static int fail(const char *what, long code)
 
 int main(void)
 {
+#if FX_FW_SHADOW_SIZE || FX_FW_NO_SHADOWS
+    static fx_scene_t fw_scene;
+    fw_scene = fixel_scene;
+    if (FX_FW_SHADOW_SIZE)
+        fw_scene.shadow_size = FX_FW_SHADOW_SIZE;
+    if (FX_FW_NO_SHADOWS)
+        fw_scene.shadow_mode = FX_SHADOWS_NONE;
+    const fx_scene_t *scene = &fw_scene;
+#else
     const fx_scene_t *scene = &fixel_scene;
+#endif
     fw_stream_t stream = {.f = NULL, .next_row = 0, .bands = 0, .flush_count = 0};
     fw_text_t t = {.n = 0};
     fx_render_opts_t opts;
 
     fx_render_opts_default(&opts);
     opts.shading_override = FX_FW_SHADING;
+    opts.shadow_pcf = FX_FW_PCF;
 
     if (scene->width != FIXEL_SCENE_WIDTH || scene->height != FIXEL_SCENE_HEIGHT)
         return fail("scene size differs from its header's: regenerate both", 0);
-    size_t need = fx_render_work_size(scene);
+    size_t need = fx_render_work_size_band(scene, FW_BAND);
     if (need == 0)
         return fail("invalid scene", 0);
     if (need > sizeof fw_work) {
