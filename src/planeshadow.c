@@ -32,11 +32,21 @@ static uint32_t caster_verts(const fx_scene_t *scene)
     return n;
 }
 
+static uint32_t caster_tris(const fx_scene_t *scene)
+{
+    uint32_t n = 0;
+    for (int i = 0; i < scene->nobjects; i++)
+        if (scene->objects[i].cast)
+            n += scene->meshes[scene->objects[i].mesh].ntris;
+    return n;
+}
+
 size_t fx_pshadow_work_size(const fx_scene_t *scene, int band_lines)
 {
     if (!scene || band_lines < 1)
         return 0;
     return align8((size_t)caster_verts(scene) * sizeof(fx_pshadow_vert_t)) +
+           align8((size_t)caster_tris(scene) * sizeof(fx_pshadow_rows_t)) +
            align8(mask_words(scene, band_lines) * sizeof(uint32_t));
 }
 
@@ -131,6 +141,70 @@ static void to_screen(const fx_plan_t *plan, fx_vec3_t p, fx_vert_t *v)
     v->outcode = (uint8_t)fx_clip_outcode(plan, v);
 }
 
+/* What a caster triangle needs in every band: nothing (in the plane,
+ * wholly under it or above the light), the mask rows its stored
+ * projection covers, or (crossing the slab's bounds or needing the camera
+ * clip) every row. Rows [lo, hi]; lo > hi: nothing. */
+static fx_pshadow_rows_t tri_rows_of(const fx_pshadow_t *ps, const fx_pshadow_vert_t *const pv[3])
+{
+    fx_pshadow_rows_t r = {INT16_MAX, -1}; /* none: hi < every band */
+    unsigned slab_or = 0, oc_or = 0, oc_and = ~0u;
+    int64_t lo, hi;
+
+    for (int i = 0; i < 3; i++)
+        slab_or |= 1u << pv[i]->slab;
+    if (pv[0]->on_plane && pv[1]->on_plane && pv[2]->on_plane)
+        return r; /* in the plane: the receiver itself */
+    if (!(slab_or & (1u << SLAB_IN)) && slab_or != ((1u << SLAB_BELOW) | (1u << SLAB_ABOVE)))
+        return r; /* wholly below the plane or above the light */
+    if (slab_or == (1u << SLAB_IN)) {
+        for (int i = 0; i < 3; i++) {
+            oc_or |= pv[i]->outcode;
+            oc_and &= pv[i]->outcode;
+        }
+        if (oc_and & FX_OUT_REJECT)
+            return r;
+    }
+    if (slab_or != (1u << SLAB_IN) || (oc_or & FX_OUT_NEEDS_CLIP)) {
+        r.lo = 0;
+        r.hi = (int16_t)(ps->scene->height - 1);
+        return r;
+    }
+    lo = hi = pv[0]->sy;
+    for (int i = 1; i < 3; i++) {
+        lo = pv[i]->sy < lo ? pv[i]->sy : lo;
+        hi = pv[i]->sy > hi ? pv[i]->sy : hi;
+    }
+    /* rows whose centres lie in [lo, hi], within the guard band (|sy| < 2^21) */
+    lo = -fx_asr64(-(lo - SUB_HALF), FX_SUBPIXEL_BITS);
+    hi = fx_asr64(hi - SUB_HALF, FX_SUBPIXEL_BITS);
+    lo = lo < 0 ? 0 : lo;
+    hi = hi > ps->scene->height - 1 ? ps->scene->height - 1 : hi;
+    if (lo <= hi) {
+        r.lo = (int16_t)lo;
+        r.hi = (int16_t)hi;
+    }
+    return r;
+}
+
+static void tri_rows(fx_pshadow_t *ps)
+{
+    const fx_scene_t *scene = ps->scene;
+    uint32_t base = 0, k = 0;
+    for (int o = 0; o < scene->nobjects; o++) {
+        const fx_mesh_t *mesh = &scene->meshes[scene->objects[o].mesh];
+        if (!scene->objects[o].cast)
+            continue;
+        for (uint32_t t = 0; t < mesh->ntris; t++) {
+            const fx_pshadow_vert_t *pv[3];
+            for (int i = 0; i < 3; i++)
+                pv[i] = &ps->verts[base + mesh->tris[3 * t + (uint32_t)i]];
+            ps->rows[k++] = tri_rows_of(ps, pv);
+        }
+        base += mesh->nverts;
+    }
+}
+
 int fx_pshadow_build(fx_pshadow_t *ps, const fx_scene_t *scene, const fx_plan_t *plan, int light,
                      int band_lines, void *work, size_t work_size)
 {
@@ -155,6 +229,8 @@ int fx_pshadow_build(fx_pshadow_t *ps, const fx_scene_t *scene, const fx_plan_t 
     ps->verts = (fx_pshadow_vert_t *)(void *)w;
     ps->nverts = caster_verts(scene);
     w += align8((size_t)ps->nverts * sizeof(fx_pshadow_vert_t));
+    ps->rows = (fx_pshadow_rows_t *)(void *)w;
+    w += align8((size_t)caster_tris(scene) * sizeof(fx_pshadow_rows_t));
     ps->mask = (uint32_t *)(void *)w;
     ps->mask_words = mask_words(scene, band_lines);
     memset(ps->mask, 0, ps->mask_words * sizeof(uint32_t));
@@ -211,6 +287,7 @@ int fx_pshadow_build(fx_pshadow_t *ps, const fx_scene_t *scene, const fx_plan_t 
         }
     }
     ps->active = nv > 0;
+    tri_rows(ps);
     return 0;
 }
 
@@ -403,8 +480,7 @@ static void mask_slab_tri(fx_pshadow_t *ps, const fx_pshadow_vert_t *const t[3])
 void fx_pshadow_band(fx_pshadow_t *ps, int y0, int lines)
 {
     const fx_scene_t *scene = ps->scene;
-    const int64_t band_lo = (int64_t)y0 * SUB_ONE, band_hi = (int64_t)(y0 + lines) * SUB_ONE;
-    uint32_t base = 0;
+    uint32_t base = 0, k = 0;
 
     ps->y0 = y0;
     ps->lines = lines;
@@ -418,31 +494,18 @@ void fx_pshadow_band(fx_pshadow_t *ps, int y0, int lines)
         if (!obj->cast)
             continue;
         for (uint32_t t = 0; t < mesh->ntris; t++) {
+            const fx_pshadow_rows_t r = ps->rows[k++];
             const fx_pshadow_vert_t *pv[3];
             fx_vert_t v[3];
-            unsigned slab_or = 0;
-            for (int i = 0; i < 3; i++) {
+            if (r.hi < y0 || r.lo >= y0 + lines)
+                continue; /* none: hi = -1 */
+            for (int i = 0; i < 3; i++)
                 pv[i] = &ps->verts[base + mesh->tris[3 * t + (uint32_t)i]];
-                slab_or |= 1u << pv[i]->slab;
-            }
-            if (pv[0]->on_plane && pv[1]->on_plane && pv[2]->on_plane)
-                continue; /* in the plane: the receiver itself */
-            if (slab_or != (1u << SLAB_IN)) {
-                if (!(slab_or & (1u << SLAB_IN)) && slab_or != ((1u << SLAB_BELOW) | (1u << SLAB_ABOVE)))
-                    continue; /* wholly below the plane or above the light */
+            if (pv[0]->slab != SLAB_IN || pv[1]->slab != SLAB_IN || pv[2]->slab != SLAB_IN) {
                 mask_slab_tri(ps, pv);
                 continue;
             }
-            if (!((pv[0]->outcode | pv[1]->outcode | pv[2]->outcode) & FX_OUT_NEEDS_CLIP)) {
-                /* the common case: projected and snapped once per frame */
-                int64_t lo = pv[0]->sy, hi = pv[0]->sy;
-                for (int i = 1; i < 3; i++) {
-                    lo = pv[i]->sy < lo ? pv[i]->sy : lo;
-                    hi = pv[i]->sy > hi ? pv[i]->sy : hi;
-                }
-                if (hi < band_lo || lo > band_hi)
-                    continue;
-            }
+            /* in the slab: projected and snapped once per frame */
             for (int i = 0; i < 3; i++) {
                 v[i].cx = pv[i]->cx, v[i].cy = pv[i]->cy, v[i].cw = pv[i]->cw;
                 v[i].sx = pv[i]->sx, v[i].sy = pv[i]->sy, v[i].q = 0;

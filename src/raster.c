@@ -335,6 +335,39 @@ static inline int32_t attr_at(const setup_t *st, const int32_t *a, int j, int64_
  * lit_j in [0, 2^16] from fx_shadow_lit. Uses the 64-bit reciprocal of the
  * general path (a division per span, Newton steps per pixel).
  */
+/* Flat receivers of the ground plane: the lit and the ambient-only colour
+ * of the triangle, chosen per pixel by the casters' mask (the values of
+ * the general span below for lit = 1 and 0). */
+static void span_plane_flat(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n, fx_format_t fmt,
+                            int64_t dx, int64_t dy)
+{
+    const fx_raster_shadow_t *sh = st->shadow;
+    const int bpp = fx_format_bpp(fmt);
+    uint32_t z = (uint32_t)plane_at(&st->pl[Q_Z], dx, dy);
+    const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
+    uint8_t col[2][3]; /* [1]: in shadow */
+
+    for (int c = 0; c < 3; c++) {
+        int64_t rest = (int64_t)sh->rest[c] * 255, lit = rest + (int64_t)sh->parts[0][c] * 255;
+        col[0][c] = channel(lit > 255 * 65536 ? 255 * 65536 : (int32_t)lit);
+        col[1][c] = channel(rest > 255 * 65536 ? 255 * 65536 : (int32_t)rest);
+    }
+    for (;;) {
+        if (depth_pass(st, zb, z)) {
+            const int m = fx_pshadow_masked(sh->plane, (size_t)(zb - sh->pbase));
+            fx_pixel_put(px, fmt, col[m][0], col[m][1], col[m][2]);
+#if FX_TRACK_IDS
+            st->ids[zb - st->zbase] |= FX_ID_SHADOW_TESTED | (m ? FX_ID_SHADOWED : 0u);
+#endif
+        }
+        if (--n == 0)
+            break;
+        z += dz;
+        px += bpp;
+        zb++;
+    }
+}
+
 static void span_shadowed(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n, fx_format_t fmt,
                           int64_t dx, int64_t dy, int mode)
 {
@@ -358,10 +391,11 @@ static void span_shadowed(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
         if (depth_pass(st, zb, z)) {
             /* positions: flat attr 0..2, gouraud 3..5, phong 0..2 */
             const int jp = mode == FX_SHADE_GOURAUD ? 3 : 0;
-            fx_vec3_t pos = fx_vec3(attr_at(st, a, jp, r, k), attr_at(st, a, jp + 1, r, k),
-                                    attr_at(st, a, jp + 2, r, k));
-            fx_vec3_t nrm = st->face_n;
+            fx_vec3_t pos = fx_vec3(0, 0, 0), nrm = st->face_n;
             uint32_t lit[FX_MAX_SHADOW_LIGHTS];
+            if (!st->plan->shadow_plane || mode == FX_SHADE_PHONG) /* the ground plane's test needs none */
+                pos = fx_vec3(attr_at(st, a, jp, r, k), attr_at(st, a, jp + 1, r, k),
+                              attr_at(st, a, jp + 2, r, k));
             if (mode == FX_SHADE_PHONG)
                 nrm = fx_vec3(attr_at(st, a, 3, r, k), attr_at(st, a, 4, r, k), attr_at(st, a, 5, r, k));
             if (!st->plan->shadow_plane) {
@@ -598,7 +632,8 @@ static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_ve
             z[i] = (int64_t)v[i]->q << 1 < Z_MIN ? Z_MIN : (int64_t)v[i]->q << 1;
         plane_init(&st.pl[Q_Z], v, &ia, z[0], z[1], z[2]);
     }
-    if (shading != FX_SHADE_FLAT || SHADOWED(&st)) {
+    /* flat on the ground plane needs only the depth (span_plane_flat) */
+    if (shading != FX_SHADE_FLAT || (SHADOWED(&st) && !plan->shadow_plane)) {
         uint32_t qmax = v[0]->q > v[1]->q ? v[0]->q : v[1]->q;
         int64_t P[3];
         int up;
@@ -723,7 +758,10 @@ static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_ve
 
 #if FX_ENABLE_SHADOWS
             if (SHADOWED(&st)) {
-                span_shadowed(&st, px, zb, n, band->format, dx, dy, shading);
+                if (shading == FX_SHADE_FLAT && plan->shadow_plane)
+                    span_plane_flat(&st, px, zb, n, band->format, dx, dy);
+                else
+                    span_shadowed(&st, px, zb, n, band->format, dx, dy, shading);
                 goto next_row;
             }
 #endif
@@ -788,20 +826,37 @@ void fx_raster_triangle(const fx_frame_t *f, const fx_band_t *band, const fx_tri
     const fx_raster_shadow_t *shadow = NULL;
 #if FX_ENABLE_SHADOWS
     fx_raster_shadow_t sh;
-    if (f->plan->nshadow) {
+    fx_vert_t unshadowed[3];
+    int receives = f->plan->nshadow != 0;
+    sh.plane = NULL;
+    if (receives && f->plan->shadow_plane) {
+        /* ground plane: a receiver when its three world positions lie on
+         * the plane (gouraud keeps them in attr[3..5], flat and phong in 0..2) */
+        const int j = shading == FX_SHADE_GOURAUD ? 3 : 0;
+        receives = f->pshadow->active &&
+                   fx_pshadow_coplanar(f->pshadow, fx_vec3(a->attr[j], a->attr[j + 1], a->attr[j + 2]),
+                                       fx_vec3(b->attr[j], b->attr[j + 1], b->attr[j + 2]),
+                                       fx_vec3(c->attr[j], c->attr[j + 1], c->attr[j + 2]));
+        sh.plane = f->pshadow;
+        if (!receives && shading == FX_SHADE_GOURAUD) {
+            /* every light reaches it: the vertex colours without shadows
+             * (the rest plus the light's terms, clamped as the lighting
+             * clamps them), drawn by the plain span */
+            const fx_vert_t *src[3] = {a, b, c};
+            for (int i = 0; i < 3; i++) {
+                unshadowed[i] = *src[i];
+                for (int k = 0; k < 3; k++) {
+                    int64_t v = (int64_t)src[i]->attr[k] + src[i]->attr[6 + k];
+                    unshadowed[i].attr[k] = (int32_t)(v < 0 ? 0 : v > 65536 ? 65536 : v);
+                }
+            }
+            a = &unshadowed[0], b = &unshadowed[1], c = &unshadowed[2];
+        }
+    }
+    if (receives) {
         sh.maps = f->maps;
         sh.pcf = f->shadow_pcf;
-        sh.plane = NULL;
         sh.pbase = band->depth;
-        if (f->plan->shadow_plane && f->pshadow->active) {
-            /* a receiver when its three world positions lie on the plane
-             * (gouraud keeps them in attr[3..5], flat and phong in 0..2) */
-            const int j = shading == FX_SHADE_GOURAUD ? 3 : 0;
-            if (fx_pshadow_coplanar(f->pshadow, fx_vec3(a->attr[j], a->attr[j + 1], a->attr[j + 2]),
-                                    fx_vec3(b->attr[j], b->attr[j + 1], b->attr[j + 2]),
-                                    fx_vec3(c->attr[j], c->attr[j + 1], c->attr[j + 2])))
-                sh.plane = f->pshadow;
-        }
         if (shading == FX_SHADE_FLAT) {
             /* the illumination of the whole triangle, split by shadow light */
             fx_vec3_t w[3] = {fx_vec3(a->attr[0], a->attr[1], a->attr[2]),

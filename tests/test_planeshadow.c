@@ -453,8 +453,8 @@ FX_TEST(pshadow_bad_arguments)
     CHECK_EQ(ps.active, 0);
     CHECK_EQ(fx_pshadow_work_size(NULL, 4), 0);
     CHECK_EQ(fx_pshadow_work_size(&WD.s, 0), 0);
-    /* 4 caster vertices (the ground does not cast) and a 4 x 64-pixel mask */
-    CHECK_EQ(fx_pshadow_work_size(&WD.s, 4), 4 * sizeof(fx_pshadow_vert_t) + 32);
+    /* 4 caster vertices and 2 triangles (the ground does not cast), a 4 x 64-pixel mask */
+    CHECK_EQ(fx_pshadow_work_size(&WD.s, 4), 4 * sizeof(fx_pshadow_vert_t) + 8 + 32);
     /* the render workspace shrinks with the band, and is enough */
     CHECK(fx_render_work_size_band(&WD.s, 4) < fx_render_work_size(&WD.s));
     CHECK_EQ(fx_render_work_size_band(&WD.s, H), fx_render_work_size(&WD.s));

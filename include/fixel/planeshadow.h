@@ -42,13 +42,15 @@
  *   shadowed where the mask is set; every other pixel is lit by the light.
  *
  * COST: per frame, one object transform per caster vertex and one
- * projection (a 64-bit division) per caster vertex in the slab; per band,
- * a scan of the caster triangles (a row-range reject for those outside the
- * band), a division per edge per row covered; per receiver pixel, one bit
- * read. Measured figures: README "Shadows".
+ * projection (a 64-bit division) per caster vertex in the slab, and each
+ * caster triangle's row range; per band, a row-range test per caster
+ * triangle, and for those in the band a division per edge per row covered
+ * (the triangles crossing the slab's bounds or the camera's clip planes are
+ * clipped again in every band); per receiver pixel, one bit read.
+ * Measured figures: README "Shadows".
  *
- * RAM (workspace, fx_pshadow_work_size): 40 bytes per caster vertex plus
- * the mask, ceil(band_lines * width / 32) * 4 bytes.
+ * RAM (workspace, fx_pshadow_work_size): 40 bytes per caster vertex, 4 per
+ * caster triangle and the mask, ceil(band_lines * width / 32) * 4 bytes.
  *
  * LIMITS: projected points saturate at +-32767 world units (a directional
  * light grazing the plane moves far casters' shadows off any plane object).
@@ -91,6 +93,11 @@ typedef struct fx_pshadow_vert {
     uint8_t pad;
 } fx_pshadow_vert_t;
 
+/* Rows of the frame a caster triangle's projection may cover (private). */
+typedef struct fx_pshadow_rows {
+    int16_t lo, hi;             /* none: lo = INT16_MAX, hi = -1 */
+} fx_pshadow_rows_t;
+
 typedef struct fx_pshadow {
     int active;                 /* 0: nothing can be shadowed (every pixel lit) */
     int light;                  /* the light's index */
@@ -106,6 +113,7 @@ typedef struct fx_pshadow {
     const fx_plan_t *plan;
     fx_pshadow_vert_t *verts;   /* caster vertices, objects in scene order */
     uint32_t nverts;
+    fx_pshadow_rows_t *rows;    /* per caster triangle, objects in scene order */
     uint32_t *mask;             /* the band's bits */
     size_t mask_words;
     int width, y0, lines;       /* the band of the mask */

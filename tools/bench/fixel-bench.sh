@@ -22,7 +22,16 @@
 #                the same-coverage pixels (triangle IDs from both renderers;
 #                the IDs come from a -DFX_TRACK_IDS=1 twin of the build, the
 #                instructions from the build without);
-#   coverage_diff_pct   share of pixels whose triangle ID differs.
+#   coverage_diff_pct   share of pixels whose triangle ID differs;
+#   shadow_agree_pct    on the shadow scenes: the share of receiver pixels
+#                that fixel (fixel-sim --shadow-mask, ID build) and
+#                fixel-ref's exact ray cast both call lit or both shadowed.
+# The shadow scenes (scenes/shadow) have their own configurations: shadow
+# buffers of N = 16, 32, 64, 128 texels with and without the 2 x 2 PCF
+# (nN, nN-pcf; fixel-sim --shadow-size N [--pcf], firmware
+# FX_FW_SHADOW_SIZE, FX_FW_PCF), the ground plane as the scene has it
+# (default) and the cost without shadows (noshadow: --no-shadows,
+# FX_FW_NO_SHADOWS); the other configurations run on the other scenes.
 # A tool that is missing (valgrind, qemu-system-arm, arm-none-eabi-gcc) is
 # reported with the apt-get line that installs it and its columns stay
 # empty; so do the columns of anything that failed, with the reason in the
@@ -42,8 +51,9 @@
 set -u
 
 ME=fixel-bench
-ALL_SCENES="peer/sphere peer/trio demo dense"
-ALL_CONFIGS="default sub4 affine depth32 sub4-depth32 band1 bandfull"
+ALL_SCENES="peer/sphere peer/trio demo dense shadow/spot shadow/point shadow/grazing shadow/plane"
+SHADOW_CONFIGS="n16 n32 n64 n128 n16-pcf n32-pcf n64-pcf n128-pcf"
+ALL_CONFIGS="default sub4 affine depth32 sub4-depth32 band1 bandfull noshadow $SHADOW_CONFIGS"
 SHADINGS="flat gouraud phong"
 QUICK_SCENES="peer/sphere"
 QUICK_CONFIGS="default"
@@ -54,7 +64,7 @@ QUICK_CONFIGS="default"
 # host build whose fixel-sim it uses (band heights share the default's).
 cfg_flags() {
     case $1 in
-    default | band1 | bandfull) echo "" ;;
+    default | band1 | bandfull | noshadow | n16 | n32 | n64 | n128 | n16-pcf | n32-pcf | n64-pcf | n128-pcf) echo "" ;;
     sub4) echo "-DFX_SUBPIXEL_BITS=4" ;;
     affine) echo "-DFX_PERSPECTIVE=0" ;;
     depth32) echo "-DFX_DEPTH_BITS=32" ;;
@@ -71,8 +81,36 @@ cfg_band() {
 }
 cfg_host() {
     case $1 in
-    band1 | bandfull) echo default ;;
+    band1 | bandfull | noshadow | n*) echo default ;;
     *) echo "$1" ;;
+    esac
+}
+# cfg_simargs NAME: fixel-sim options of the row (run time); cfg_fwflags
+# NAME: the firmware's main.c options that do the same
+cfg_simargs() {
+    case $1 in
+    noshadow) echo "--no-shadows" ;;
+    n*-pcf) _n=${1%-pcf}; echo "--shadow-size ${_n#n} --pcf" ;;
+    n*) echo "--shadow-size ${1#n}" ;;
+    *) echo "" ;;
+    esac
+}
+cfg_fwflags() {
+    case $1 in
+    noshadow) echo "-DFX_FW_NO_SHADOWS=1" ;;
+    n*-pcf) _n=${1%-pcf}; echo "-DFX_FW_SHADOW_SIZE=${_n#n} -DFX_FW_PCF=1" ;;
+    n*) echo "-DFX_FW_SHADOW_SIZE=${1#n}" ;;
+    *) echo "" ;;
+    esac
+}
+# applies CONFIG SCENE: whether the row is measured. Shadow-buffer scenes
+# get the shadow configurations and noshadow; the ground-plane scene
+# default and noshadow; the other scenes the other configurations.
+applies() {
+    case $2 in
+    shadow/plane) case $1 in default | noshadow) return 0 ;; esac; return 1 ;;
+    shadow/*) case " noshadow $SHADOW_CONFIGS " in *" $1 "*) return 0 ;; esac; return 1 ;;
+    *) case " noshadow $SHADOW_CONFIGS " in *" $1 "*) return 1 ;; esac; return 0 ;;
     esac
 }
 cfg_what() {
@@ -84,6 +122,9 @@ cfg_what() {
     sub4-depth32) echo "4 sub-pixel bits and a 32-bit depth band" ;;
     band1) echo "band of 1 line" ;;
     bandfull) echo "one band of the full image height" ;;
+    noshadow) echo "shadow scenes rendered without shadows (the cost baseline)" ;;
+    n*-pcf) _n=${1%-pcf}; echo "shadow buffers of ${_n#n} x ${_n#n} texels, 2 x 2 PCF" ;;
+    n*) echo "shadow buffers of ${1#n} x ${1#n} texels, no PCF" ;;
     esac
 }
 
@@ -97,7 +138,9 @@ scene, and print the targets.
   --quick            only peer/sphere in the default configuration
   --scenes "LIST"    scenes below scenes/ without .scene
                      (default: $ALL_SCENES)
-  --configs "LIST"   configurations (default: $ALL_CONFIGS)
+  --configs "LIST"   configurations (default: $ALL_CONFIGS;
+                     the shadow scenes take noshadow and $SHADOW_CONFIGS,
+                     shadow/plane default and noshadow, the others the rest)
   --jobs N, -j N     parallel builds and measurements (default 2)
   --out DIR          output directory (default \$B/bench, B=build); cleaned
                      at the start, so it must be new, empty or an earlier run's
@@ -154,6 +197,11 @@ for s in $SCENES; do
     [ -f "scenes/$s.scene" ] || usage_die "no scene scenes/$s.scene"
 done
 [ -n "$CONFIGS" ] && [ -n "$SCENES" ] || usage_die "no scene or no configuration selected"
+NROWS=0
+for _s in $SCENES; do for _c in $CONFIGS; do applies "$_c" "$_s" && for _sh in $SHADINGS; do
+    NROWS=$((NROWS + 1))
+done; done; done
+[ "$NROWS" -gt 0 ] || usage_die "no selected configuration applies to the selected scenes (see --help)"
 
 ROOT=$(pwd -P)
 abs() { case $1 in /*) echo "$1" ;; *) echo "$ROOT/$1" ;; esac; }
@@ -178,9 +226,7 @@ if [ -n "$OUT_GIVEN" ] && [ -d "$OUT" ] && [ ! -f "$OUT/.fixel-bench" ] &&
     usage_die "--out '$OUT' is not empty and holds no earlier benchmark (.fixel-bench): not cleaning it"
 fi
 if [ $DRY -eq 1 ]; then
-    n=0
-    for _s in $SCENES; do for _c in $CONFIGS; do for _sh in $SHADINGS; do n=$((n + 1)); done; done; done
-    echo "$ME: would measure $n rows (scenes: $SCENES; configurations: $CONFIGS; $SHADINGS) into $OUT"
+    echo "$ME: would measure $NROWS rows (scenes: $SCENES; configurations: $CONFIGS; $SHADINGS) into $OUT"
     exit 0
 fi
 ARM_CC=${ARM_CC:-arm-none-eabi-gcc}
@@ -265,7 +311,8 @@ have cmp || note "cmp not found: frames are not compared (fw_frame_ok empty). In
 } >>"$NOTES"
 for c in $CONFIGS; do
     f=$(cfg_flags "$c")
-    echo "config $c: $(cfg_what "$c")${f:+ ($f)}" >>"$NOTES"
+    a=$(cfg_simargs "$c")
+    echo "config $c: $(cfg_what "$c")${f:+ ($f)}${a:+ (fixel-sim $a, firmware $(cfg_fwflags "$c"))}" >>"$NOTES"
 done
 
 # ---- host tools --------------------------------------------------------------
@@ -332,7 +379,8 @@ fw_make() {
     _c=$1
     shift
     _f=$(cfg_flags "$_c")
-    mk B="$OUT/cfg-$_c" CPPFLAGS="$FIXEL_CPPFLAGS $_f" ARM_CPPFLAGS="$_f" FW_BAND="$(fw_band "$_c")" "$@"
+    mk B="$OUT/cfg-$_c" CPPFLAGS="$FIXEL_CPPFLAGS $_f" ARM_CPPFLAGS="$_f $(cfg_fwflags "$_c")" \
+        FW_BAND="$(fw_band "$_c")" "$@"
 }
 if [ $HAVE_ARM -eq 1 ]; then
     for c in $CONFIGS; do
@@ -340,11 +388,13 @@ if [ $HAVE_ARM -eq 1 ]; then
         fwd=$OUT/cfg-$c/fw
         elfs=
         for s in $SCENES; do
+            applies "$c" "$s" || continue
             for cpu in cortex-m0 cortex-m3; do
                 for sh in $SHADINGS; do elfs="$elfs $fwd/$cpu/$s-$sh.elf"; done
             done
             elfs="$elfs $fwd/cortex-m0-Os/$s.elf"
         done
+        [ -n "$elfs" ] || continue
         progress "[build $ib/$nb] $c: firmware for cortex-m0, cortex-m3 (-O2) and cortex-m0 -Os"
         # shellcheck disable=SC2086
         if fw_make "$c" -k -j"$JOBS" $elfs >"$LOG/fw-$c.log" 2>&1; then
@@ -367,11 +417,15 @@ fi
 fw_ok() { grep -qxF "$2" "$ST/fw-$1.ok" 2>/dev/null; }
 
 # ---- references --------------------------------------------------------------
+# is_shadow SCENE: a scene whose rows measure the shadow agreement
+is_shadow() { case $1 in shadow/*) return 0 ;; esac; return 1; }
 for s in $SCENES; do
     n=${s##*/}
     for sh in $SHADINGS; do
         progress "[reference] $n $sh: fixel-ref"
+        # shellcheck disable=SC2046
         if "$REF" "$TREE/scenes/$s.scene" -o "$OUT/ref/$n-$sh.ppm" --ids "$OUT/ref/$n-$sh.ids" \
+            $(is_shadow "$s" && echo --shadow-mask "$OUT/ref/$n-$sh.pgm") \
             --shading "$sh" >"$LOG/ref-$n-$sh.log" 2>&1; then
             touch "$ST/ref-$n-$sh.ok"
         else
@@ -407,11 +461,6 @@ map_fixel_code() {
 # size_td FILE: text + data of an object or ELF
 size_td() { "$ARM_SIZE" -B "$1" 2>/dev/null | awk 'NR == 2 { print $1 + $2 }'; }
 
-NROWS=0
-for s in $SCENES; do for c in $CONFIGS; do for sh in $SHADINGS; do
-    NROWS=$((NROWS + 1))
-done; done; done
-
 # measure_row I SCENE CONFIG SHADING: writes $OUT/rows/I.csv (one line) and
 # $OUT/rows/I.notes
 measure_row() {
@@ -426,16 +475,19 @@ measure_row() {
     h=$(cfg_host "$c")
     flags=$(cfg_flags "$c")
     band=$(cfg_band "$c")
+    simargs=$(cfg_simargs "$c")
+    [ -n "$simargs" ] && flags="$simargs / $(cfg_fwflags "$c")"
     scene=$TREE/scenes/$s.scene
     [ "$band" = full ] && band=$(awk '$1 == "size" { print $3; exit }' "$scene")
     sim=$OUT/cfg-$h/fixel-sim
     simids=$OUT/cfg-$h-ids/fixel-sim
     host_ir='' m0='' m3='' ram='' code='' psnr='' maxe='' le1='' cov='' le2=''
-    psnr_all='' maxe_all='' le1_all='' m0_ram='' fixel_code='' fw_frame=
+    psnr_all='' maxe_all='' le1_all='' m0_ram='' fixel_code='' fw_frame= shadow=''
     frame_ok=0
 
     if [ -f "$ST/host-$h.ok" ]; then
-        ram=$("$sim" "$scene" --stats --band "$band" 2>"$R/stats.err" |
+        # shellcheck disable=SC2086
+        ram=$("$sim" "$scene" --stats --band "$band" $simargs 2>"$R/stats.err" |
             sed -n 's/^fixel-sim: ram .* total=\([0-9][0-9]*\).*$/\1/p')
         [ -n "$ram" ] || rnote "fixel-sim --stats failed: $(head -n 1 "$R/stats.err")"
         rm -f "$R/test.ppm"
@@ -444,7 +496,7 @@ measure_row() {
             rm -f "$R/callgrind.out"
             if with_timeout 900 "$VALGRIND" --tool=callgrind --toggle-collect=fx_render \
                 --toggle-collect=flush_band --callgrind-out-file="$R/callgrind.out" \
-                "$sim" "$scene" -o "$R/test.ppm" --band "$band" --shading "$sh" -q \
+                "$sim" "$scene" -o "$R/test.ppm" --band "$band" --shading "$sh" $simargs -q \
                 >"$R/callgrind.log" 2>&1; then
                 frame_ok=1
                 host_ir=$(awk '$1 == "summary:" { print $2; exit }' "$R/callgrind.out")
@@ -456,7 +508,7 @@ measure_row() {
             fi
         else
             progress "$tag: render"
-            if "$sim" "$scene" -o "$R/test.ppm" --band "$band" --shading "$sh" -q \
+            if "$sim" "$scene" -o "$R/test.ppm" --band "$band" --shading "$sh" $simargs -q \
                 >"$R/render.log" 2>&1; then
                 frame_ok=1
             else
@@ -469,8 +521,10 @@ measure_row() {
         ids=0
         if [ -f "$ST/ids-$h.ok" ]; then
             progress "$tag: triangle IDs and fixel-diff"
+            # shellcheck disable=SC2046
             if "$simids" "$scene" -o "$R/twin.ppm" --ids "$R/test.ids" --band "$band" \
-                --shading "$sh" -q >"$R/ids.log" 2>&1; then
+                --shading "$sh" $simargs $(is_shadow "$s" && echo --shadow-mask "$R/test.pgm") \
+                -q >"$R/ids.log" 2>&1; then
                 ids=1
                 cmp -s "$R/twin.ppm" "$R/test.ppm" &&
                     rm -f "$R/twin.ppm" ||
@@ -499,6 +553,14 @@ measure_row() {
             cov=$(csv_get "$R/diff.csv" coverage_diff_pct)
         else
             rnote "fixel-diff failed: $(head -n 1 "$R/diff.err")"
+        fi
+        if [ $ids -eq 1 ] && is_shadow "$s" && [ -f "$OUT/ref/$n-$sh.pgm" ]; then
+            # receivers both renderers tested; none without shadows (left empty)
+            shadow=$( (cd "$R" && "$DIFF" test.ppm "../../ref/$n-$sh.ppm" --shadow-test test.pgm \
+                --shadow-ref "../../ref/$n-$sh.pgm") 2>"$R/shadow.err" |
+                sed -n 's/^shadow agreement: \([0-9.]*\)% of \([1-9][0-9]*\) receiver.*/\1/p')
+            [ -n "$shadow" ] || [ "$c" = noshadow ] ||
+                rnote "no shadow agreement measured: $(head -n 1 "$R/shadow.err")"
         fi
     fi
 
@@ -539,14 +601,14 @@ measure_row() {
             fixel_code=$(map_fixel_code "${elf%.elf}.map")
         fi
     fi
-    echo "$n,$c,$sh,$host_ir,$m0,$m3,$ram,$code,$psnr,$maxe,$le1,$cov,$le2,$psnr_all,$maxe_all,$le1_all,$m0_ram,$fixel_code,$fw_frame,$band,$flags" \
+    echo "$n,$c,$sh,$host_ir,$m0,$m3,$ram,$code,$psnr,$maxe,$le1,$cov,$le2,$psnr_all,$maxe_all,$le1_all,$m0_ram,$fixel_code,$fw_frame,$band,$flags,$shadow" \
         >"$OUT/rows/$(printf '%04d' "$i").csv"
 }
 
 # lane K: the rows I with I mod JOBS = K, one after the other
 lane() {
     _i=0
-    for _s in $SCENES; do for _c in $CONFIGS; do for _sh in $SHADINGS; do
+    for _s in $SCENES; do for _c in $CONFIGS; do applies "$_c" "$_s" && for _sh in $SHADINGS; do
         _i=$((_i + 1))
         [ $((_i % JOBS)) -eq "$1" ] && measure_row "$_i" "$_s" "$_c" "$_sh"
     done; done; done
@@ -564,7 +626,7 @@ wait
     note "the sources (src/, include/fixel/, port/cortex-m/) changed while the benchmark ran; the results are those of the snapshot taken at the start"
 CSV=$OUT/results.csv
 {
-    echo "scene,config,shading,host_ir,m0_insn,m3_insn,ram_bytes,code_bytes,psnr_db,max_err,pct_le1,coverage_diff_pct,pct_le2,psnr_all_db,max_err_all,pct_le1_all,m0_ram_bytes,fixel_code_bytes,fw_frame_ok,band,flags"
+    echo "scene,config,shading,host_ir,m0_insn,m3_insn,ram_bytes,code_bytes,psnr_db,max_err,pct_le1,coverage_diff_pct,pct_le2,psnr_all_db,max_err_all,pct_le1_all,m0_ram_bytes,fixel_code_bytes,fw_frame_ok,band,flags,shadow_agree_pct"
     i=1
     while [ $i -le $NROWS ]; do
         f=$OUT/rows/$(printf '%04d' "$i").csv
