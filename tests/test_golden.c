@@ -55,3 +55,4 @@ FX_TEST(golden_sphere_gouraud) { golden("peer/sphere.scene", FX_SHADE_GOURAUD, "
 FX_TEST(golden_sphere_phong) { golden("peer/sphere.scene", FX_SHADE_PHONG, "sphere-phong"); }
 FX_TEST(golden_trio) { golden("peer/trio.scene", -1, "trio"); }
 FX_TEST(golden_demo) { golden("demo.scene", -1, "demo"); }
+FX_TEST(golden_shadow_plane) { golden("shadow/plane.scene", -1, "shadow-plane"); }

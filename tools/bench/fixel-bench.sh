@@ -202,6 +202,14 @@ for _s in $SCENES; do for _c in $CONFIGS; do applies "$_c" "$_s" && for _sh in $
     NROWS=$((NROWS + 1))
 done; done; done
 [ "$NROWS" -gt 0 ] || usage_die "no selected configuration applies to the selected scenes (see --help)"
+# only the configurations some selected scene takes
+USED=
+for c in $CONFIGS; do
+    for s in $SCENES; do
+        if applies "$c" "$s"; then USED="$USED $c"; break; fi
+    done
+done
+CONFIGS=${USED# }
 
 ROOT=$(pwd -P)
 abs() { case $1 in /*) echo "$1" ;; *) echo "$ROOT/$1" ;; esac; }
