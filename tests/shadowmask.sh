@@ -43,6 +43,13 @@ for sh in flat gouraud phong; do
     if [ -n "$pa" ] && awk -v a="$pa" 'BEGIN { exit !(a >= 99.5) }'; then ok; else no "plane $sh: agreement ${pa:-?} % < 99.5 %"; fi
     echo "shadow agreement with fixel-ref on $P ($sh): $pa %"
 done
+# a lit plane with no caster but itself: no pixel in shadow (no acne)
+mkdir -p "$T/scenes/shadow" && cp -r scenes/meshes "$T/scenes/" &&
+    sed -e 's/^\(object \(sphere\|cube\|torus\) .*\)$/\1 cast off/' "$P" >"$T/scenes/shadow/nocast.scene"
+"$IB/fixel-sim" "$T/scenes/shadow/nocast.scene" -o "$T/nc.png" --shadow-mask "$T/nc.pgm" -q
+nc=$(tail -c 57600 "$T/nc.pgm" | od -An -v -tu1 | tr -s ' ' '\n' | grep -c '^2$')
+nt=$(tail -c 57600 "$T/nc.pgm" | od -An -v -tu1 | tr -s ' ' '\n' | grep -c '^1$')
+if [ "$nc" -eq 0 ] && [ "$nt" -gt 10000 ]; then ok; else no "lit plane without casters: $nc shadowed of $((nc + nt))"; fi
 # the receivers (mask value 1 or 2) of both are the same pixels: the plane's
 tested=$(tail -c 57600 "$T/p-phong-16.pgm" | od -An -v -tu1 | tr -s ' ' '\n' | grep -c '^[12]$')
 reft=$(tail -c 57600 "$T/pr-phong.pgm" | od -An -v -tu1 | tr -s ' ' '\n' | grep -c '^[12]$')
