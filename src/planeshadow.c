@@ -23,21 +23,15 @@ static size_t mask_words(const fx_scene_t *scene, int band_lines)
     return ((size_t)band_lines * (size_t)scene->width + 31u) / 32u;
 }
 
-static uint32_t caster_verts(const fx_scene_t *scene)
+/* Vertices (tris = 0) or triangles (tris = 1) of the casters. */
+static uint32_t caster_count(const fx_scene_t *scene, int tris)
 {
     uint32_t n = 0;
-    for (int i = 0; i < scene->nobjects; i++)
+    for (int i = 0; i < scene->nobjects; i++) {
+        const fx_mesh_t *m = &scene->meshes[scene->objects[i].mesh];
         if (scene->objects[i].cast)
-            n += scene->meshes[scene->objects[i].mesh].nverts;
-    return n;
-}
-
-static uint32_t caster_tris(const fx_scene_t *scene)
-{
-    uint32_t n = 0;
-    for (int i = 0; i < scene->nobjects; i++)
-        if (scene->objects[i].cast)
-            n += scene->meshes[scene->objects[i].mesh].ntris;
+            n += tris ? m->ntris : m->nverts;
+    }
     return n;
 }
 
@@ -45,8 +39,8 @@ size_t fx_pshadow_work_size(const fx_scene_t *scene, int band_lines)
 {
     if (!scene || band_lines < 1)
         return 0;
-    return align8((size_t)caster_verts(scene) * sizeof(fx_pshadow_vert_t)) +
-           align8((size_t)caster_tris(scene) * sizeof(fx_pshadow_rows_t)) +
+    return align8((size_t)caster_count(scene, 0) * sizeof(fx_pshadow_vert_t)) +
+           align8((size_t)caster_count(scene, 1) * sizeof(fx_pshadow_rows_t)) +
            align8(mask_words(scene, band_lines) * sizeof(uint32_t));
 }
 
@@ -141,6 +135,23 @@ static void to_screen(const fx_plan_t *plan, fx_vec3_t p, fx_vert_t *v)
     v->outcode = (uint8_t)fx_clip_outcode(plan, v);
 }
 
+/* The rows in [first, last] whose pixel centres lie between the smallest
+ * and the largest of sy (sub-pixel units, within the guard band: |sy| <
+ * 2^21); returns 0 when there are none. */
+static int centre_rows(const int32_t sy[3], int64_t first, int64_t last, int64_t *r0, int64_t *r1)
+{
+    int32_t lo = sy[0], hi = sy[0];
+    for (int i = 1; i < 3; i++) {
+        lo = sy[i] < lo ? sy[i] : lo;
+        hi = sy[i] > hi ? sy[i] : hi;
+    }
+    *r0 = -fx_asr64(-((int64_t)lo - SUB_HALF), FX_SUBPIXEL_BITS);
+    *r1 = fx_asr64((int64_t)hi - SUB_HALF, FX_SUBPIXEL_BITS);
+    *r0 = *r0 < first ? first : *r0;
+    *r1 = *r1 > last ? last : *r1;
+    return *r0 <= *r1;
+}
+
 /* What a caster triangle needs in every band: nothing (in the plane,
  * wholly under it or above the light), the mask rows its stored
  * projection covers, or (crossing the slab's bounds or needing the camera
@@ -170,20 +181,13 @@ static fx_pshadow_rows_t tri_rows_of(const fx_pshadow_t *ps, const fx_pshadow_ve
         r.hi = (int16_t)(ps->scene->height - 1);
         return r;
     }
-    lo = hi = pv[0]->sy;
-    for (int i = 1; i < 3; i++) {
-        lo = pv[i]->sy < lo ? pv[i]->sy : lo;
-        hi = pv[i]->sy > hi ? pv[i]->sy : hi;
+    {
+        const int32_t sy[3] = {pv[0]->sy, pv[1]->sy, pv[2]->sy};
+        if (!centre_rows(sy, 0, ps->scene->height - 1, &lo, &hi))
+            return r;
     }
-    /* rows whose centres lie in [lo, hi], within the guard band (|sy| < 2^21) */
-    lo = -fx_asr64(-(lo - SUB_HALF), FX_SUBPIXEL_BITS);
-    hi = fx_asr64(hi - SUB_HALF, FX_SUBPIXEL_BITS);
-    lo = lo < 0 ? 0 : lo;
-    hi = hi > ps->scene->height - 1 ? ps->scene->height - 1 : hi;
-    if (lo <= hi) {
-        r.lo = (int16_t)lo;
-        r.hi = (int16_t)hi;
-    }
+    r.lo = (int16_t)lo;
+    r.hi = (int16_t)hi;
     return r;
 }
 
@@ -227,10 +231,10 @@ int fx_pshadow_build(fx_pshadow_t *ps, const fx_scene_t *scene, const fx_plan_t 
     ps->light = light;
     ps->width = scene->width;
     ps->verts = (fx_pshadow_vert_t *)(void *)w;
-    ps->nverts = caster_verts(scene);
+    ps->nverts = caster_count(scene, 0);
     w += align8((size_t)ps->nverts * sizeof(fx_pshadow_vert_t));
     ps->rows = (fx_pshadow_rows_t *)(void *)w;
-    w += align8((size_t)caster_tris(scene) * sizeof(fx_pshadow_rows_t));
+    w += align8((size_t)caster_count(scene, 1) * sizeof(fx_pshadow_rows_t));
     ps->mask = (uint32_t *)(void *)w;
     ps->mask_words = mask_words(scene, band_lines);
     memset(ps->mask, 0, ps->mask_words * sizeof(uint32_t));
@@ -324,28 +328,15 @@ static void mask_set(uint32_t *m, size_t a, size_t b)
 static void mask_tri(fx_pshadow_t *ps, const fx_vert_t *p0, const fx_vert_t *p1, const fx_vert_t *p2)
 {
     const fx_vert_t *v[3] = {p0, p1, p2};
-    int64_t A[3], B[3], C[3], bias[3], area2, ymin, ymax, r0, r1;
+    int64_t A[3], B[3], C[3], bias[3], area2 = fx_geometry_area2(p0, p1, p2), r0, r1;
+    const int32_t sy[3] = {p0->sy, p1->sy, p2->sy};
 
-    area2 = ((int64_t)v[1]->sx - v[0]->sx) * ((int64_t)v[2]->sy - v[0]->sy) -
-            ((int64_t)v[2]->sx - v[0]->sx) * ((int64_t)v[1]->sy - v[0]->sy);
-    if (area2 == 0)
+    if (area2 == 0 || !centre_rows(sy, ps->y0, ps->y0 + ps->lines - 1, &r0, &r1))
         return;
-    if (area2 < 0) {
-        const fx_vert_t *t = v[1];
-        v[1] = v[2];
-        v[2] = t;
+    if (area2 < 0) { /* wind it positive: edge functions > 0 inside */
+        v[1] = p2;
+        v[2] = p1;
     }
-    ymin = ymax = v[0]->sy;
-    for (int i = 1; i < 3; i++) {
-        ymin = v[i]->sy < ymin ? v[i]->sy : ymin;
-        ymax = v[i]->sy > ymax ? v[i]->sy : ymax;
-    }
-    r0 = -floor_div(-(ymin - SUB_HALF), SUB_ONE);
-    r1 = floor_div(ymax - SUB_HALF, SUB_ONE);
-    if (r0 < ps->y0)
-        r0 = ps->y0;
-    if (r1 > ps->y0 + ps->lines - 1)
-        r1 = ps->y0 + ps->lines - 1;
     for (int k = 0; k < 3; k++) {
         /* edge k from v[k+1] to v[k+2]: E = A x + B y + C > 0 inside;
          * coordinates within the guard band (< 2^21): |A|, |B| < 2^22,
@@ -362,7 +353,7 @@ static void mask_tri(fx_pshadow_t *ps, const fx_vert_t *p0, const fx_vert_t *p1,
             /* inside: A ONE px + K >= 0 at the centre of pixel px */
             int64_t K = A[k] * SUB_HALF + B[k] * yc + C[k] - bias[k];
             if (A[k] > 0) {
-                int64_t lo = -floor_div(-(-K), A[k] * SUB_ONE); /* ceil(-K / (A ONE)) */
+                int64_t lo = -floor_div(K, A[k] * SUB_ONE); /* ceil(-K / (A ONE)) */
                 xl = lo > xl ? lo : xl;
             } else if (A[k] < 0) {
                 int64_t hi = floor_div(K, -A[k] * SUB_ONE);

@@ -582,8 +582,7 @@ static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_ve
     int64_t r0, r1;
     int bpp = fx_format_bpp(band->format);
 
-    area2 = ((int64_t)v[1]->sx - v[0]->sx) * ((int64_t)v[2]->sy - v[0]->sy) -
-            ((int64_t)v[2]->sx - v[0]->sx) * ((int64_t)v[1]->sy - v[0]->sy);
+    area2 = fx_geometry_area2(v[0], v[1], v[2]);
     if (area2 == 0)
         return;
     if (area2 < 0) {

@@ -103,6 +103,15 @@ void fx_geometry_flat_parts(const fx_frame_t *f, const fx_object_t *obj, const f
  * its edges, normalised); zero for a degenerate one. */
 fx_vec3_t fx_geometry_face_normal(fx_vec3_t a, fx_vec3_t b, fx_vec3_t c);
 
+/* Doubled signed area of a projected triangle, (X1-X0)(Y2-Y0) - (X2-X0)(Y1-Y0)
+ * in sub-pixel units (y down: negative for a front face); within the guard
+ * band |X|, |Y| < 2^21, so |area2| < 2^44. */
+static inline int64_t fx_geometry_area2(const fx_vert_t *v0, const fx_vert_t *v1, const fx_vert_t *v2)
+{
+    return ((int64_t)v1->sx - v0->sx) * ((int64_t)v2->sy - v0->sy) -
+           ((int64_t)v2->sx - v0->sx) * ((int64_t)v1->sy - v0->sy);
+}
+
 /* Project a clip-space vertex with w >= near: fills sx, sy, q. */
 void fx_geometry_project(const fx_plan_t *plan, fx_vert_t *v);
 
