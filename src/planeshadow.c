@@ -264,7 +264,9 @@ int fx_pshadow_build(fx_pshadow_t *ps, const fx_scene_t *scene, const fx_plan_t 
         ps->k_dir = (q16_16_t)s_l;
     } else {
         ps->s_light = (q16_16_t)s_l;
-        ps->s_max = (q16_16_t)(s_l - (s_l >> FX_PSHADOW_MAG_BITS));
+        /* at least 1 LSB below the light: s(L) - s(X) >= 1 in the projection */
+        int64_t gap = s_l >> FX_PSHADOW_MAG_BITS;
+        ps->s_max = (q16_16_t)(s_l - (gap > 0 ? gap : 1));
     }
 
     for (int o = 0; o < scene->nobjects; o++) {

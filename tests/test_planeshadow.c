@@ -401,6 +401,30 @@ FX_TEST(pshadow_light_on_plane_or_along_it)
     WD.s.lights[0].type = FX_LIGHT_DIRECTIONAL;
     WD.s.lights[0].dir = tu_vec(1, 0, 0);
     CHECK_EQ(mask_frame(H), 0);
+    /* a point light 0.002 above the plane, a caster 0.0019 above it: the
+     * largest magnification (131 / 7 LSB) stays finite and covers the view */
+    WD.s.lights[0].type = FX_LIGHT_POINT;
+    WD.s.lights[0].pos = tu_vec(0, 0, 0.002);
+    WD.objs[1].translate = tu_vec(0, 0, 0.0019);
+    CHECK_EQ(mask_frame(H), 1);
+    {
+        int n = 0;
+        for (int i = 0; i < W * H; i++)
+            n += MASK[i];
+        CHECK_EQ(n, W * H);
+    }
+    /* the caster at the light's height: above the slab, nothing (and no
+     * division by zero) */
+    WD.objs[1].translate = tu_vec(0, 0, 0.002);
+    CHECK_EQ(mask_frame(H), 1);
+    {
+        int n = 0;
+        for (int i = 0; i < W * H; i++)
+            n += MASK[i];
+        CHECK_EQ(n, 0);
+    }
+    WD.objs[1].translate = tu_vec(0, 0, 1.5);
+    WD.s.lights[0].type = FX_LIGHT_DIRECTIONAL;
     /* a light under the plane (the plane's sign is immaterial) */
     WD.s.lights[0].dir = tu_vec(1, 0, -1);
     WD.s.shadow_plane[2] = -65536;
