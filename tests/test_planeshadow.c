@@ -33,6 +33,8 @@ typedef struct world {
 } world_t;
 
 static world_t WD;
+/* phong, or the first mode the configuration has */
+#define MODE (FX_ENABLE_PHONG ? FX_SHADE_PHONG : FX_ENABLE_GOURAUD ? FX_SHADE_GOURAUD : FX_SHADE_FLAT)
 static uint8_t IMG[W * H * 3], BASE[W * H * 3];
 
 /* The ground quad (half-size ground_half, on z = 0) and nothing else; a
@@ -71,7 +73,7 @@ static fx_object_t *add_quad(double h, double x, double y, double z, int cast)
     o = &WD.objs[WD.s.nobjects++];
     memset(o, 0, sizeof *o);
     o->mesh = (uint16_t)m;
-    o->shading = FX_SHADE_PHONG;
+    o->shading = MODE;
     o->scale = tu_vec(1, 1, 1);
     o->translate = tu_vec(x, y, z);
     o->cull_back = 1;
@@ -254,10 +256,10 @@ FX_TEST(pshadow_overlap_not_darker_than_one)
     /* two casters whose shadows overlap on x in [1.3, 2], y in [-0.5, 0.5] */
     oblique_world();
     add_quad(0.5, 0.3, 0, 1.5, 1);
-    CHECK_EQ(render(FX_SHADE_PHONG, 16), 0);
+    CHECK_EQ(render(MODE, 16), 0);
     memcpy(one, IMG, sizeof one);
     WD.objs[2].cast = 0; /* the second one no longer casts (still drawn) */
-    CHECK_EQ(render(FX_SHADE_PHONG, 16), 0);
+    CHECK_EQ(render(MODE, 16), 0);
     for (int py = 0; py < H; py++)
         for (int px = 0; px < W; px++)
             if (in_rect(px, py, 1.3, 2.0, -0.5, 0.5) == 1) {
