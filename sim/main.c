@@ -3,7 +3,8 @@
  * band through the line buffer, and save the frame as PNG or PPM.
  *
  *   fixel-sim SCENE -o OUT.png [--shading flat|gouraud|phong] [--band B]
- *             [--format rgb888|rgb565] [--ids OUT.ids] [--stats] [--pcf] [--quiet]
+ *             [--format rgb888|rgb565] [--ids OUT.ids] [--stats] [--pcf]
+ *             [--shadow-size N] [--no-shadows] [--quiet]
  *   fixel-sim SCENE --stats [--band B] [--format F]     (buffer sizes only)
  *   fixel-sim SCENE -o OUT.png --panel NAME [--rotate R] [--bus-stats] [--hz N]
  *
@@ -87,6 +88,9 @@ static const char usage_text[] =
     "  --rotate R          panel rotation 0..3, R x 90 degrees clockwise (default 0)\n"
     "  --bus-stats         print the bytes sent to the panel and the frame time\n"
     "  --hz N              SPI clock for --bus-stats, Hz (default 40000000)\n"
+    "  --shadow-size N     shadow buffers of N x N texels (8..512) instead of\n"
+    "                      the scene's `shadows buffer N`\n"
+    "  --no-shadows        render as with `shadows none`\n"
     "  -q, --quiet         do not print the summary line\n"
     "  -h, --help          show this text\n"
     "\n"
@@ -344,6 +348,7 @@ int main(int argc, char **argv)
     const char *panel_name = NULL;
     int rotate = 0, bus_stats = 0, rotate_given = 0, hz_given = 0, format_given = 0;
     uint32_t hz = DEFAULT_HZ;
+    int shadow_size = 0, no_shadows = 0;
     fx_format_t format = FX_FORMAT_RGB888;
     int only_positional = 0;
 
@@ -373,7 +378,8 @@ int main(int argc, char **argv)
         int is_stats = !strcmp(name, "--stats");
         int is_pcf = !strcmp(name, "--pcf");
         int is_bus = !strcmp(name, "--bus-stats");
-        if ((is_help || is_quiet || is_stats || is_pcf || is_bus) && eq)
+        int is_noshadow = !strcmp(name, "--no-shadows");
+        if ((is_help || is_quiet || is_stats || is_pcf || is_bus || is_noshadow) && eq)
             return usage_error("option '%s' takes no value", name);
         if (is_help) {
             fputs(usage_text, stdout);
@@ -395,13 +401,17 @@ int main(int argc, char **argv)
             bus_stats = 1;
             continue;
         }
+        if (is_noshadow) {
+            no_shadows = 1;
+            continue;
+        }
         if ((!strcmp(name, "--ids") || !strcmp(name, "--shadow-mask")) && !FX_TRACK_IDS)
             return usage_error("%s: " NO_IDS_MESSAGE, name);
         int is_out = !strcmp(name, "-o") || !strcmp(name, "--output");
         if (!is_out && strcmp(name, "--shading") && strcmp(name, "--band") &&
             strcmp(name, "--format") && strcmp(name, "--ids") && strcmp(name, "--shadow-mask") &&
             strcmp(name, "--evaluator") && strcmp(name, "--panel") && strcmp(name, "--rotate") &&
-            strcmp(name, "--hz"))
+            strcmp(name, "--hz") && strcmp(name, "--shadow-size"))
             return usage_error("unknown option '%s'", a);
         const char *v = option_value(argc, argv, &i, eq);
         if (!v)
@@ -446,6 +456,9 @@ int main(int argc, char **argv)
             hz_given = 1;
             if (parse_hz(v, &hz))
                 return usage_error("--hz: bad clock '%s' (1..1000000000 Hz)", v);
+        } else if (!strcmp(name, "--shadow-size")) {
+            if (parse_int(v, &shadow_size) || shadow_size < 8 || shadow_size > 512)
+                return usage_error("--shadow-size must be 8..512, not '%s'", v);
         } else if (!strcmp(name, "--band")) {
             if (parse_int(v, &band))
                 return usage_error("--band: bad number '%s'", v);
@@ -482,6 +495,10 @@ int main(int argc, char **argv)
         fprintf(stderr, "fixel-sim: %s\n", msg);
         return EXIT_ERROR;
     }
+    if (shadow_size)
+        scene.shadow_size = shadow_size;
+    if (no_shadows)
+        scene.shadow_mode = FX_SHADOWS_NONE;
     int w = scene.width, h = scene.height;
     if (w < 1 || h < 1 || w > FX_SCENE_MAX_SIZE || h > FX_SCENE_MAX_SIZE) {
         fprintf(stderr, "fixel-sim: %s: image size %dx%d outside 1..%d\n", scene_path, w, h,
@@ -508,7 +525,7 @@ int main(int argc, char **argv)
         return prc;
     }
 
-    size_t work_size = fx_render_work_size(&scene);
+    size_t work_size = fx_render_work_size_band(&scene, band);
     if (work_size == 0) {
         fprintf(stderr, "fixel-sim: %s: invalid scene (no workspace size)\n", scene_path);
         sim_scene_free(&mem);
