@@ -122,8 +122,9 @@ FX_TEST(quad_persp_mean)
         for (int j = 0; j < 6; j++) {
             double num = 0, den = 0;
             for (int i = 0; i < 3; i++) {
-                num += b[i] * (double)q[i] * v[i].attr[j];
-                den += b[i] * (double)q[i];
+                double w = FX_PERSPECTIVE ? (double)q[i] : 1.0; /* affine: the screen's weights */
+                num += b[i] * w * v[i].attr[j];
+                den += b[i] * w;
             }
             CHECK(fabs(out[j] - num / den) <= 1.5);
         }
