@@ -1060,7 +1060,7 @@ static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb
         return;
     }
 
-    if (st->tri_col) {
+    if ((mode == FX_SHADE_PHONG || FX_GOURAUD_QUAD) && st->tri_col) {
         span_quad_col(st, px, zb, n, fmt, dx, dy);
         return;
     }
