@@ -115,3 +115,6 @@ clean:
 
 # Benchmark: run time against error (make bench).
 -include tools/bench/bench.mk
+
+# Stress tests (make stress N=...) and fuzzing (make fuzz FUZZ_TIME=...).
+-include tests/stress/stress.mk

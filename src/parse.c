@@ -989,6 +989,10 @@ static const range_t r_shininess = { Q16_INT(1), Q16_INT(1024), R_LO | R_HI, "in
 static const range_t r_shadow_n = { Q16_INT(8), Q16_INT(512), R_LO | R_HI | R_INT,
                                     "an integer in 8..512" };
 static const range_t r_nonzero = { 0, 0, R_NONZERO, "non-zero" };
+/* world positions: FX_WORLD_MAX (fixel/scene.h, derivation in src/scene.c) */
+static const range_t r_world = { -Q16_INT(FX_WORLD_MAX), Q16_INT(FX_WORLD_MAX), R_LO | R_HI,
+                                 "in -8192..8192 (the world range)" };
+_Static_assert(FX_WORLD_MAX == 8192, "keep r_world's text in step with FX_WORLD_MAX");
 
 static int in_range(const range_t *r, q16_16_t v)
 {
@@ -1084,6 +1088,7 @@ typedef struct st {
     fx_material_t *mats;
     fx_mesh_t *meshes;
     fx_object_t *objs;
+    int *obj_lines;     /* the line of each object, for the range messages */
     size_t mats_cap, meshes_cap, objs_cap;
     int nmats, nmeshes, nobjs;
     /* line of the first statement of each kind that may appear once, 0 none */
@@ -1303,8 +1308,8 @@ static int stmt_camera(st_t *st)
     while ((rc = next_opt(st, "camera", opts, 0x3Fu, &seen, &idx)) > 0) {
         rc = 0;
         switch (idx) {
-        case 0: rc = take_vec3(st, "eye", NULL, &cam.eye); break;
-        case 1: rc = take_vec3(st, "target", NULL, &cam.target); break;
+        case 0: rc = take_vec3(st, "eye", &r_world, &cam.eye); break;
+        case 1: rc = take_vec3(st, "target", &r_world, &cam.target); break;
         case 2: rc = take_vec3(st, "up", NULL, &cam.up); break;
         case 3: rc = take_nums(st, "fov", 1, &r_fov, &cam.fov_deg); break;
         case 4: rc = take_nums(st, "near", 1, &r_positive, &cam.near_z); break;
@@ -1373,7 +1378,7 @@ static int stmt_light(st_t *st)
         rc = 0;
         switch (1u << idx) {
         case L_POS:
-            rc = take_vec3(st, "pos", NULL, &lt.pos);
+            rc = take_vec3(st, "pos", &r_world, &lt.pos);
             break;
         case L_DIR:
             rc = take_vec3(st, "dir", NULL, &lt.dir);
@@ -1591,6 +1596,7 @@ static int stmt_object(st_t *st)
     rc = check_required(st, "object", opts, 0x1u, seen);
     if (rc)
         return rc;
+    st->obj_lines[st->nobjs] = st->w.line;
     st->objs[st->nobjs++] = o;
     return 0;
 }
@@ -1644,6 +1650,43 @@ static int stmt_specular(st_t *st)
         return rc;
     st->scene->specular_model = (fx_specular_model_t)model;
     return expect_end(st);
+}
+
+/* The ranges that depend on more than one statement (fixel/scene.h
+ * RANGES), reported at the camera's or the object's line. */
+static int range_check(st_t *st)
+{
+    st->w.line = st->line_camera;
+    switch (fx_scene_camera_range(st->scene)) {
+    case FX_RANGE_OK:
+        break;
+    case FX_RANGE_VIEW:
+        return fail(&st->w, "camera up is too close to the view direction (no view basis)");
+    case FX_RANGE_PROJ:
+        return fail(&st->w, "fov too narrow for the image: cot(fov/2) * max(1, height/width) "
+                            "must be below 32767");
+    case FX_RANGE_ZOOM:
+        return fail(&st->w, "camera eye too far from the origin for this fov: cot(fov/2) * "
+                            "max(1, height/width) * distance must be below 32000");
+    default:
+        return fail(&st->w, "camera outside the world range -8192..8192");
+    }
+    for (int i = 0; i < st->nobjs; i++) {
+        st->w.line = st->obj_lines[i];
+        switch (fx_scene_object_range(st->scene, i)) {
+        case FX_RANGE_OK:
+            break;
+        case FX_RANGE_WORLD:
+            return fail(&st->w, "object reaches beyond the world range -8192..8192 "
+                                "(mesh extent * scale + translate)");
+        default:
+            return fail(&st->w, "object beyond the clip-space range seen from the camera "
+                                "(|x|, |y|, w of its vertices must stay below 32000 * "
+                                "cot(fov/2) units; narrower fov or farther off the axis)");
+        }
+    }
+    st->w.line = 0;
+    return 0;
 }
 
 static const struct {
@@ -1703,7 +1746,8 @@ int fx_scene_parse(fx_scene_t *scene, const char *text, size_t len, const char *
     }
     if (st.objs_cap) {
         st.objs = bottom_alloc(&st.te, st.objs_cap, sizeof *st.objs);
-        if (!st.objs)
+        st.obj_lines = st.objs ? top_alloc(&st.te, st.objs_cap, sizeof *st.obj_lines) : NULL;
+        if (!st.objs || !st.obj_lines)
             return fail_nomem(&st.w, arena);
     }
 
@@ -1747,6 +1791,9 @@ int fx_scene_parse(fx_scene_t *scene, const char *text, size_t len, const char *
     scene->meshes = st.meshes;
     scene->nobjects = st.nobjs;
     scene->objects = st.objs;
+    rc = range_check(&st);
+    if (rc)
+        return rc;
     if (fx_scene_validate(scene) != 0)
         return fail(&st.w, "internal: the parsed scene fails fx_scene_validate");
     return 0;

@@ -68,6 +68,19 @@ static int view_degenerate(const fx_camera_t *c)
     return dy * uz == dz * uy && dz * ux == dx * uz && dx * uy == dy * ux;
 }
 
+/* |x| <= FX_WORLD_MAX in each coordinate. With every world point inside
+ * that cube, a difference of two is shorter than 2 sqrt(3) FX_WORLD_MAX =
+ * 28378 < 2^15: view-space coordinates, light vectors and distances fit
+ * Q16.16 without saturation. */
+#define WORLD_RAW ((int64_t)FX_WORLD_MAX << 16)
+_Static_assert(2 * 1.7320509 * FX_WORLD_MAX < 32768.0, "world differences must fit Q16.16");
+
+static int world_ok(fx_vec3_t v)
+{
+    return v.x >= -WORLD_RAW && v.x <= WORLD_RAW && v.y >= -WORLD_RAW && v.y <= WORLD_RAW &&
+           v.z >= -WORLD_RAW && v.z <= WORLD_RAW;
+}
+
 static int atten_ok(const fx_light_t *l)
 {
     if (l->kc < 0 || l->kl < 0 || l->kq < 0)
@@ -83,9 +96,9 @@ static int light_ok(const fx_light_t *l)
     case FX_LIGHT_DIRECTIONAL:
         return !vec_is_zero(l->dir);
     case FX_LIGHT_POINT:
-        return atten_ok(l);
+        return atten_ok(l) && world_ok(l->pos);
     case FX_LIGHT_SPOT:
-        return !vec_is_zero(l->dir) && atten_ok(l) && l->cutoff_deg > 0 &&
+        return !vec_is_zero(l->dir) && atten_ok(l) && world_ok(l->pos) && l->cutoff_deg > 0 &&
                l->cutoff_deg <= Q16_INT(90) && l->exponent >= 0;
     default:
         return 0;
@@ -141,8 +154,126 @@ static int object_ok(const fx_object_t *o, const fx_scene_t *s)
     return o->cull_back <= 1 && o->cast <= 1;
 }
 
+/*
+ * Camera ranges: eye and target in the world cube; a view basis (the same
+ * test as fx_mat4_look_at, which also refuses an up within 2^-16 of the
+ * view direction); projection entries that fit Q16.16: with f = cot(fov/2)
+ * = c / s (Q2.30 cosine and sine of fov/2), m11 = f and m00 = f H / W must
+ * stay below 2^15 - 1, i.e. c max(H, W) < (2^15 - 1) s W (c, s <= 2^30,
+ * H, W <= 2^11: both sides < 2^57). On success *vp is the view-projection.
+ */
+static int camera_range(const fx_scene_t *sc, fx_mat4_t *vp)
+{
+    const fx_camera_t *c = &sc->camera;
+    fx_mat4_t view, proj;
+    q2_30_t sn, cs;
+    int64_t big = sc->height > sc->width ? sc->height : sc->width;
+
+    if (!world_ok(c->eye) || !world_ok(c->target))
+        return FX_RANGE_WORLD;
+    if (fx_mat4_look_at(&view, c->eye, c->target, c->up) < 0)
+        return FX_RANGE_VIEW;
+    fx_sincos_half_deg(c->fov_deg, &sn, &cs);
+    if (sn <= 0 || (int64_t)cs * big >= (int64_t)32767 * sn * sc->width)
+        return FX_RANGE_PROJ;
+    if (fx_mat4_perspective(&proj, c->fov_deg, sc->width, sc->height, c->near_z, c->far_z) < 0)
+        return FX_RANGE_PROJ;
+    /* The translation column of M = P V, sum_k P_ik V_k3, must not
+     * saturate either: it is cot(fov/2) (times the aspect) times the eye's
+     * distance from the origin along the view axes. Products < 2^62 are
+     * summed as >> 2 (4 terms < 2^62) and compared in Q30. */
+    for (int i = 0; i < 4; i++) {
+        int64_t t = 0;
+        for (int k = 0; k < 4; k++)
+            t += fx_asr64((int64_t)proj.m[i][k] * view.m[k][3], 2);
+        if (t >= ((int64_t)FX_CLIP_MAX << 30) || t <= -((int64_t)FX_CLIP_MAX << 30))
+            return FX_RANGE_ZOOM;
+    }
+    fx_mat4_mul(vp, &proj, &view);
+    return FX_RANGE_OK;
+}
+
+/*
+ * Object ranges, on the world box of the object: the mesh's bounding box
+ * [c - h, c + h] (c = floor((lo + hi) / 2), h = ceil((hi - lo) / 2), both
+ * < 2^31) goes through the model matrix M = T R S of the renderer
+ * (fx_mat4_object, entries |M_jk| < 2^31): centre w_j = M_j . c + t_j,
+ * half extent e_j = sum_k |M_jk| h_k. Each product < 2^62 is shifted to
+ * Q16.16 before summing (3 terms < 2^47); 4 LSB cover those truncations
+ * and the renderer's rounding of M p. World: |w_j| + e_j <= FX_WORLD_MAX.
+ * Clip: for the rows x, y, w of the view-projection V (entries < 2^31;
+ * |w_j|, e_j <= 2^29 once the world check passed), |V_i . (w, 1)| +
+ * sum_j |V_ij| e_j bounds that clip coordinate over the object (products
+ * < 2^60, sums < 2^63, in Q32) and must stay below FX_CLIP_MAX: clip
+ * coordinates are Q16.16 and saturate at 2^15; FX_CLIP_MAX leaves 768
+ * units for the rounding of V.
+ */
+_Static_assert(FX_CLIP_MAX < 32768 - 512, "FX_CLIP_MAX must leave room below 2^15");
+
+static int object_range(const fx_scene_t *sc, const fx_object_t *o, const fx_mat4_t *vp)
+{
+    const fx_mesh_t *m = &sc->meshes[o->mesh];
+    int64_t lo[3] = { INT32_MAX, INT32_MAX, INT32_MAX }, hi[3] = { INT32_MIN, INT32_MIN, INT32_MIN };
+    int64_t c[3], h[3], wc[3], e[3];
+    fx_mat4_t model;
+
+    for (uint32_t i = 0; i < m->nverts; i++) {
+        int32_t p[3] = { m->pos[i].x, m->pos[i].y, m->pos[i].z };
+        for (int k = 0; k < 3; k++) {
+            lo[k] = p[k] < lo[k] ? p[k] : lo[k];
+            hi[k] = p[k] > hi[k] ? p[k] : hi[k];
+        }
+    }
+    for (int k = 0; k < 3; k++) {
+        c[k] = fx_asr64(lo[k] + hi[k], 1);
+        h[k] = (hi[k] - lo[k] + 1) / 2;
+    }
+    fx_mat4_object(&model, o->scale, o->rotate_deg, o->translate);
+    for (int j = 0; j < 3; j++) {
+        wc[j] = model.m[j][3];
+        e[j] = 4;
+        for (int k = 0; k < 3; k++) {
+            int64_t mk = model.m[j][k];
+            wc[j] += fx_asr64(mk * c[k], 16);
+            e[j] += ((mk < 0 ? -mk : mk) * h[k] + 0xFFFF) >> 16;
+        }
+        if (wc[j] + e[j] > WORLD_RAW || wc[j] - e[j] < -WORLD_RAW)
+            return FX_RANGE_WORLD;
+    }
+    for (int i = 0; i < 4; i++) {
+        int64_t cc = (int64_t)vp->m[i][3] * 65536, spread = 0;
+        if (i == 2)
+            continue;   /* z: the renderer keeps only x, y and w */
+        for (int j = 0; j < 3; j++) {
+            int64_t v = vp->m[i][j];
+            cc += v * wc[j];
+            spread += (v < 0 ? -v : v) * e[j];
+        }
+        if ((cc < 0 ? -cc : cc) + spread >= ((int64_t)FX_CLIP_MAX << 32))
+            return FX_RANGE_CLIP;
+    }
+    return FX_RANGE_OK;
+}
+
+int fx_scene_camera_range(const fx_scene_t *scene)
+{
+    fx_mat4_t vp;
+    FX_ASSERT(scene != NULL);
+    return camera_range(scene, &vp);
+}
+
+int fx_scene_object_range(const fx_scene_t *scene, int index)
+{
+    fx_mat4_t vp;
+    int rc;
+    FX_ASSERT(scene != NULL && index >= 0 && index < scene->nobjects);
+    rc = camera_range(scene, &vp);
+    return rc != FX_RANGE_OK ? rc : object_range(scene, &scene->objects[index], &vp);
+}
+
 int fx_scene_validate(const fx_scene_t *s)
 {
+    fx_mat4_t vp;
     const fx_camera_t *c;
 
     if (!s)
@@ -159,6 +290,8 @@ int fx_scene_validate(const fx_scene_t *s)
     if (c->near_z <= 0 || c->far_z <= c->near_z)
         return -EINVAL;
     if (view_degenerate(c))
+        return -EINVAL;
+    if (camera_range(s, &vp) != FX_RANGE_OK)
         return -EINVAL;
 
     if ((int)s->specular_model != (int)FX_SPECULAR_BLINN &&
@@ -198,7 +331,7 @@ int fx_scene_validate(const fx_scene_t *s)
         if (!mesh_ok(&s->meshes[i]))
             return -EINVAL;
     for (int i = 0; i < s->nobjects; i++)
-        if (!object_ok(&s->objects[i], s))
+        if (!object_ok(&s->objects[i], s) || object_range(s, &s->objects[i], &vp) != FX_RANGE_OK)
             return -EINVAL;
     return 0;
 }

@@ -582,7 +582,8 @@ FX_TEST(parse_scene_shadows_and_specular_forms)
 
 FX_TEST(parse_scene_limits_accepted)
 {
-    CHECK_OK("fixel 1\nsize 1 2048\ncamera eye 0 0 0 target 0 0 -1 up 0 1 0 fov 0.001 near "
+    /* the narrowest fov for a 1 x 2048 image: cot(fov/2) * 2048 < 32767 */
+    CHECK_OK("fixel 1\nsize 1 2048\ncamera eye 0 0 0 target 0 0 -1 up 0 1 0 fov 7.2 near "
              "0.0001 far 0.0002\n");
     CHECK_EQ(sc.width, 1);
     CHECK_EQ(sc.height, 2048);
@@ -787,7 +788,14 @@ FX_TEST(parse_err_out_of_range)
     CHECK_SCENE_ERR(CAM("eye 1 1 1 target 2 3 4 up 0 0 0 fov 60 near 1 far 2"), 3,
                     "up is parallel");
     CHECK_SCENE_ERR(CAM("eye 40000 0 0 target 0 0 0 up 0 1 0 fov 60 near 1 far 2"), 3,
-                    "eye value 40000 is out of range (|x| < 32768)");
+                    "eye must be in -8192..8192 (the world range), got 40000");
+    CHECK_SCENE_ERR(CAM("eye 0 0 0 target 8192.5 0 0 up 0 1 0 fov 60 near 1 far 2"), 3,
+                    "target must be in -8192..8192 (the world range), got 8192.5");
+    /* the view-projection's translation: cot(fov/2) * distance >= 32000 */
+    CHECK_SCENE_ERR(CAM("eye 8000 0 0 target 8000 0 1 up 0 1 0 fov 10 near 1 far 2"), 3,
+                    "camera eye too far from the origin for this fov");
+    CHECK_SCENE_ERR(CAM("eye 0 0 0 target 0 0 1 up 0 0.0000153 100 fov 60 near 1 far 2"), 3,
+                    "camera up is too close to the view direction");
 #undef CAM
     CHECK_SCENE_ERR(HDR "light directional dir 0 0 0 diffuse 1 1 1 specular 1 1 1\n", 4,
                     "dir must be non-zero");
@@ -831,7 +839,12 @@ FX_TEST(parse_err_out_of_range)
     CHECK_SCENE_ERR(OBJ("cast yes"), 6, "cast must be on or off, got 'yes'");
     CHECK_SCENE_ERR(OBJ("scale 1 scale 2"), 6, "repeated 'scale' in 'object'");
     CHECK_SCENE_ERR(OBJ("material m"), 6, "repeated 'material' in 'object'");
-    CHECK_OK(OBJ("scale -1 rotate -720 0 1e3 translate -100 0 32767"));
+    CHECK_OK(OBJ("scale -1 rotate -720 0 1e3 translate -100 0 8000"));
+    CHECK_SCENE_ERR(OBJ("scale -1 rotate -720 0 1e3 translate -100 0 32767"), 6,
+                    "object reaches beyond the world range -8192..8192");
+    CHECK_SCENE_ERR(OBJ("scale 9000"), 6, "object reaches beyond the world range");
+    CHECK_SCENE_ERR(HDR "light point pos 0 9000 0 diffuse 1 1 1 specular 1 1 1\n", 4,
+                    "pos must be in -8192..8192 (the world range), got 9000");
 #undef OBJ
     CHECK_SCENE_ERR("fixel 1\nsize 1 1\ncamera eye 0 0 1 eye 0 0 2\n", 3,
                     "repeated 'eye' in 'camera'");

@@ -217,13 +217,19 @@ FX_TEST(render_huge_off_screen_triangles)
     fx_object_t o = object_default();
     tu_scene(&s, 31, 23, 0.5);
     s.ambient = tu_rgb(1, 1, 1);
-    tu_quad(&q, 20000.0);
-    o.translate = tu_vec(15000, -9000, 0);
+    tu_quad(&q, 8000.0);
+    o.translate = tu_vec(150, -90, 0);
     s.meshes = &q.mesh, s.nmeshes = 1;
     s.materials = &m, s.nmaterials = 1;
     s.objects = &o, s.nobjects = 1;
     CHECK_EQ(tu_render(&s, FX_ENABLE_FLAT ? FX_SHADE_FLAT : FX_SHADE_GOURAUD, 23, FX_FORMAT_RGB888, img, NULL), 0);
     CHECK_EQ(count_rgb(img, 31 * 23, 255, 255, 255), 31 * 23);
+    /* Beyond the world range (README "Ranges") the vertices would saturate:
+     * the scene is refused. */
+    o.translate = tu_vec(250, -90, 0);
+    CHECK_EQ(fx_scene_object_range(&s, 0), FX_RANGE_WORLD);
+    CHECK_EQ(fx_scene_validate(&s), -EINVAL);
+    CHECK_EQ(fx_render_work_size(&s), 0);
 }
 
 /* A quad turned away: culled with `cull back`, drawn with `cull none`. */

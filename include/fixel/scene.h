@@ -19,6 +19,37 @@
 #include "fixel/vecmat.h"
 
 #define FX_SCENE_MAX_SIZE 2048      /* width and height: 1..2048 */
+
+/*
+ * RANGES beyond those of SCENE-FORMAT.md, enforced by fx_scene_validate
+ * (so fx_render returns -EINVAL) and by the parser (FILE:LINE messages);
+ * derivations in src/scene.c, measurements in the README ("Ranges").
+ *   World: eye, target, light positions and every transformed vertex
+ *     within +-FX_WORLD_MAX in each coordinate, so that any difference of
+ *     two world points is shorter than 2 sqrt(3) FX_WORLD_MAX = 28378 < 2^15
+ *     and every view-space coordinate fits Q16.16.
+ *   Projection: cot(fov / 2) * max(1, height / width) < 2^15 (the
+ *     projection matrix entries fit Q16.16; e.g. fov >= 0.0035 degrees at
+ *     aspect 1), and the camera has a view basis (up not within 2^-16 of
+ *     the view direction); the view-projection's translation, cot(fov/2)
+ *     (times max(1, H/W)) times the eye's distance from the origin along
+ *     the view axes, below FX_CLIP_MAX (e.g. |eye| < 18475 / cot(fov/2)).
+ *   Clip space: every object's vertices, wherever the transform puts them
+ *     within the bound used for the world check, have clip coordinates
+ *     x, y, w below FX_CLIP_MAX in magnitude (Q16.16 without saturation;
+ *     the clipper works in 64 bits after that).
+ */
+#define FX_WORLD_MAX 8192
+#define FX_CLIP_MAX 32000
+
+enum fx_range {
+    FX_RANGE_OK = 0,
+    FX_RANGE_WORLD = 1,     /* a position could lie beyond +-FX_WORLD_MAX */
+    FX_RANGE_VIEW = 2,      /* the camera has no view basis */
+    FX_RANGE_PROJ = 3,      /* the projection matrix would saturate */
+    FX_RANGE_CLIP = 4,      /* an object's clip coordinates could reach FX_CLIP_MAX */
+    FX_RANGE_ZOOM = 5       /* cot(fov/2) x the eye's distance from the origin too large */
+};
 #define FX_NAME_MAX 32              /* material and mesh names, with the NUL */
 
 typedef struct fx_rgb { q16_16_t r, g, b; } fx_rgb_t;
@@ -121,5 +152,12 @@ void fx_scene_defaults(fx_scene_t *scene);
 /* Check a scene filled by hand or compiled in: every value in the range
  * SCENE-FORMAT.md allows, every index valid. Returns 0 or -EINVAL. */
 int fx_scene_validate(const fx_scene_t *scene);
+
+/* The range checks of fx_scene_validate, one at a time, for messages: the
+ * camera (eye, target, view basis, projection) and object `index` (world
+ * reach, clip coordinates; the camera must pass first). Return an
+ * enum fx_range value, FX_RANGE_OK when in range. */
+int fx_scene_camera_range(const fx_scene_t *scene);
+int fx_scene_object_range(const fx_scene_t *scene, int index);
 
 #endif /* FIXEL_SCENE_H */
