@@ -972,6 +972,11 @@ static void span_shadowed(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
     dp = sp.dp;
     k = sp.k;
     r = ((int64_t)1 << 60) / p;
+    /* Two Newton steps per pixel converge only while P changes by less
+     * than 1/8 per pixel (as in span()); steeper spans divide per pixel.
+     * (Without this, a steep span diverged: r * p overflowed int64.) */
+    int64_t adp = dp < 0 ? -dp : dp;
+    const int divide = adp * 8 >= sp.pmin;
 
     for (;;) {
         if (depth_pass(st, zb, z)) {
@@ -1031,7 +1036,7 @@ static void span_shadowed(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
         p += dp;
         for (int j = 0; j < na; j++)
             a[j] += da[j];
-        r = newton(newton(r, p), p);
+        r = divide ? ((int64_t)1 << 60) / p : newton(newton(r, p), p);
         px += bpp;
         zb++;
     }

@@ -29,8 +29,10 @@
  *   - accuracy against fixel-ref, on well-conditioned cases only (below):
  *     over pixels both renderers give to the same triangle, flat and
  *     Gouraud within 1 LSB per channel, Phong within 1 LSB on >= 99.5 % of
- *     them (at most one pixel more on small images) and within 8 LSB on
- *     all; pixels whose triangle differs <= 1 % of the covered pixels + 16.
+ *     them (at most one pixel more on small images; the others are not
+ *     bounded: the model is discontinuous at a spot cone's edge and where
+ *     s.m crosses 0, and a pixel on such an edge may take either side);
+ *     pixels whose triangle differs <= 1 % of the covered pixels + 16.
  * WELL CONDITIONED: the nominal scale family and none of the hazards that
  * amplify input rounding (near-plane crossing, enormous or off-screen
  * triangles, degenerate triangles, unusual normals, a light on the
@@ -328,7 +330,7 @@ static void gen_scene(uint64_t seed, gscene_t *s)
     if (s->family)
         s->hazards |= HZ_SCALE;
     /* object size S and camera distance in world units */
-    double S = s->family == 0 ? rlog(&r, 0.3, 5) : s->family == 1 ? rlog(&r, 200, 1500)
+    double S = s->family == 0 ? rlog(&r, 0.3, 5) : s->family == 1 ? rlog(&r, 200, 4000)
                                                                    : rlog(&r, 0.004, 0.03);
     int size_kind = rint_(&r, 0, 9);
     s->w = size_kind == 0 ? 1 : size_kind < 8 ? rint_(&r, 2, 72) : rint_(&r, 73, 200);
@@ -740,6 +742,84 @@ static bbox_t tri_bbox(const camera_d_t *c, const double wp[3][3], double *tol)
     return b;
 }
 
+/* ------------------------------------------------------------ ranges */
+
+/* The ranges of README "Ranges" (fixel/scene.h) evaluated in double on the
+ * generated values: 1 inside by more than 2 %, -1 outside by more than
+ * 2 % (the loader must refuse), 0 on the border (either is right: the
+ * library's bounds are conservative by a few LSB). */
+static int range_verdict(const gscene_t *g, const char **why)
+{
+    camera_d_t c;
+    int verdict = 1;
+    const double lim = 32000.0, wl = 8192.0;
+#define VERDICT(v, lo, hi, what)                                                         \
+    do {                                                                                 \
+        if ((v) > (hi)) { *why = what; return -1; }                                      \
+        if ((v) > (lo)) { *why = what; verdict = 0; }                                    \
+    } while (0)
+    for (int k = 0; k < 3; k++) {
+        VERDICT(fabs(dq(g->eye[k])), wl, wl, "camera eye beyond the world range");
+        VERDICT(fabs(dq(g->target[k])), wl, wl, "camera target beyond the world range");
+    }
+    for (int i = 0; i < g->nlights; i++)
+        if (g->lights[i].type != 0)
+            for (int k = 0; k < 3; k++)
+                VERDICT(fabs(dq(g->lights[i].pos[k])), wl, wl, "light beyond the world range");
+    cam_setup(g, &c);
+    double big = g->h > g->w ? (double)g->h / g->w : 1.0;
+    VERDICT(c.fy * big, 32767 * 0.98, 32767 * 1.02, "fov too narrow for the image");
+    double rows[3][3], off[3];
+    for (int k = 0; k < 3; k++) {
+        rows[0][k] = c.fx * c.s[k];
+        rows[1][k] = c.fy * c.u[k];
+        rows[2][k] = c.f[k];
+    }
+    for (int i = 0; i < 3; i++) {
+        off[i] = -(rows[i][0] * c.e[0] + rows[i][1] * c.e[1] + rows[i][2] * c.e[2]);
+        VERDICT(fabs(off[i]), lim * 0.98, lim * 1.02, "camera too far from the origin for the fov");
+    }
+    for (int o = 0; o < g->nobj; o++) {
+        const gobj_t *ob = &g->obj[o];
+        const gmesh_t *m = &g->mesh[ob->mesh];
+        double lo[3] = { 1e300, 1e300, 1e300 }, hi[3] = { -1e300, -1e300, -1e300 }, M[3][3];
+        for (int v = 0; v < m->nv; v++)
+            for (int k = 0; k < 3; k++) {
+                lo[k] = fmin(lo[k], dq(m->pos[v][k]));
+                hi[k] = fmax(hi[k], dq(m->pos[v][k]));
+            }
+        for (int k = 0; k < 3; k++) {   /* columns of R S: images of the scaled axes */
+            int32_t e[3] = { 0, 0, 0 };
+            double t0[3] = { 0, 0, 0 }, col[3];
+            e[k] = Q16_ONE;
+            obj_world(ob, e, col);
+            obj_world(ob, (const int32_t[3]){ 0, 0, 0 }, t0);
+            for (int j = 0; j < 3; j++)
+                M[j][k] = col[j] - t0[j];
+        }
+        double wc[3], we[3];
+        for (int j = 0; j < 3; j++) {
+            wc[j] = dq(ob->tr[j]);
+            we[j] = 0;
+            for (int k = 0; k < 3; k++) {
+                wc[j] += M[j][k] * (lo[k] + hi[k]) / 2;
+                we[j] += fabs(M[j][k]) * (hi[k] - lo[k]) / 2;
+            }
+            VERDICT(fabs(wc[j]) + we[j], wl * 0.98, wl * 1.02, "object beyond the world range");
+        }
+        for (int i = 0; i < 3; i++) {
+            double cc = off[i], sp = 0;
+            for (int j = 0; j < 3; j++) {
+                cc += rows[i][j] * wc[j];
+                sp += fabs(rows[i][j]) * we[j];
+            }
+            VERDICT(fabs(cc) + sp, lim * 0.98, lim * 1.02, "object beyond the clip-space range");
+        }
+    }
+#undef VERDICT
+    return verdict;
+}
+
 /* ------------------------------------------------------------ rendering */
 
 #define GUARD 64
@@ -846,7 +926,7 @@ static const char *const f_names[F_COUNT] = {
 };
 
 typedef struct totals {
-    long cases, passed, failed, rejected, notsup, well, ill;
+    long cases, passed, failed, rejected, border, notsup, well, ill;
     long fail_by[F_COUNT];
     long hz_count[HZ_COUNT];
     long pixels_compared, phong_over1;
@@ -960,6 +1040,19 @@ static int run_case(uint64_t seed, const run_opts_t *ro, totals_t *tt)
     }
     snprintf(path, sizeof path, "%s/case.scene", ro->work_dir);
     int lrc = sim_load_scene(path, &sc, &mem, msg, sizeof msg);
+    const char *range_why = NULL;
+    int verdict = range_verdict(&g, &range_why);
+    if (verdict == 0) {
+        tt->border++;
+        if (lrc != 0) {
+            tt->rejected++;
+            goto done;
+        }
+    } else if (verdict < 0 && !g.bad) {
+        g.bad = range_why;
+    } else if (verdict > 0 && g.bad) {
+        g.bad = NULL;   /* the push out of range did not reach the limit */
+    }
     if (g.bad) {
         if (lrc == 0)
             case_fail(tt, &failed, F_REJECT, seed, "loaded although %s", g.bad);
@@ -1147,9 +1240,9 @@ static int run_case(uint64_t seed, const run_opts_t *ro, totals_t *tt)
             if (maxe[0] > 1 || maxe[1] > 1)
                 case_fail(tt, &failed, F_ACCURACY, seed,
                           "same-coverage error %d LSB flat, %d LSB gouraud (bound 1)", maxe[0], maxe[1]);
-            if (over1[2] > (size_t)(0.005 * (double)same[2]) + 1 || maxe[2] > 8)
+            if (over1[2] > (size_t)(0.005 * (double)same[2]) + 1)
                 case_fail(tt, &failed, F_ACCURACY, seed,
-                          "phong: %zu of %zu same-coverage pixels over 1 LSB, max %d (bound 0.5 %% + 1, 8)",
+                          "phong: %zu of %zu same-coverage pixels over 1 LSB, max %d (bound 0.5 %% + 1)",
                           over1[2], same[2], maxe[2]);
             if (covdiff > covered / 100 + 16)
                 case_fail(tt, &failed, F_COVERAGE, seed, "coverage differs on %zu of %zu covered pixels",
@@ -1304,8 +1397,8 @@ int main(int argc, char **argv)
     printf("stress: %ld cases (run seed %llu), %ld failed\n", tt.cases, (unsigned long long)run_seed,
            tt.failed);
     printf("stress: %ld compared with fixel-ref as well conditioned, %ld ill conditioned (invariants only), "
-           "%ld out-of-range scenes refused at load, %ld refused with -ENOTSUP\n",
-           tt.well, tt.ill, tt.rejected, tt.notsup);
+           "%ld out-of-range scenes refused at load (%ld within 2 %% of a range limit), %ld refused with -ENOTSUP\n",
+           tt.well, tt.ill, tt.rejected, tt.border, tt.notsup);
     printf("stress: hazards:");
     for (int i = 0; i < HZ_COUNT; i++)
         printf(" %s %ld%s", hz_names[i], tt.hz_count[i], i + 1 < HZ_COUNT ? "," : "\n");
