@@ -118,3 +118,4 @@ clean:
 
 # Stress tests (make stress N=...) and fuzzing (make fuzz FUZZ_TIME=...).
 -include tests/stress/stress.mk
+-include tests/fuzz/fuzz.mk

@@ -35,11 +35,13 @@
  * written, the image is removed again).
  */
 #include <errno.h>
+#include <signal.h>
 #include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "../tools/ref/ref_ids.h"
 #include "fixel/parse.h"
@@ -271,6 +273,35 @@ static char *mask_write_tmp(const char *path, int w, int h, const uint32_t *ids,
 }
 #endif
 
+/* An interrupted run leaves no temporary behind: SIGINT, SIGTERM and SIGHUP
+ * remove the "PATH.tmp" files of the outputs (unlink is async-signal-safe;
+ * after a rename the name no longer exists), then end as the signal would. */
+static char *tmp_names[3];
+
+static void remove_tmps(int sig)
+{
+    for (int i = 0; i < 3; i++)
+        if (tmp_names[i])
+            unlink(tmp_names[i]);
+    signal(sig, SIG_DFL);
+    raise(sig);
+}
+
+static void guard_outputs(const char *const paths[3])
+{
+    for (int i = 0; i < 3; i++) {
+        if (!paths[i])
+            continue;
+        size_t n = strlen(paths[i]);
+        tmp_names[i] = malloc(n + 5);
+        if (tmp_names[i])
+            memcpy(tmp_names[i], paths[i], n), memcpy(tmp_names[i] + n, ".tmp", 5);
+    }
+    signal(SIGINT, remove_tmps);
+    signal(SIGTERM, remove_tmps);
+    signal(SIGHUP, remove_tmps);
+}
+
 /* The value of option argv[*i]: after '=' in "--opt=value", else the next
  * argument. NULL when missing. */
 static const char *option_value(int argc, char **argv, int *i, const char *eq)
@@ -488,6 +519,8 @@ int main(int argc, char **argv)
         return usage_error("--panel does not go with --ids, --shadow-mask, --stats or --format "
                            "(panels take RGB565)");
 
+    const char *const outputs[3] = { out_path, ids_path, mask_path };
+    guard_outputs(outputs);
     fx_scene_t scene;
     sim_scene_mem_t mem;
     char msg[512];
@@ -662,5 +695,7 @@ int main(int argc, char **argv)
     free(frame.rgb);
     free(frame.row_seen);
     sim_scene_free(&mem);
+    for (int i = 0; i < 3; i++)
+        free(tmp_names[i]);
     return status;
 }

@@ -1503,6 +1503,13 @@ static int stmt_mesh(st_t *st)
         else if (!st->w.err->file[0]) {
             copy_cstr(st->w.err->file, sizeof st->w.err->file, st->w.file);
             st->w.err->line = st->w.line;
+        } else if (st->w.err->line == 0) {
+            /* "FILE.obj: No such file or directory" becomes
+             * "SCENE:LINE: mesh 'NAME': FILE.obj: No such file or directory" */
+            char lfile[sizeof st->w.err->file], lmsg[sizeof st->w.err->message];
+            copy_cstr(lfile, sizeof lfile, st->w.err->file);
+            copy_cstr(lmsg, sizeof lmsg, st->w.err->message);
+            err_set(st->w.err, st->w.file, st->w.line, "mesh '%t': %s: %s", &name, lfile, lmsg);
         }
         return rc;
     }

@@ -73,7 +73,8 @@ static int view_degenerate(const fx_camera_t *c)
  * 28378 < 2^15: view-space coordinates, light vectors and distances fit
  * Q16.16 without saturation. */
 #define WORLD_RAW ((int64_t)FX_WORLD_MAX << 16)
-_Static_assert(2 * 1.7320509 * FX_WORLD_MAX < 32768.0, "world differences must fit Q16.16");
+/* (2 sqrt(3) W)^2 = 12 W^2 < 2^30 */
+_Static_assert(12LL * FX_WORLD_MAX * FX_WORLD_MAX < (1LL << 30), "world differences must fit Q16.16");
 
 static int world_ok(fx_vec3_t v)
 {

@@ -33,6 +33,10 @@
  *     bounded: the model is discontinuous at a spot cone's edge and where
  *     s.m crosses 0, and a pixel on such an edge may take either side);
  *     pixels whose triangle differs <= 1 % of the covered pixels + 16.
+ *     Pixels of thin triangles (smallest screen altitude < 2 px) are left
+ *     out of the colour bound and counted apart: snapping a vertex by up
+ *     to 2^-9 px changes the barycentrics there by 2^-9 / altitude, which
+ *     on a 0.01 px sliver is the whole range of the attributes.
  * WELL CONDITIONED: the nominal scale family and none of the hazards that
  * amplify input rounding (near-plane crossing, enormous or off-screen
  * triangles, degenerate triangles, unusual normals, a light on the
@@ -638,7 +642,7 @@ static int write_case(const gscene_t *s, const char *dir, uint64_t seed)
 
 /* ------------------------------------------------------------ screen bounds */
 
-typedef struct bbox { double x0, y0, x1, y1; int empty; } bbox_t;
+typedef struct bbox { double x0, y0, x1, y1, alt; int empty; } bbox_t;
 
 typedef struct camera_d {
     double e[3], s[3], u[3], f[3], fx, fy, znear;
@@ -700,7 +704,7 @@ static bbox_t tri_bbox(const camera_d_t *c, const double wp[3][3], double *tol)
     double cv[3][3], poly[8][3];
     int n = 0;
     double nearc = c->znear * (1 - 1e-3);
-    bbox_t b = { 1e300, 1e300, -1e300, -1e300, 1 };
+    bbox_t b = { 1e300, 1e300, -1e300, -1e300, 1e300, 1 };
 
     for (int i = 0; i < 3; i++) {
         double d[3] = { wp[i][0] - c->e[0], wp[i][1] - c->e[1], wp[i][2] - c->e[2] };
@@ -724,10 +728,12 @@ static bbox_t tri_bbox(const camera_d_t *c, const double wp[3][3], double *tol)
             n++;
         }
     }
-    double wmin = 1e300;
+    double wmin = 1e300, sxy[8][2];
     for (int i = 0; i < n; i++) {
         double sx = (poly[i][0] / poly[i][2] + 1) * c->W / 2;
         double sy = (1 - poly[i][1] / poly[i][2]) * c->H / 2;
+        sxy[i][0] = sx;
+        sxy[i][1] = sy;
         b.empty = 0;
         if (sx < b.x0) b.x0 = sx;
         if (sx > b.x1) b.x1 = sx;
@@ -735,6 +741,17 @@ static bbox_t tri_bbox(const camera_d_t *c, const double wp[3][3], double *tol)
         if (sy > b.y1) b.y1 = sy;
         if (poly[i][2] < wmin)
             wmin = poly[i][2];
+    }
+    /* smallest altitude (pixels) of the fan triangles of the clipped piece */
+    b.alt = 1e300;
+    for (int i = 1; i + 1 < n; i++) {
+        const double *p0 = sxy[0], *p1 = sxy[i], *p2 = sxy[i + 1];
+        double a2 = fabs((p1[0] - p0[0]) * (p2[1] - p0[1]) - (p1[1] - p0[1]) * (p2[0] - p0[0]));
+        double l = fmax(hypot(p1[0] - p0[0], p1[1] - p0[1]),
+                        fmax(hypot(p2[0] - p1[0], p2[1] - p1[1]), hypot(p0[0] - p2[0], p0[1] - p2[1])));
+        double alt = l > 0 ? a2 / l : 0;
+        if (alt < b.alt)
+            b.alt = alt;
     }
     /* 16 LSB of world error seen at the nearest depth */
     double px_per_world = (c->fy * c->H / 2 > c->fx * c->W / 2 ? c->fy * c->H / 2 : c->fx * c->W / 2);
@@ -821,6 +838,9 @@ static int range_verdict(const gscene_t *g, const char **why)
 }
 
 /* ------------------------------------------------------------ rendering */
+
+/* Triangles whose smallest screen altitude is below this are "thin". */
+#define THIN_PX 2.0
 
 #define GUARD 64
 #define GUARD_BYTE 0xA5
@@ -929,7 +949,8 @@ typedef struct totals {
     long cases, passed, failed, rejected, border, notsup, well, ill;
     long fail_by[F_COUNT];
     long hz_count[HZ_COUNT];
-    long pixels_compared, phong_over1;
+    long pixels_compared, phong_over1, thin_pixels;
+    int thin_max;
     int worst_err, worst_err_shading;
     uint64_t worst_seed;
     double worst_cov;
@@ -1087,6 +1108,7 @@ static int run_case(uint64_t seed, const run_opts_t *ro, totals_t *tt)
     /* 0: band 1, 1: band B, 2: band h, 3: band h again, 4: RGB565 band B' */
     bands[4] = h > 2 ? 1 + (int)((seed >> 20) % (uint64_t)h) : h;
     int rcs[5];
+    bbox_t *bb = NULL;
     for (int i = 0; i < 5; i++) {
         rcs[i] = render_fx(&sc, bands[i], i == 4 ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888, rgb[i],
                            ids[i], why, sizeof why);
@@ -1130,7 +1152,7 @@ static int run_case(uint64_t seed, const run_opts_t *ro, totals_t *tt)
         size_t ntri = 0;
         for (int o = 0; o < g.nobj; o++)
             ntri += (size_t)g.mesh[g.obj[o].mesh].nt;
-        bbox_t *bb = malloc((ntri + 1) * sizeof *bb);
+        bb = malloc((ntri + 1) * sizeof *bb);
         double *tol = malloc((ntri + 1) * sizeof *tol);
         if (!bb || !tol) {
             fprintf(stderr, "fixel-stress: out of memory\n");
@@ -1168,7 +1190,6 @@ static int run_case(uint64_t seed, const run_opts_t *ro, totals_t *tt)
                 break;
             }
         }
-        free(bb);
         free(tol);
     }
 
@@ -1191,7 +1212,8 @@ static int run_case(uint64_t seed, const run_opts_t *ro, totals_t *tt)
             goto free_frames;
         }
         well ? tt->well++ : tt->ill++;
-        size_t covered = 0, covdiff = 0, same[3] = { 0, 0, 0 }, over1[3] = { 0, 0, 0 };
+        size_t covered = 0, covdiff = 0, same[3] = { 0, 0, 0 }, over1[3] = { 0, 0, 0 }, thin_px = 0;
+        int thin_max = 0;
         int maxe[3] = { 0, 0, 0 };
         /* the shading of each global triangle */
         size_t ntri = 0;
@@ -1215,6 +1237,15 @@ static int run_case(uint64_t seed, const run_opts_t *ro, totals_t *tt)
                 if (d > e)
                     e = d;
             }
+            if (bb[a - 1].alt < THIN_PX) {
+                /* a thin triangle: snapping its vertices by up to 2^-9 px
+                 * moves its barycentrics by 2^-9 / altitude, so Gouraud and
+                 * Phong attributes are not bounded there; counted apart */
+                thin_px++;
+                if (e > thin_max)
+                    thin_max = e;
+                continue;
+            }
             same[sh]++;
             over1[sh] += e > 1;
             if (e > maxe[sh])
@@ -1224,6 +1255,9 @@ static int run_case(uint64_t seed, const run_opts_t *ro, totals_t *tt)
         ref_frame_free(&rf);
         ref_scene_free(&rs);
         if (well) {
+            tt->thin_pixels += (long)thin_px;
+            if (thin_max > tt->thin_max)
+                tt->thin_max = thin_max;
             tt->pixels_compared += (long)(same[0] + same[1] + same[2]);
             tt->phong_over1 += (long)over1[2];
             for (int sh = 0; sh < 3; sh++)
@@ -1255,6 +1289,7 @@ static int run_case(uint64_t seed, const run_opts_t *ro, totals_t *tt)
     }
 
 free_frames:
+    free(bb);
     for (int i = 0; i < 5; i++) {
         free(rgb[i]);
         free(ids[i]);
@@ -1406,6 +1441,8 @@ int main(int argc, char **argv)
            "phong pixels over 1 LSB %ld, worst coverage difference %.3f %% (case %016llx)\n",
            tt.pixels_compared, tt.worst_err, shade[tt.worst_err_shading],
            (unsigned long long)tt.worst_seed, tt.phong_over1, 100 * tt.worst_cov, (unsigned long long)tt.worst_cov_seed);
+    printf("stress: well conditioned: %ld same-coverage pixels of triangles thinner than %.0f px "
+           "(not bounded), worst error there %d LSB\n", tt.thin_pixels, THIN_PX, tt.thin_max);
     if (tt.failed) {
         printf("stress: failures by check:");
         for (int i = 0; i < F_COUNT; i++)
