@@ -11,7 +11,7 @@
  * Errors are formatted for people: "FILE:LINE: message", or "FILE: message"
  * when the error is not about a line, e.g.
  *   scenes/demo.scene:12: unknown statement 'colour'
- *   scenes/x.obj: No such file or directory
+ *   scenes/demo.scene:9: mesh 'x': scenes/x.obj: No such file or directory
  *   scenes/meshes/bad.obj:4: vertex index 3 out of range (2 in the file)
  * A mesh file is named as it was opened (the parser knows only the path as
  * written in the scene, "meshes/bad.obj"; the loader puts the directory in).

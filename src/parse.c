@@ -808,9 +808,8 @@ static int obj_parse(fx_mesh_t *mesh, const char *text, size_t len, const char *
                 rc = obj_corner(&w, &t, &sofar, &total, &pi, &ni);
                 if (rc)
                     return rc;
-                if (ni && in_nrm[ni - 1].x == 0 && in_nrm[ni - 1].y == 0 &&
-                    in_nrm[ni - 1].z == 0)
-                    ni = 0;
+                /* (a zero vn is found after the last line: a face may name
+                 * a normal defined further down) */
                 if (!ni)
                     need_computed = 1;
                 if (dedup_get(&dd, (uint32_t)pi, (uint32_t)ni, &vi))
@@ -849,6 +848,14 @@ static int obj_parse(fx_mesh_t *mesh, const char *text, size_t len, const char *
     for (size_t i = 0; i < dd.n; i++)
         out_pos[i] = in_pos[dd.key_pos[i]];
 
+    /* Corners whose vn is the zero vector get a computed normal. */
+    for (size_t i = 0; i < dd.n; i++) {
+        const fx_vec3_t *n = dd.key_nrm[i] ? &in_nrm[dd.key_nrm[i] - 1] : NULL;
+        if (n && n->x == 0 && n->y == 0 && n->z == 0) {
+            dd.key_nrm[i] = 0;
+            need_computed = 1;
+        }
+    }
     if (need_computed) {
         /*
          * Area-weighted vertex normals: a face's area vector is the sum of

@@ -903,12 +903,14 @@ FX_TEST(parse_err_mesh_files)
     /* OBJ errors carry the OBJ's name and line */
     check_err_at(__FILE__, __LINE__, parse(HDR "mesh b badidx.obj\n"), "badidx.obj", 5,
                  "vertex index 4 out of range (3 in the file)");
-    /* the loader's own error passes through */
+    /* the loader's own error (a file, no line) is reported at the mesh
+     * statement, with the loader's file and message */
     {
         int rc = parse(HDR "\nmesh x missing.obj\n");
         CHECK_EQ(rc, -ENOENT);
-        CHECK_STR(perr.file, "missing.obj");
-        CHECK_STR(perr.message, "no such file");
+        CHECK_STR(perr.file, "t.scene");
+        CHECK_EQ(perr.line, 5);
+        CHECK_STR(perr.message, "mesh 'x': missing.obj: no such file");
     }
     /* no loader */
     {
@@ -1234,6 +1236,12 @@ FX_TEST(parse_obj_normal_edge_cases)
         CHECK(vec_eq(m.normal[i], 0, 65536, 0));
     /* a zero vn is treated as no normal: the corner gets the computed one */
     CHECK_EQ(obj(&m, "v 0 0 0\nv 1 0 0\nv 0 0 -1\nvn 0 0 0\nf 1//1 2//1 3//1\n"), 0);
+    CHECK_EQ(m.nverts, 3);
+    for (uint32_t i = 0; i < m.nverts; i++)
+        CHECK(vec_eq(m.normal[i], 0, 65536, 0));
+    /* the same when the zero vn comes after the face that names it (found
+     * by fuzzing: the zero test ran before the vn line was read) */
+    CHECK_EQ(obj(&m, "v 0 0 0\nv 1 0 0\nv 0 0 -1\nf 1//1 2//1 3//2\nvn 0 0 0\nvn 0 1 0\n"), 0);
     CHECK_EQ(m.nverts, 3);
     for (uint32_t i = 0; i < m.nverts; i++)
         CHECK(vec_eq(m.normal[i], 0, 65536, 0));

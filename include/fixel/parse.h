@@ -11,7 +11,9 @@
  * Errors: a negative return (-EINVAL for bad input, -ENOMEM when the arena
  * is too small, the loader's own negative code otherwise) and err filled
  * with the file name, line (1-based, 0 when not about a line) and a
- * message, to be printed as "FILE:LINE: message".
+ * message, to be printed as "FILE:LINE: message". A loader error that names
+ * a file but no line is reported at the `mesh` statement that asked for it:
+ * "SCENE:LINE: mesh 'NAME': FILE: message".
  */
 #ifndef FIXEL_PARSE_H
 #define FIXEL_PARSE_H

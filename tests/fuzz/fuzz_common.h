@@ -56,18 +56,16 @@ static inline int fuzz_load(void *ctx, const char *path, const char **text, size
 
 #define FUZZ_ARENA (4u << 20)
 
-/* Parse the input's scene; 0 on success (the scene then lives in *arena_mem). */
-static inline int fuzz_parse(const uint8_t *data, size_t size, fx_scene_t *scene, fuzz_input_t *in,
-                             void **arena_mem)
+/* Parse the input's scene into a static arena (a fresh 4 MB malloc per
+ * input is slow under ASan); 0 on success. */
+static inline int fuzz_parse(const uint8_t *data, size_t size, fx_scene_t *scene, fuzz_input_t *in)
 {
+    static unsigned char mem[FUZZ_ARENA];
     fx_arena_t arena;
     fx_parse_error_t err;
     int rc;
-    *arena_mem = malloc(FUZZ_ARENA);
-    if (!*arena_mem)
-        return -1;
     fuzz_split(data, size, in);
-    fx_arena_init(&arena, *arena_mem, FUZZ_ARENA);
+    fx_arena_init(&arena, mem, sizeof mem);
     rc = fx_scene_parse(scene, in->scene, in->scene_len, "fuzz.scene", fuzz_load, in, &arena, &err);
     /* an error always comes with a message, never an internal one */
     if (rc != 0 && (err.message[0] == '\0' || strncmp(err.message, "internal", 8) == 0))

@@ -25,13 +25,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     fx_scene_t scene;
     fuzz_input_t in;
-    void *mem;
     uint32_t hash = 2166136261u;
 
-    if (fuzz_parse(data, size, &scene, &in, &mem) != 0) {
-        free(mem);
+    if (fuzz_parse(data, size, &scene, &in) != 0)
         return 0;
-    }
     for (size_t i = 0; i < size; i++)
         hash = (hash ^ data[i]) * 16777619u;
     if (scene.width > 24)
@@ -44,7 +41,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (ws == 0) {
         if (fx_scene_validate(&scene) == 0)
             abort();
-        free(mem);
         return 0;
     }
     fx_format_t fmt = (hash & 1) ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888;
@@ -67,6 +63,5 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     free(line);
     free(depth);
     free(work);
-    free(mem);
     return 0;
 }

@@ -8,9 +8,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     fx_scene_t scene;
     fuzz_input_t in;
-    void *mem;
-    if (fuzz_parse(data, size, &scene, &in, &mem) == 0 && fx_scene_validate(&scene) != 0)
+    if (fuzz_parse(data, size, &scene, &in) == 0 && fx_scene_validate(&scene) != 0)
         abort();
-    free(mem);
     return 0;
 }
