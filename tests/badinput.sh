@@ -51,6 +51,36 @@ while IFS="$tab" read -r file want; do
     one "$file" "$SIM" out.ppm
     [ -n "$SIM_IDS" ] && one "$file" "$SIM_IDS" out.png --ids "$T/o.ids"
 done < "$MANIFEST"
+# An interrupted run leaves nothing behind: the temporary output is a FIFO,
+# so fixel-sim blocks opening it while writing; SIGTERM then must remove it
+# (and create no output).
+interrupted() {
+    _name=$1 _sim=$2 _fifo=$3
+    shift 3
+    rm -f "$T"/*
+    mkfifo "$T/$_fifo" || { bad "$_name: mkfifo"; return; }
+    "$_sim" scenes/peer/sphere.scene -o "$T/out.png" "$@" >/dev/null 2>&1 &
+    _pid=$!
+    sleep 1
+    kill -TERM "$_pid" 2>/dev/null
+    wait "$_pid"
+    _st=$?
+    _left=$(ls -A "$T")
+    if [ "$_st" -ne 143 ]; then
+        bad "$_name: status $_st after SIGTERM, want 143"
+    elif [ -n "$_left" ]; then
+        bad "$_name: left $(echo $_left) behind"
+    else
+        pass=$((pass + 1))
+    fi
+    rm -f "$T"/*
+}
+if command -v mkfifo >/dev/null 2>&1; then
+    interrupted "interrupted while writing the image" "$SIM" out.png.tmp
+    [ -n "$SIM_IDS" ] &&
+        interrupted "interrupted while writing the IDs" "$SIM_IDS" o.ids.tmp --ids "$T/o.ids"
+fi
+
 if [ "$n" -lt 40 ]; then
     bad "only $n cases in $MANIFEST (want at least 40)"
 fi

@@ -7,7 +7,9 @@
 # fixel-ref/diff, the port layer: tests/port.sh); the unit tests again under ASan+UBSan; the library built
 # for Cortex-M0 and M3 with no soft-float routine referenced; the bundled
 # scenes under QEMU bit-exact with the host; a matrix of configurations
-# (4 sub-pixel bits, 32-bit depth, affine spans, Gouraud only, triangle IDs).
+# (4 sub-pixel bits, 32-bit depth, affine spans, Gouraud only, triangle IDs);
+# the bad-input corpus (tests/bad/); a bounded stress run. The fuzzers are
+# not part of it: .ci/run runs them after it (make fuzz).
 set -u
 MAKE=${MAKE:-make}
 JOBS=${JOBS:--j2}
@@ -93,6 +95,7 @@ check port-build $MAKE $JOBS B=build CFLAGS="-Werror" build/fixel-port-tests bui
     build/fixel-panel-fake
 stage port env B=build sh tests/port.sh
 check port-nofloat sh tests/port-nofloat.sh
+stage badinput sh tests/badinput.sh build/fixel-sim build/ids/fixel-sim
 
 # 4. Sanitizers: the unit tests and the simulator built with ASan+UBSan.
 check asan-build $MAKE $JOBS B=build/asan SAN=1 build/asan/fixel-tests build/asan/fixel-sim
@@ -100,6 +103,7 @@ if [ -x build/asan/fixel-tests ]; then
     stage asan env FIXEL_TEST_DIR=tests ASAN_OPTIONS=detect_leaks=1 \
         UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 build/asan/fixel-tests
     [ -f tests/cli.sh ] && stage asan-cli sh tests/cli.sh build/asan/fixel-sim
+    stage asan-badinput sh tests/badinput.sh build/asan/fixel-sim
 fi
 check asan-port-build $MAKE $JOBS B=build/asan SAN=1 build/asan/fixel-port-tests
 [ -x build/asan/fixel-port-tests ] &&
@@ -134,6 +138,16 @@ for cfg in "sub4:-DFX_SUBPIXEL_BITS=4" "depth32:-DFX_DEPTH_BITS=32" "affine:-DFX
         stage "cfg-$name" env FIXEL_TEST_DIR=tests FIXEL_CONFIG="$name" build/cfg-$name/fixel-tests --skip golden \
             $(case $name in gouraud-only) echo "--skip span" ;; esac)
 done
+
+# 8. Stress: STRESS_CASES (default 3000) random scenes from seed 1
+#    (tests/stress/stress.c, built with ASan+UBSan and triangle IDs); one
+#    check, its summary printed here. make stress N=... runs more.
+check stress-build $MAKE $JOBS B=build/stress SAN=1 CPPFLAGS=-DFX_TRACK_IDS=1 build/stress/fixel-stress
+if [ -x build/stress/fixel-stress ]; then
+    check stress build/stress/fixel-stress --cases "${STRESS_CASES:-3000}" --seed 1 --no-progress \
+        --out build/stress-fail
+    grep '^stress:' "$LOG/stress.log"
+fi
 
 note "$total_pass passed, $total_fail failed"
 [ "$total_fail" -eq 0 ]
