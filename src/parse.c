@@ -1332,6 +1332,9 @@ static int stmt_camera(st_t *st)
         return rc;
     if (cam.far_z <= cam.near_z)
         return fail(&st->w, "far must be greater than near");
+    /* the depth range of src/scene.c (depth q = near / w down to 2^-16) */
+    if ((int64_t)cam.far_z > (int64_t)cam.near_z * 65536)
+        return fail(&st->w, "far must be at most 65536 * near (depth is near / w in 16 bits)");
     switch (camera_degenerate(&cam)) {
     case 1:
         return fail(&st->w, "camera eye and target are the same point");

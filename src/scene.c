@@ -82,6 +82,16 @@ static int world_ok(fx_vec3_t v)
            v.z >= -WORLD_RAW && v.z <= WORLD_RAW;
 }
 
+/* Depth is q = near / w, kept down to 2^-16 (the rasterizer clamps Z =
+ * q 2^31 at 2^15, FX_DEPTH_BITS 16 keeps q 2^16): beyond w = 65536 near
+ * every surface would get the same depth. So far <= 65536 near (near <
+ * 2^31, the product < 2^47). */
+#define FX_DEPTH_RANGE 65536
+static int depth_range_ok(const fx_camera_t *c)
+{
+    return (int64_t)c->far_z <= (int64_t)c->near_z * FX_DEPTH_RANGE;
+}
+
 static int atten_ok(const fx_light_t *l)
 {
     if (l->kc < 0 || l->kl < 0 || l->kq < 0)
@@ -288,7 +298,7 @@ int fx_scene_validate(const fx_scene_t *s)
     c = &s->camera;
     if (c->fov_deg <= 0 || c->fov_deg >= Q16_INT(180))
         return -EINVAL;
-    if (c->near_z <= 0 || c->far_z <= c->near_z)
+    if (c->near_z <= 0 || c->far_z <= c->near_z || !depth_range_ok(c))
         return -EINVAL;
     if (view_degenerate(c))
         return -EINVAL;

@@ -787,6 +787,10 @@ FX_TEST(parse_err_out_of_range)
                     "up is parallel");
     CHECK_SCENE_ERR(CAM("eye 1 1 1 target 2 3 4 up 0 0 0 fov 60 near 1 far 2"), 3,
                     "up is parallel");
+    CHECK_SCENE_ERR(CAM("eye 0 0 1 target 0 0 0 up 0 1 0 fov 60 near 0.001 far 70"), 3,
+                    "far must be at most 65536 * near");
+    CHECK_OK("fixel 1\nsize 1 1\ncamera eye 0 0 1 target 0 0 0 up 0 1 0 fov 60 near 0.0009765625 "
+             "far 64\n");
     CHECK_SCENE_ERR(CAM("eye 40000 0 0 target 0 0 0 up 0 1 0 fov 60 near 1 far 2"), 3,
                     "eye must be in -8192..8192 (the world range), got 40000");
     CHECK_SCENE_ERR(CAM("eye 0 0 0 target 8192.5 0 0 up 0 1 0 fov 60 near 1 far 2"), 3,

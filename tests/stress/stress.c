@@ -783,6 +783,10 @@ static int range_verdict(const gscene_t *g, const char **why)
         if (g->lights[i].type != 0)
             for (int k = 0; k < 3; k++)
                 VERDICT(fabs(dq(g->lights[i].pos[k])), wl, wl, "light beyond the world range");
+    if ((double)g->zfar > 65536.0 * (double)g->znear) {
+        *why = "far beyond 65536 * near";
+        return -1;
+    }
     cam_setup(g, &c);
     double big = g->h > g->w ? (double)g->h / g->w : 1.0;
     VERDICT(c.fy * big, 32767 * 0.98, 32767 * 1.02, "fov too narrow for the image");
