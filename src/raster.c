@@ -214,6 +214,10 @@ static inline int64_t plane_at(const plane_t *pl, int64_t dx, int64_t dy)
 /* Depth band value of Z. Z >= 2^15 inside every triangle (vertex values
  * are clamped there at set-up), so the value is never 0, the cleared band's
  * "nothing drawn"; Z = 2^31 (a point on the near plane) maps to the top. */
+/* Z <= 2^31 gives (Z >> 15) <= 2^16, one more than 16 bits hold: the top
+ * value folds onto 65535 (d - (d >> 16)). */
+_Static_assert((((uint64_t)1 << 31) >> 15) - ((((uint64_t)1 << 31) >> 15) >> 16) <= UINT16_MAX,
+               "the depth of a point on the near plane must fit the 16-bit band");
 static inline fx_depth_t depth_of(uint32_t z)
 {
 #if FX_DEPTH_BITS == 16

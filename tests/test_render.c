@@ -383,6 +383,19 @@ FX_TEST(render_rejects_bad_arguments)
     s.width = 61;
     s.camera.near_z = 0;
     CHECK_EQ(fx_render_work_size(&s), 0);
+    CHECK_EQ(fx_render(&s, &opts, work, ws, &t), -EINVAL);
+    /* values outside README "Ranges": refused before anything is drawn */
+    busy_scene(&s, &q, &m, o);
+    s.camera.eye.x = Q16_INT(FX_WORLD_MAX + 1);
+    CHECK_EQ(fx_render(&s, &opts, work, ws, &t), -EINVAL);
+    busy_scene(&s, &q, &m, o);
+    o[0].translate.y = Q16_INT(FX_WORLD_MAX);
+    CHECK_EQ(fx_render(&s, &opts, work, ws, &t), -EINVAL);
+    busy_scene(&s, &q, &m, o);
+    s.camera.far_z = s.camera.near_z * 65536 + 1;
+    CHECK_EQ(fx_render(&s, &opts, work, ws, &t), -EINVAL);
+    busy_scene(&s, &q, &m, o);
+    CHECK_EQ(fx_render(&s, &opts, work, ws, &t), 0);
 }
 
 

@@ -122,7 +122,7 @@ FX_TEST(scene_validate_good)
     CHECK_EQ(fx_scene_validate(&s), 0);
 }
 
-enum { NMUT = 44 };
+enum { NMUT = 54 };
 
 /* Apply mutation i (each makes the scene invalid). */
 static void mutate(fx_scene_t *s, int i)
@@ -171,6 +171,18 @@ static void mutate(fx_scene_t *s, int i)
     case 40: nrm[1] = v3i(0, 0, 0); break; /* not a unit normal */
     case 41: nrm[1].z = 2 * Q16_ONE; break;
     case 42: s->materials = NULL; break;
+    /* the RANGES of fixel/scene.h */
+    case 44: s->camera.eye.x = Q16_INT(FX_WORLD_MAX) + 1; break;
+    case 45: s->camera.target.z = -Q16_INT(FX_WORLD_MAX) - 1; break;
+    case 46: s->lights[1].pos.y = Q16_INT(FX_WORLD_MAX) + 1; break;
+    case 47: s->lights[2].pos.x = -Q16_INT(FX_WORLD_MAX) - 1; break;
+    case 48: objs[0].translate.x = Q16_INT(FX_WORLD_MAX); break; /* + the mesh's extent */
+    case 49: objs[0].scale = v3i(9000, 1, 1); break;
+    case 50: s->camera.far_z = s->camera.near_z * 65536 + 1; break; /* depth range */
+    case 51: s->camera.fov_deg = Q16_ONE / 1000; break; /* cot(fov/2) >= 2^15 */
+    case 52: s->camera.eye = v3i(8000, 0, 5); s->camera.target = v3i(8000, 0, 0);
+             s->camera.fov_deg = Q16_INT(10); break;    /* 11.4 * 8000 >= FX_CLIP_MAX */
+    case 53: s->camera.fov_deg = Q16_INT(1); objs[0].translate = v3i(0, 500, 0); break; /* clip */
     default: meshes[0].normal = NULL; break;
     }
 }
@@ -183,4 +195,43 @@ FX_TEST(scene_validate_rejects_each_range)
         mutate(&s, i);
         CHECK_MSG(fx_scene_validate(&s) == -EINVAL, "mutation %d accepted", i);
     }
+}
+
+/* The range checks one by one: the codes fx_scene_camera_range and
+ * fx_scene_object_range give the parser's messages, and the limits are
+ * inclusive where README "Ranges" says so. */
+FX_TEST(scene_range_codes)
+{
+    fx_scene_t s;
+    good_scene(&s);
+    CHECK_EQ(fx_scene_camera_range(&s), FX_RANGE_OK);
+    CHECK_EQ(fx_scene_object_range(&s, 0), FX_RANGE_OK);
+    s.camera.eye = v3i(0, 0, FX_WORLD_MAX);     /* on the limit: inside */
+    CHECK_EQ(fx_scene_camera_range(&s), FX_RANGE_OK);
+    CHECK_EQ(fx_scene_validate(&s), 0);
+    s.camera.eye.z++;
+    CHECK_EQ(fx_scene_camera_range(&s), FX_RANGE_WORLD);
+    good_scene(&s);
+    s.camera.up = (fx_vec3_t){ 0, 1, 100 * Q16_ONE }; /* 2^-16 of the view direction */
+    CHECK_EQ(fx_scene_camera_range(&s), FX_RANGE_VIEW);
+    good_scene(&s);
+    s.camera.fov_deg = Q16_ONE / 1000;
+    CHECK_EQ(fx_scene_camera_range(&s), FX_RANGE_PROJ);
+    good_scene(&s);
+    s.camera.eye = v3i(8000, 0, 5);   /* x: cot(5) * 48/64 * 8000 = 68580 */
+    s.camera.target = v3i(8000, 0, 0);
+    s.camera.fov_deg = Q16_INT(10);
+    CHECK_EQ(fx_scene_camera_range(&s), FX_RANGE_ZOOM);
+    good_scene(&s);
+    /* the unit triangle spans [0, 1]: translate 8191 reaches 8192 exactly */
+    objs[0].translate = v3i(FX_WORLD_MAX - 2, 0, 0);
+    CHECK_EQ(fx_scene_object_range(&s, 0), FX_RANGE_OK);
+    objs[0].translate = v3i(FX_WORLD_MAX, 0, 0);
+    CHECK_EQ(fx_scene_object_range(&s, 0), FX_RANGE_WORLD);
+    good_scene(&s);
+    s.camera.fov_deg = Q16_INT(1);
+    objs[0].translate = v3i(0, 500, 0);
+    CHECK_EQ(fx_scene_object_range(&s, 0), FX_RANGE_CLIP);
+    objs[0].translate = v3i(0, 50, 0);
+    CHECK_EQ(fx_scene_object_range(&s, 0), FX_RANGE_OK);
 }

@@ -16,6 +16,10 @@
  * |X| <= 2.5 * 2048 * 2^8 < 2^21 sub-pixel units, so edge coefficients are
  * < 2^22 and edge functions and doubled areas < 2^44 (int64). */
 #define FX_GUARD 4
+/* That budget as code: |X| < 2^21, so edge coefficients (differences) are
+ * < 2^22 and their products < 2^44, far inside int64. */
+_Static_assert(((int64_t)(FX_GUARD + 1) * FX_SCENE_MAX_SIZE / 2 << FX_SUBPIXEL_BITS) < ((int64_t)1 << 21),
+               "guard band screen coordinates must stay below 2^21 sub-pixel units");
 
 typedef struct fx_plan {
     int width, height;
