@@ -954,6 +954,9 @@ typedef struct totals {
     long fail_by[F_COUNT];
     long hz_count[HZ_COUNT];
     long pixels_compared, phong_over1, thin_pixels;
+    /* cases ill conditioned by exactly one hazard: what that hazard costs */
+    long hz1_cases[HZ_COUNT], hz1_pixels[HZ_COUNT], hz1_over1[HZ_COUNT];
+    int hz1_max[HZ_COUNT];
     int thin_max;
     int worst_err, worst_err_shading;
     uint64_t worst_seed;
@@ -1258,6 +1261,17 @@ static int run_case(uint64_t seed, const run_opts_t *ro, totals_t *tt)
         free(tshade);
         ref_frame_free(&rf);
         ref_scene_free(&rs);
+        if (!well && (g.hazards & (g.hazards - 1)) == 0) {
+            int hz = 0;
+            while (!((g.hazards >> hz) & 1u))
+                hz++;
+            tt->hz1_cases[hz]++;
+            tt->hz1_pixels[hz] += (long)(same[0] + same[1] + same[2]);
+            tt->hz1_over1[hz] += (long)(over1[0] + over1[1] + over1[2]);
+            for (int sh = 0; sh < 3; sh++)
+                if (maxe[sh] > tt->hz1_max[hz])
+                    tt->hz1_max[hz] = maxe[sh];
+        }
         if (well) {
             tt->thin_pixels += (long)thin_px;
             if (thin_max > tt->thin_max)
@@ -1447,6 +1461,13 @@ int main(int argc, char **argv)
            (unsigned long long)tt.worst_seed, tt.phong_over1, 100 * tt.worst_cov, (unsigned long long)tt.worst_cov_seed);
     printf("stress: well conditioned: %ld same-coverage pixels of triangles thinner than %.0f px "
            "(not bounded), worst error there %d LSB\n", tt.thin_pixels, THIN_PX, tt.thin_max);
+    printf("stress: ill conditioned by one hazard (same-coverage pixels, thin triangles apart):");
+    for (int i = 0; i < HZ_COUNT; i++)
+        if (tt.hz1_cases[i])
+            printf(" %s: %ld cases, %.3f %% over 1 LSB, max %d LSB;", hz_names[i], tt.hz1_cases[i],
+                   tt.hz1_pixels[i] ? 100.0 * (double)tt.hz1_over1[i] / (double)tt.hz1_pixels[i] : 0.0,
+                   tt.hz1_max[i]);
+    printf("\n");
     if (tt.failed) {
         printf("stress: failures by check:");
         for (int i = 0; i < F_COUNT; i++)
