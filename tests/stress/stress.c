@@ -968,6 +968,7 @@ typedef struct run_opts {
     const char *out_dir;
     const char *work_dir;
     int verbose;
+    int keep;               /* keep every case's files, failed or not */
 } run_opts_t;
 
 static int copy_file(const char *from, const char *to)
@@ -1284,7 +1285,7 @@ static int run_case(uint64_t seed, const run_opts_t *ro, totals_t *tt)
                     tt->worst_err_shading = sh;
                     tt->worst_seed = seed;
                 }
-            double cov = covered ? (double)covdiff / (double)covered : 0;
+            double cov = covered >= 100 ? (double)covdiff / (double)covered : 0;
             if (cov > tt->worst_cov) {
                 tt->worst_cov = cov;
                 tt->worst_cov_seed = seed;
@@ -1320,6 +1321,8 @@ done:
         keep_case(ro, &g, seed);
     } else {
         tt->passed++;
+        if (ro->keep)
+            keep_case(ro, &g, seed);
     }
     return failed;
 }
@@ -1334,6 +1337,7 @@ static const char usage_text[] =
     "  --seed S       run seed (default 1); case i has seed splitmix64(S + i)\n"
     "  --case SEED    run the one case with this case seed (hex, as printed)\n"
     "  --out DIR      where failing cases are kept (default build/stress-fail)\n"
+    "  --keep         keep passing cases there too\n"
     "  --progress     draw the progress bar even when stderr is not a terminal\n"
     "  --no-progress  never draw it\n"
     "  --verbose      one line per case\n"
@@ -1354,7 +1358,7 @@ int main(int argc, char **argv)
 {
     long ncases = 1000;
     uint64_t run_seed = 1, one_case = 0;
-    int have_case = 0, bar = isatty(2), verbose = 0;
+    int have_case = 0, bar = isatty(2), verbose = 0, keep = 0;
     const char *out_dir = "build/stress-fail";
 
     for (int i = 1; i < argc; i++) {
@@ -1370,6 +1374,8 @@ int main(int argc, char **argv)
             bar = 0;
         } else if (!strcmp(a, "--verbose")) {
             verbose = 1;
+        } else if (!strcmp(a, "--keep")) {
+            keep = 1;
         } else if (v && !strcmp(a, "--cases")) {
             ncases = strtol(v, &end, 10);
             if (*end || ncases < 1) {
@@ -1415,7 +1421,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "fixel-stress: cannot create a work directory: %s\n", strerror(errno));
         return 2;
     }
-    run_opts_t ro = { out_dir, wd, verbose };
+    run_opts_t ro = { out_dir, wd, verbose, keep };
 #ifdef HAVE_SANITIZER_CALLBACK
     __sanitizer_set_death_callback(on_death);
 #endif
@@ -1456,7 +1462,7 @@ int main(int argc, char **argv)
     for (int i = 0; i < HZ_COUNT; i++)
         printf(" %s %ld%s", hz_names[i], tt.hz_count[i], i + 1 < HZ_COUNT ? "," : "\n");
     printf("stress: well conditioned: %ld same-coverage pixels, worst error %d LSB (%s, case %016llx), "
-           "phong pixels over 1 LSB %ld, worst coverage difference %.3f %% (case %016llx)\n",
+           "phong pixels over 1 LSB %ld, worst coverage difference %.3f %% (of >= 100 covered pixels; case %016llx)\n",
            tt.pixels_compared, tt.worst_err, shade[tt.worst_err_shading],
            (unsigned long long)tt.worst_seed, tt.phong_over1, 100 * tt.worst_cov, (unsigned long long)tt.worst_cov_seed);
     printf("stress: well conditioned: %ld same-coverage pixels of triangles thinner than %.0f px "
