@@ -11,6 +11,18 @@
  *   (a plain >> on a negative value is implementation-defined in C).
  *   Nothing here uses floating point; error bounds in the comments are
  *   checked against double in tests/test_fixed.c over the whole input range.
+ *
+ * RANGES these formats give a scene (README "Ranges"; enforced by
+ * fx_scene_validate and the parser, fixel/scene.h, src/scene.c):
+ *   Q16.16 values |x| < 32768, step 2^-16. World coordinates (eye, target,
+ *   light positions, every transformed vertex) |x| <= 8192, so any two world
+ *   points are < 28378 < 2^15 apart (view coordinates, light vectors and
+ *   distances fit Q16.16). Projection cot(fov/2) max(1, H/W) < 32767; the
+ *   view-projection's translation and every object's clip coordinates
+ *   below 32000. Depth q = near / w down to 2^-16: far <= 65536 near; two
+ *   surfaces at depth w are ordered when more than w^2 / (near 2^16) apart.
+ *   Vertices snap to 2^-FX_SUBPIXEL_BITS pixel; images up to 2048 x 2048;
+ *   attenuation coefficients 0..32767, kept as mantissa and exponent.
  */
 #ifndef FIXEL_FIXED_H
 #define FIXEL_FIXED_H
