@@ -25,7 +25,8 @@
  *   - every pixel with triangle ID k lies inside the screen-space bounding
  *     box of triangle k (clipped to the near plane, computed here in double
  *     from the scene values) widened by TOL = 1 px + the projection of 16
- *     Q16.16 LSB of world error at the triangle's nearest depth;
+ *     Q16.16 LSB of world error and of 2 LSB of clip-space error at the
+ *     triangle's nearest depth;
  *   - accuracy against fixel-ref, on well-conditioned cases only (below):
  *     over pixels both renderers give to the same triangle, flat and
  *     Gouraud within 1 LSB per channel, Phong within 1 LSB on >= 99.5 % of
@@ -755,7 +756,11 @@ static bbox_t tri_bbox(const camera_d_t *c, const double wp[3][3], double *tol)
     }
     /* 16 LSB of world error seen at the nearest depth */
     double px_per_world = (c->fy * c->H / 2 > c->fx * c->W / 2 ? c->fy * c->H / 2 : c->fx * c->W / 2);
-    *tol = 1.0 + 16.0 / 65536.0 * px_per_world / (wmin > 0 ? wmin : c->znear);
+    /* plus 2 LSB of clip-space x, y (Q16.16) seen at that depth: where the
+     * near plane cuts a triangle, w = near, and a near of a few LSB turns
+     * that rounding into pixels ((W / 2) 2^-16 / near) */
+    double wm = wmin > 0 ? wmin : c->znear;
+    *tol = 1.0 + 16.0 / 65536.0 * px_per_world / wm + 2.0 / 65536.0 * (c->W > c->H ? c->W : c->H) / 2 / wm;
     return b;
 }
 
