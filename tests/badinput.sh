@@ -4,11 +4,13 @@
 # with status 1, and leave no output file (nor its temporary) behind, for
 # PNG and PPM, with and without --ids (ID builds).
 #
-#   sh tests/badinput.sh [FIXEL_SIM [FIXEL_SIM_IDS]]   (run from the top directory)
+#   sh tests/badinput.sh [FIXEL_SIM [FIXEL_SIM_IDS [png]]]   (run from the top directory)
 #
+# With "png" only PNG outputs are tried (the slower ASan build in make test).
 # The last line is "N passed, N failed"; the exit status is 1 on any failure.
 SIM=${1:-build/fixel-sim}
 SIM_IDS=${2:-}
+ONLY=${3:-}
 MANIFEST=tests/bad/MANIFEST
 pass=0
 fail=0
@@ -48,7 +50,7 @@ while IFS="$tab" read -r file want; do
     case $file in '#'*|'') continue ;; esac
     n=$((n + 1))
     one "$file" "$SIM" out.png
-    one "$file" "$SIM" out.ppm
+    [ "$ONLY" = png ] || one "$file" "$SIM" out.ppm
     [ -n "$SIM_IDS" ] && one "$file" "$SIM_IDS" out.png --ids "$T/o.ids"
 done < "$MANIFEST"
 # An interrupted run leaves nothing behind: the temporary output is a FIFO,
@@ -63,7 +65,7 @@ interrupted() {
     _pid=$!
     sleep 1
     kill -TERM "$_pid" 2>/dev/null
-    wait "$_pid"
+    { wait "$_pid"; } 2>/dev/null
     _st=$?
     _left=$(ls -A "$T")
     if [ "$_st" -ne 143 ]; then

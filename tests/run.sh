@@ -103,7 +103,7 @@ if [ -x build/asan/fixel-tests ]; then
     stage asan env FIXEL_TEST_DIR=tests ASAN_OPTIONS=detect_leaks=1 \
         UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 build/asan/fixel-tests
     [ -f tests/cli.sh ] && stage asan-cli sh tests/cli.sh build/asan/fixel-sim
-    stage asan-badinput sh tests/badinput.sh build/asan/fixel-sim
+    stage asan-badinput sh tests/badinput.sh build/asan/fixel-sim "" png
 fi
 check asan-port-build $MAKE $JOBS B=build/asan SAN=1 build/asan/fixel-port-tests
 [ -x build/asan/fixel-port-tests ] &&

@@ -408,6 +408,22 @@ static void gen_scene(uint64_t seed, gscene_t *s)
         s->znear = q(dist * runi(&r, 0.01, 0.3));
         s->zfar = q(dist * runi(&r, 3, 50) + S * 4);
     }
+    if ((s->hazards & HZ_CAMLIMIT) && rchance(&r, 0.25)) {
+        /* exactly on the limits: the eye at the edge of the world, far =
+         * 65536 near (near 32767 LSB: the largest near whose 65536 times
+         * still fits Q16.16) */
+        int axis = rint_(&r, 0, 2);
+        s->eye[0] = q(runi(&r, -1, 1));
+        s->eye[1] = q(runi(&r, -1, 1));
+        s->eye[2] = q(runi(&r, -1, 1));
+        s->eye[axis] = rchance(&r, 0.5) ? Q16_INT(8192) : -Q16_INT(8192);
+        s->fov = q(runi(&r, 40, 100));
+        s->znear = 32767;
+        s->zfar = 32767 * 65536;
+        int32_t dv[3] = { s->target[0] - s->eye[0], s->target[1] - s->eye[1],
+                          s->target[2] - s->eye[2] };
+        pick_up(&r, dv, s->up);
+    }
     if (s->znear < 1)
         s->znear = 1;
     if (s->zfar <= s->znear)
