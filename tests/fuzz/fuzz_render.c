@@ -50,7 +50,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     fx_depth_t *depth = malloc(px * sizeof *depth);
     void *work = malloc(ws);
     rows_t rows = { 0, scene.height };
-    fx_target_t t = { line, depth, band, fmt, flush, &rows };
+    fx_target_t t = { .line_buf = line, .depth_buf = depth, .band_lines = band, .format = fmt,
+                      .flush = flush, .flush_ctx = &rows };
     fx_render_opts_t opts;
     fx_render_opts_default(&opts);
     if (line && depth && work) {

@@ -10,7 +10,9 @@
  * case seed (the i-th case of run seed S has seed splitmix64(S + i)), is
  * written as a scene file and its OBJ meshes, read back by both fixel's
  * loader (sim/load.c) and fixel-ref's, and rendered by fixel with band
- * heights 1, a random B and the image height, in RGB888 and RGB565, twice.
+ * heights 1, a random B (with two line buffers) and the image height, in
+ * RGB888 and RGB565, twice, with the span or the general Phong evaluator
+ * and with or without PCF (from the seed).
  *
  * CHECKS (a failure prints the case seed, the failed check and the
  * directory OUT/SEED with the scene that reproduces it):
@@ -922,15 +924,19 @@ static int flush(void *ctx, int y0, int lines, const uint8_t *px)
     return 0;
 }
 
+/* The render options of the case (every render of a case uses the same). */
+static fx_render_opts_t case_opts;
+
 /* Returns fx_render's result; *guards_ok, rows complete and order checked. */
-static int render_fx(const fx_scene_t *sc, int band, fx_format_t fmt, uint8_t *rgb, uint32_t *ids,
-                     char *why, size_t whylen)
+static int render_fx(const fx_scene_t *sc, int band, fx_format_t fmt, int two_buffers, uint8_t *rgb,
+                     uint32_t *ids, char *why, size_t whylen)
 {
     int w = sc->width, h = sc->height;
     size_t px = (size_t)w * (size_t)band;
     size_t ws = fx_render_work_size(sc);
-    guarded_t gl, gd, gi, gw;
+    guarded_t gl, gl2, gd, gi, gw;
     uint8_t *line = g_alloc(&gl, px * (size_t)fx_format_bpp(fmt));
+    uint8_t *line2 = g_alloc(&gl2, px * (size_t)fx_format_bpp(fmt));
     fx_depth_t *depth = g_alloc(&gd, px * sizeof(fx_depth_t));
     uint32_t *idb = g_alloc(&gi, px * sizeof(uint32_t));
     void *work = g_alloc(&gw, ws);
@@ -941,20 +947,22 @@ static int render_fx(const fx_scene_t *sc, int band, fx_format_t fmt, uint8_t *r
     if (ws == 0) {
         snprintf(why, whylen, "fx_render_work_size is 0 for a loaded scene");
         rc = -EINVAL;
-    } else if (line && depth && idb && work) {
-        fx_render_opts_t opts;
-        fx_render_opts_default(&opts);
-        fx_target_t t = { line, depth, band, fmt, flush, &o, idb };
+    } else if (line && line2 && depth && idb && work) {
+        fx_render_opts_t opts = case_opts;
+        fx_target_t t = { .line_buf = line, .depth_buf = depth, .band_lines = band, .format = fmt,
+                          .flush = flush, .flush_ctx = &o, .id_buf = idb,
+                          .line_buf2 = two_buffers ? line2 : NULL };
         rc = fx_render(sc, &opts, work, ws, &t);
         if (rc == 0 && (o.bad_order || o.next_y != h))
             snprintf(why, whylen, "flush: rows out of order or missing (band %d)", band);
-        if (!g_intact(&gl) || !g_intact(&gd) || !g_intact(&gi) || !g_intact(&gw))
+        if (!g_intact(&gl) || !g_intact(&gl2) || !g_intact(&gd) || !g_intact(&gi) || !g_intact(&gw))
             snprintf(why, whylen, "write outside a buffer (band %d, %s)", band,
                      fmt == FX_FORMAT_RGB565 ? "rgb565" : "rgb888");
     } else {
         snprintf(why, whylen, "out of memory");
     }
     free(gl.raw);
+    free(gl2.raw);
     free(gd.raw);
     free(gi.raw);
     free(gw.raw);
@@ -1134,13 +1142,18 @@ static int run_case(uint64_t seed, const run_opts_t *ro, totals_t *tt)
             exit(2);
         }
     }
+    /* the options: the span or the general Phong evaluator, PCF or not */
+    fx_render_opts_default(&case_opts);
+    case_opts.shade_span = (int)((seed >> 40) & 1u);
+    case_opts.shadow_pcf = (int)((seed >> 41) & 1u);
     /* 0: band 1, 1: band B, 2: band h, 3: band h again, 4: RGB565 band B' */
     bands[4] = h > 2 ? 1 + (int)((seed >> 20) % (uint64_t)h) : h;
     int rcs[5];
     bbox_t *bb = NULL;
     for (int i = 0; i < 5; i++) {
-        rcs[i] = render_fx(&sc, bands[i], i == 4 ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888, rgb[i],
-                           ids[i], why, sizeof why);
+        /* render 1 (band B) alternates two line buffers */
+        rcs[i] = render_fx(&sc, bands[i], i == 4 ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888, i == 1,
+                           rgb[i], ids[i], why, sizeof why);
         if (why[0])
             case_fail(tt, &failed, F_BUFFER, seed, "%s", why);
     }
