@@ -267,7 +267,7 @@ int fx_geometry_run(fx_frame_t *f, const fx_scene_t *scene, const fx_plan_t *pla
     for (int oi = 0; oi < scene->nobjects; oi++) {
         fx_shade_mat_t *m = &f->mats[scene->objects[oi].material];
         if (fx_plan_shading(plan, &scene->objects[oi]) == FX_SHADE_PHONG && !m->pow_ready &&
-            fx_shade_span_ok(&plan->shade, m))
+            fx_shade_span_covers(&plan->shade, m))
             fx_shade_material_span_init(m);
     }
 

@@ -5,7 +5,7 @@
 
 const uint8_t fx_quad_node[FX_QUAD_NODES][3] = {
     {6, 0, 0}, {0, 6, 0}, {0, 0, 6}, {3, 3, 0}, {0, 3, 3}, {3, 0, 3},
-    {2, 2, 2}, {3, 2, 1}, {1, 3, 2}, {2, 1, 3},
+    {2, 2, 2}, {3, 2, 1}, {1, 3, 2}, {2, 1, 3}, {3, 1, 2}, {2, 3, 1}, {1, 2, 3},
 };
 
 int fx_quad_frame_ok(const fx_quad_frame_t *g)
@@ -20,28 +20,38 @@ int fx_quad_frame_ok(const fx_quad_frame_t *g)
 
 void fx_quad_persp(const fx_vert_t *const v[3], const uint8_t b[3], int na, int32_t *out)
 {
-    uint32_t qs = 0, rq;
+    uint32_t qw[3], qs = 0, rq, qmax = 0;
     int64_t d[6] = {0, 0, 0, 0, 0, 0};
-    int c;
+    int c, up;
 
-#if FX_PERSPECTIVE
-#define QW(i) (v[i]->q >> 5) /* q <= 2^30: 6 * 2^25 < 2^28 */
-#else
-#define QW(i) (1u << 25) /* affine: the rasterizer's weights are the screen's */
-#endif
+    /* the weights q_i scaled so that the largest is in [2^26, 2^27)
+     * (relative weights kept; a q below 2^-27 of the largest weighs nothing),
+     * so that sum b_i q_i < 2^30 */
     for (int i = 0; i < 3; i++)
-        qs += b[i] * QW(i);
+        qmax = v[i]->q > qmax ? v[i]->q : qmax;
+    up = fx_clz32(qmax | 1u) - 5; /* bit length 27 */
+    for (int i = 0; i < 3; i++) {
+        qw[i] = up >= 0 ? v[i]->q << up : v[i]->q >> -up;
+        if (!FX_PERSPECTIVE)
+            qw[i] = 1u << 26; /* affine: the rasterizer's weights are the screen's */
+        qs += b[i] * qw[i];
+    }
+    if (qs == 0) { /* no weight at all: not a projected triangle */
+        for (int j = 0; j < na; j++)
+            out[j] = v[0]->attr[j];
+        return;
+    }
     /* w_i = b_i q_i / qs in Q30: 1 / qs = rq 2^(c - 63) */
     c = fx_clz32(qs);
     rq = fx_recip_norm(qs << c);
     for (int i = 1; i < 3; i++) {
-        int64_t w = (int64_t)(((uint64_t)(b[i] * QW(i)) * rq) >> (33 - c)); /* Q30, <= 2^30 */
+        int64_t w = (int64_t)(((uint64_t)(b[i] * qw[i]) * rq) >> (33 - c)); /* Q30, <= 2^30 */
         for (int j = 0; j < na; j++)
             d[j] += w * ((int64_t)v[i]->attr[j] - v[0]->attr[j]); /* < 2^30 2^32 */
     }
+    /* a convex combination of int32 values: fits int32 */
     for (int j = 0; j < na; j++)
-        out[j] = v[0]->attr[j] + (int32_t)fx_asr64(d[j], 30);
-#undef QW
+        out[j] = (int32_t)((int64_t)v[0]->attr[j] + fx_asr64(d[j], 30));
 }
 
 int64_t fx_quad_at36(const int64_t f[FX_QUAD_FIT], int k)
@@ -55,20 +65,35 @@ int64_t fx_quad_at36(const int64_t f[FX_QUAD_FIT], int k)
  *   Q = s0 + a1 u + a2 v + b11 u^2 + b12 u v + b22 v^2 in u = l1, v = l2 with
  *   a1 = 4 m01 - 3 s0 - s1, a2 = 4 m02 - 3 s0 - s2,
  *   b11 = 2 s0 + 2 s1 - 4 m01, b22 = 2 s0 + 2 s2 - 4 m02, b12 = 4 (s0 - m01 + m12 - m02),
- * and u = u0 + ux X + uy Y (likewise v). |a|, |b| < 2^28, the barycentric
- * terms Q28 (<= 2^28) and their Q16 copies (<= 2^16): each product below
- * 2^61, each sum below 2^63.
+ * and u = u0 + ux X + uy Y (likewise v). |f| < 2^24: |a| < 2^27, |b| < 2^29;
+ * the barycentric terms Q28 (<= 2^28) and their 16-bit copies: each
+ * second-order product below 2^61 and each first-order one below 2^55, and
+ * with |f| 2^sc < 2^56 the results fit.
  */
 void fx_quad_coeffs(const int64_t f[FX_QUAD_FIT], const fx_quad_frame_t *g, int sc, int64_t c[6])
 {
     const int64_t a1 = 4 * f[3] - 3 * f[0] - f[1], a2 = 4 * f[5] - 3 * f[0] - f[2];
     const int64_t b11 = 2 * f[0] + 2 * f[1] - 4 * f[3], b22 = 2 * f[0] + 2 * f[2] - 4 * f[5];
     const int64_t b12 = 4 * (f[0] - f[3] + f[4] - f[5]);
-    const int64_t uxs = fx_asr64(g->ux, 12), uys = fx_asr64(g->uy, 12), vxs = fx_asr64(g->vx, 12);
-    const int64_t vys = fx_asr64(g->vy, 12), u0s = fx_asr64(g->u0, 12), v0s = fx_asr64(g->v0, 12);
+    /* copies of the barycentric terms with at most 16 significant bits,
+     * Q(28 - r) for the largest of them: the second-order parts' precision
+     * follows the triangle's own scale (relative 2^-16) */
+    uint64_t mx = 0;
+    int r;
+    const int64_t *gt[6] = {&g->ux, &g->uy, &g->vx, &g->vy, &g->u0, &g->v0};
+    for (int k = 0; k < 6; k++)
+        mx |= *gt[k] < 0 ? (uint64_t)-*gt[k] : (uint64_t)*gt[k];
+    r = 64 - fx_clz64(mx | 1u) - 16; /* bit length - 16, <= 13 (each <= 2^28) */
+    if (r < 0)
+        r = 0;
+    const int64_t uxs = fx_asr64(g->ux, (unsigned)r), uys = fx_asr64(g->uy, (unsigned)r),
+                  vxs = fx_asr64(g->vx, (unsigned)r);
+    const int64_t vys = fx_asr64(g->vy, (unsigned)r), u0s = fx_asr64(g->u0, (unsigned)r),
+                  v0s = fx_asr64(g->v0, (unsigned)r);
+    const int q2 = 56 - 2 * r; /* the second-order parts' format */
     int64_t t1[3], t2[6];
 
-    /* first-order parts (Q28) and second-order parts (Q32) */
+    /* first-order parts (Q28) and second-order parts (Q(56 - 2r)) */
     t1[0] = a1 * g->u0 + a2 * g->v0;
     t1[1] = a1 * g->ux + a2 * g->vx;
     t1[2] = a1 * g->uy + a2 * g->vy;
@@ -79,7 +104,7 @@ void fx_quad_coeffs(const int64_t f[FX_QUAD_FIT], const fx_quad_frame_t *g, int 
     t2[4] = 2 * b11 * uxs * uys + b12 * (uxs * vys + uys * vxs) + 2 * b22 * vxs * vys;
     t2[5] = b11 * uys * uys + b12 * uys * vys + b22 * vys * vys;
     for (int k = 0; k < 6; k++) {
-        int64_t v = sc >= 32 ? t2[k] * ((int64_t)1 << (sc - 32)) : fx_asr64(t2[k], (unsigned)(32 - sc));
+        int64_t v = sc >= q2 ? t2[k] * ((int64_t)1 << (sc - q2)) : fx_asr64(t2[k], (unsigned)(q2 - sc));
         if (k < 3)
             v += sc >= 28 ? t1[k] * ((int64_t)1 << (sc - 28)) : fx_asr64(t1[k], (unsigned)(28 - sc));
         c[k] = v;

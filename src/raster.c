@@ -25,8 +25,8 @@
 #endif
 
 /* Lights whose samples the Phong span evaluator interpolates over whole
- * triangles (more take runs along spans): each costs 7 planes of 32 bytes
- * on the stack. */
+ * triangles (more take runs along spans): each costs 7 quadratics of 48
+ * bytes in the set-up and 7 x 24 bytes of stepping state on the stack. */
 #define FX_SPAN_TRI_LIGHTS 2
 
 #if defined(__GNUC__)
@@ -390,14 +390,32 @@ static int col_fits(const int64_t col[][3], int k, int64_t tol)
     return 1;
 }
 
-/* st->col_inside from the node colours (255 c in Q16): every one within
- * [1, 254] LSB, so that the quadratic, within a fraction of an LSB of them,
- * needs no clamp. */
-static int col_inside(const int64_t *f, int n)
+/* st->col_inside from the fit nodes' colours (255 c in Q16, one channel):
+ * the quadratic through six values stays within their range widened by a
+ * third of it on either side (the six-node triangle's Lebesgue constant is
+ * 5/3), so when that is within [0.5, 254.5] LSB the channel needs no clamp. */
+static int col_inside(const int64_t f[FX_QUAD_FIT])
 {
-    for (int i = 0; i < n; i++)
-        if (f[i] < 65536 || f[i] > 254 * 65536)
-            return 0;
+    int64_t lo = f[0], hi = f[0];
+    for (int i = 1; i < FX_QUAD_FIT; i++) {
+        lo = f[i] < lo ? f[i] : lo;
+        hi = f[i] > hi ? f[i] : hi;
+    }
+    return lo - (hi - lo) / 3 >= 32768 && hi + (hi - lo) / 3 <= 254 * 65536 + 32768;
+}
+
+/* The colours' second differences: each edge's middle within lim of the
+ * mean of its ends, on every channel. A colour that bends more across the
+ * triangle than that is not smooth at this scale, whatever the checks say. */
+static int col_gentle(const int64_t col[][3], int64_t lim)
+{
+    static const uint8_t ends[3][2] = {{0, 1}, {1, 2}, {0, 2}}; /* nodes 3, 4, 5 */
+    for (int e = 0; e < 3; e++)
+        for (int c = 0; c < 3; c++) {
+            int64_t d = 2 * col[3 + e][c] - col[ends[e][0]][c] - col[ends[e][1]][c];
+            if (d > 2 * lim || d < -2 * lim)
+                return 0;
+        }
     return 1;
 }
 
@@ -432,10 +450,9 @@ static void gouraud_tri_setup(setup_t *st, const fx_vert_t *const c[3], const in
             return;
     st->col_inside = 1;
     for (int ch = 0; ch < 3; ch++) {
-        for (int k = 0; k < FX_QUAD_NODES; k++)
-            st->col_inside &= col_inside(&col[k][ch], 1);
         for (int i = 0; i < FX_QUAD_FIT; i++)
             f[i] = col[i][ch];
+        st->col_inside &= col_inside(f);
         fx_quad_coeffs(f, &st->qf, 24, st->lc[ch]);
     }
     st->tri_col = 1;
@@ -528,7 +545,7 @@ static fx_vec3_t span_pos_at(const setup_t *st, const span_persp_t *sp, const in
 /* The pixel's unit normal in Q1.15 from attributes 3..5 (one group: one
  * shift, shn = 61 - sh - k, see normal_shift): one or two Newton steps of
  * 1/sqrt(|n|^2) from 1 (st->fast; the set-up bounds |n|^2 so that the
- * length ends within 2^-11 of 1). */
+ * length ends within 2^-11 of 1, phong_fast_steps). */
 static FX_ALWAYS_INLINE unsigned normal_shift(const setup_t *st, int k)
 {
     return (unsigned)(61 - st->sh[3] - k);
@@ -736,23 +753,15 @@ static FX_ALWAYS_INLINE void span_phong_runs(const setup_t *st, uint8_t *px, fx_
                 } else {
                     fx_shade_sample(fr, span_pos_at(st, &sp, a, p, r, 0), s0);
                 }
-                for (;;) {
-                    len = FX_SHADE_SPAN_RUN;
-                    while (len > 0 && i0 + len > n - 1)
-                        len >>= 1;
-                    while (len > 0) {
-                        fx_shade_sample(fr, span_pos_at(st, &sp, a, p, r, i0 + len - i), s1);
-                        if (len == 1 || fx_shade_samples_close(fr, st->mat, s0, s1, FX_SHADE_CLOSE_RUN))
-                            break;
-                        len >>= 1;
-                        if (i0 + len < i)
-                            break;
-                    }
-                    if (i0 + len >= i)
+                /* i0 is i or i - 1, so every length >= 1 holds pixel i */
+                len = FX_SHADE_SPAN_RUN;
+                while (len > 0 && i0 + len > n - 1)
+                    len >>= 1;
+                while (len > 0) {
+                    fx_shade_sample(fr, span_pos_at(st, &sp, a, p, r, i0 + len - i), s1);
+                    if (len == 1 || fx_shade_samples_close(fr, st->mat, s0, s1, FX_SHADE_CLOSE_RUN))
                         break;
-                    /* the shared start is too far from pixel i: start afresh at i */
-                    i0 = i;
-                    fx_shade_sample(fr, span_pos_at(st, &sp, a, p, r, 0), s0);
+                    len >>= 1;
                 }
                 seg_end = i0 + len;
                 while ((1 << lg) < len)
@@ -813,7 +822,71 @@ static int phong_fast_steps(const fx_vert_t *const v[3])
 #define COL_TOL (65536 / 4)
 #define COL_MAX (255 * 65536 - COL_TOL)
 #define COL_SM_MIN (1 << 11) /* s.m >= 1/16 at every node, for every light */
-#define COL_SPEC_MAX (1 << 7) /* specular power <= 1/256 at every node: no highlight */
+#define COL_BEND (8 * 65536)  /* 8 LSB: see col_gentle */
+
+/* |a - b| of two Q1.15 vectors in Q1.15 (|d_i| <= 2^16 + 4: each square
+ * below 2^32.1, so the sum is taken in 64 bits). */
+static uint32_t dist15(const int32_t *a, const int32_t *b)
+{
+    uint64_t s = 0;
+    for (int i = 0; i < 3; i++) {
+        int64_t d = (int64_t)a[i] - b[i];
+        s += (uint64_t)(d * d);
+    }
+    return fx_isqrt64(s);
+}
+
+/*
+ * No highlight inside the triangle that its nodes could miss. A highlight
+ * is narrow when its lobe, ~1/sqrt(A) radians wide, is narrower than the
+ * angle m - h turns across the triangle (the spreads of the normal and of
+ * the half vector): then every interior point must be provably outside it. The unit normal anywhere inside lies
+ * within the corners' spread of every corner (the spherical triangle's
+ * diameter is its longest side), the half vector within the nodes' spread
+ * of every node; so |m - h| >= |m_k - h_k| - spread_m - spread_h at each
+ * corner k, and where that is at least d_A, with (1 - d_A^2 / 2)^A <= 2^-9
+ * (d_A^2 = 2 (1 - 2^(-9/A)) < 12.5 / A), the specular term stays below
+ * 1/512 of its full value (0.5 LSB) everywhere.
+ */
+static int col_no_highlight(const setup_t *st, const int32_t nrm[][3], const int32_t smp[][SAMPLE_TRI])
+{
+    const fx_shade_frame_t *fr = &st->plan->shade;
+    uint32_t spread_m = 0;
+
+    for (int i = 0; i < 3; i++)
+        for (int j = i + 1; j < 3; j++) {
+            uint32_t d = dist15(nrm[i], nrm[j]);
+            spread_m = d > spread_m ? d : spread_m;
+        }
+    for (int li = 0; li < fr->nlights; li++) {
+        const fx_rgb_t *ks = &st->mat->specular[li];
+        const int o = FX_SHADE_SAMPLE_N * li + 3; /* the half vector */
+        uint32_t spread_h = 0, dmin = UINT32_MAX, need;
+        if (!(ks->r | ks->g | ks->b))
+            continue;
+        for (int i = 0; i < FX_QUAD_NODES; i++)
+            for (int j = i + 1; j < FX_QUAD_NODES; j++) {
+                uint32_t d = dist15(smp[i] + o, smp[j] + o);
+                spread_h = d > spread_h ? d : spread_h;
+            }
+        /* a wide lobe: sqrt(A) (spread_m + spread_h) / 2^15 <= 1 (A as 2^16 A,
+         * spreads Q1.15, each <= 2^16 + 4) */
+        {
+            uint64_t sp = (uint64_t)spread_m + spread_h;
+            if (sp * sp * (uint32_t)st->mat->shininess <= ((uint64_t)1 << 46))
+                continue;
+        }
+        for (int k = 0; k < 3; k++) {
+            uint32_t d = dist15(nrm[k], smp[k] + o);
+            dmin = d < dmin ? d : dmin;
+        }
+        /* d_A in Q1.15: sqrt(12.5 / A) 2^15 = sqrt(12.5 2^46 / (2^16 A)) */
+        need = fx_isqrt64((uint64_t)(((uint64_t)25 << 45) / (uint32_t)st->mat->shininess));
+        if ((int64_t)dmin - spread_m - spread_h < (int64_t)need)
+            return 0;
+    }
+    return 1;
+}
 
 /*
  * Set-up of the span evaluator for a whole triangle (at most
@@ -822,14 +895,13 @@ static int phong_fast_steps(const fx_vert_t *const v[3])
  * colour of the evaluator with the normal renormalised. Then, the first
  * that holds:
  *   - tri_col: the colour itself is a quadratic of the pixel position
- *     within COL_TOL of the evaluator at the four check nodes (the cubic
- *     error terms that vanish at the fit nodes show there), no node near a
- *     terminator (s.m >= COL_SM_MIN for each light: the colour is smooth)
- *     and no highlight (specular power <= COL_SPEC_MAX: a highlight inside
- *     the triangle varies faster than four check points can vouch for);
+ *     within COL_TOL of the evaluator at the seven check nodes (the cubic
+ *     error terms that vanish at the fit nodes show there), gently bent
+ *     (col_gentle), no node near a terminator (s.m >= COL_SM_MIN for each
+ *     light) and no highlight the nodes could miss (col_no_highlight);
  *   - tri_lit: each sample value is a quadratic, within
- *     fx_shade_samples_close's triangle bound at the centroid (the error
- *     of interpolating those smooth vectors is of third order);
+ *     fx_shade_samples_close's triangle bound at the seven check nodes (the
+ *     error of interpolating those smooth vectors is of third order);
  *   - neither: runs along each span (span_phong_runs).
  * Slivers (a barycentric changing by more than 1 per pixel) take runs.
  */
@@ -837,71 +909,66 @@ static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
 {
     const fx_shade_frame_t *fr = &st->plan->shade;
     const int nl = fr->nlights, ns = FX_SHADE_SAMPLE_N * nl;
-    int32_t smp[FX_QUAD_NODES][FX_SHADE_SAMPLE_N * FX_SPAN_TRI_LIGHTS];
-    int64_t col[FX_QUAD_NODES][3];
-    int64_t f[FX_QUAD_FIT];
-    int ok, nodes = FX_QUAD_CENTRE + 1;
+    int32_t smp[FX_QUAD_NODES][SAMPLE_TRI], nrm[FX_QUAD_NODES][3];
+    int64_t col[FX_QUAD_NODES][3], f[FX_QUAD_FIT];
+    int ok = 1;
     int32_t ndl_min = INT32_MAX;
-    uint32_t spec_max = 0;
 
     st->tri_lit = st->tri_col = 0;
-    if (nl > FX_SPAN_TRI_LIGHTS || !quad_frame_setup(st, v, ia))
+    if (nl < 1 || nl > FX_SPAN_TRI_LIGHTS || !quad_frame_setup(st, v, ia))
         return;
-
     for (int k = 0; k < FX_QUAD_NODES; k++) {
-        int32_t pn[6], m[3];
-        int64_t s64[FX_SHADE_SAMPLE_N * FX_SPAN_TRI_LIGHTS];
+        int32_t pn[6];
+        int64_t s64[SAMPLE_TRI];
         uint32_t acc[3];
-        if (k == nodes)
-            break;
         fx_quad_persp(v, fx_quad_node[k], 6, pn);
         fx_shade_sample(fr, fx_vec3(pn[0], pn[1], pn[2]), smp[k]);
-        (void)fx_shade_unit15(pn + 3, m);
+        (void)fx_shade_unit15(pn + 3, nrm[k]);
         for (int q = 0; q < ns; q++)
             s64[q] = (int64_t)smp[k][q] * ((int64_t)1 << SF);
-        fx_shade_span_sum(st->mat, nl, m, s64, acc, &spec_max);
+        fx_shade_span_sum(st->mat, nl, nrm[k], s64, acc);
         for (int c = 0; c < 3; c++)
             col[k][c] = (int64_t)acc[c] * 255; /* < 2^29 */
         for (int li = 0; li < nl; li++) {
             /* s.m at the node (Q1.15), for the colour fit's terminator test */
             const int32_t *sl = smp[k] + FX_SHADE_SAMPLE_N * li;
-            int32_t sm = fx_asr32(m[0] * sl[0] + m[1] * sl[1] + m[2] * sl[2], 15);
+            int32_t sm = fx_asr32(nrm[k][0] * sl[0] + nrm[k][1] * sl[1] + nrm[k][2] * sl[2], 15);
             if (sl[6] && sm < ndl_min)
                 ndl_min = sm;
         }
-        /* the colour fit's first check: take the other three only if it holds */
-        if (k == FX_QUAD_CENTRE && col_fits(col, k, COL_TOL))
-            nodes = FX_QUAD_NODES;
+        if (k >= FX_QUAD_CENTRE && ok)
+            ok = col_fits(col, k, COL_TOL);
     }
-    /* no terminator inside: where s.m crosses 0 the colour has a kink (and
-     * the specular term a step) that no check point need see */
-    ok = nodes == FX_QUAD_NODES && ndl_min >= COL_SM_MIN && spec_max <= COL_SPEC_MAX;
+    /* the colour as quadratics: the checks hold, no node near a terminator
+     * (where s.m crosses 0 the colour has a kink and the specular term a
+     * step), no channel bent more than COL_BEND, none near saturation, and
+     * no highlight the nodes might miss (col_no_highlight) */
+    ok = ok && ndl_min >= COL_SM_MIN && col_gentle(col, COL_BEND) && col_no_highlight(st, nrm, smp);
     for (int k = 0; k < FX_QUAD_NODES && ok; k++)
         for (int c = 0; c < 3; c++)
             ok = ok && col[k][c] <= COL_MAX;
-    for (int k = FX_QUAD_CENTRE + 1; k < FX_QUAD_NODES && ok; k++)
-        ok = col_fits(col, k, COL_TOL);
     if (ok) {
         /* 255 c in Q16 (< 2^24) -> units of 2^-24: the channel is val / 2^40 */
         st->col_inside = 1;
         for (int c = 0; c < 3; c++) {
-            for (int k = 0; k < FX_QUAD_NODES; k++)
-                st->col_inside &= col_inside(&col[k][c], 1);
             for (int i = 0; i < FX_QUAD_FIT; i++)
                 f[i] = col[i][c];
+            st->col_inside &= col_inside(f);
             fx_quad_coeffs(f, &st->qf, 24, st->lc[c]);
         }
         st->tri_col = 1;
         return;
     }
-    {
-        int32_t qc[FX_SHADE_SAMPLE_N * FX_SPAN_TRI_LIGHTS];
+    /* the samples as quadratics: within the samples' triangle bound at
+     * every check node */
+    for (int k = FX_QUAD_CENTRE; k < FX_QUAD_NODES; k++) {
+        int32_t qc[SAMPLE_TRI];
         for (int q = 0; q < ns; q++) {
             for (int i = 0; i < FX_QUAD_FIT; i++)
                 f[i] = smp[i][q];
-            qc[q] = (int32_t)(fx_quad_at36(f, FX_QUAD_CENTRE) / 36); /* |s| <= 2^15 + 2 */
+            qc[q] = (int32_t)(fx_quad_at36(f, k) / 36); /* |s| <= 2^15 + 2 */
         }
-        if (!fx_shade_samples_close(fr, st->mat, qc, smp[FX_QUAD_CENTRE], FX_SHADE_CLOSE_TRI))
+        if (!fx_shade_samples_close(fr, st->mat, qc, smp[k], FX_SHADE_CLOSE_TRI))
             return;
     }
     for (int q = 0; q < ns; q++) {

@@ -677,7 +677,7 @@ static int span_light_ok(const fx_shade_light_t *L)
 
 static void span_frame_init(fx_shade_frame_t *frame)
 {
-    frame->span_lights = FX_SHADE_SPAN != 0;
+    frame->span_lights = FX_SHADE_SPAN != 0 && frame->nlights > 0;
     for (int i = 0; i < frame->nlights; i++)
         if (!span_light_ok(&frame->lights[i]))
             frame->span_lights = 0;
@@ -691,8 +691,10 @@ static void span_frame_init(fx_shade_frame_t *frame)
  * 1e-3. Runs: two unit vectors theta apart interpolated linearly leave
  * the true direction by ~theta (theta / 8 + rho / 4), rho the relative
  * change of the distance, ~3 theta^2 / 8: theta^2 <= 4.4e-3 / sqrt(A)
- * (Q2.30: 4.77e6 / sqrt(A)). Triangles: the deviation at the centre,
- * at most 4/9 of the largest: |d|^2 <= 2.78e-6 / A (Q2.30: 2984 / A). */
+ * (Q2.30: 4.77e6 / sqrt(A)). Triangles: the quadratic's deviation at each
+ * of its seven check points within 2e-3 (0.5 LSB there; between them the
+ * third-order error is not bounded by this): d <= 3.33e-3 / sqrt(A),
+ * |d|^2 <= 1.11e-5 / A (Q2.30: 11930 / A). */
 void fx_shade_material_span_init(fx_shade_mat_t *mat)
 {
     const int bits = FX_POW_TABLE_BITS;
@@ -704,7 +706,7 @@ void fx_shade_material_span_init(fx_shade_mat_t *mat)
     mat->pow_umax20 = umax20;
     mat->pow_m = (uint32_t)(((uint64_t)1 << (bits + 20)) / umax20);
     mat->h_close30[FX_SHADE_CLOSE_RUN] = (uint32_t)(((uint64_t)4770000u * (uint32_t)ra) >> 16);
-    mat->h_close30[FX_SHADE_CLOSE_TRI] = (uint32_t)(((uint64_t)2984u * (uint32_t)ia) >> 16);
+    mat->h_close30[FX_SHADE_CLOSE_TRI] = (uint32_t)(((uint64_t)11930u * (uint32_t)ia) >> 16);
     for (int i = 0; i <= (1 << bits); i++) {
         /* u_i in UQ0.32: i umax20 2^(12 - bits); 2^32 (u = 1) saturates */
         uint64_t u = ((uint64_t)i * umax20) << (12 - bits);
@@ -753,11 +755,12 @@ void fx_shade_material_init(fx_shade_mat_t *mat, const fx_shade_frame_t *frame,
 
 /* a / |a| in Q1.15 for int32 components of any scale, for the span
  * evaluator's samples (which need ~2^-14, not shade_unit's 2^-29 direction):
- * b = floor(a / 2^s) with |b_i| < 2^15 (s < 0: exact left shift), q = |b|^2 <
+ * b = round(a / 2^s) with |b_i| < 2^15 (s < 0: exact left shift), q = |b|^2 <
  * 3 * 2^30 normalised to qn = q 4^j in [2^30, 2^32), u_i = b_i 2^j / sqrt(qn)
- * = b_i r16 / 2^(16 - j) (|b_i r16| < 2^15 2^16). Each component within
- * 2 units of Q1.15 (the floor: 2^-14 relative; rsqrt16: 2^-14.9). len (may be
- * NULL) as shade_unit's: |a| = sqrt(qn) 2^e. Returns 0 for the zero vector. */
+ * = b_i r16 / 2^(16 - j) rounded (|b_i r16| < 2^15 2^16). Each component
+ * within 1.5 units of Q1.15 (rounding: 2^-15 relative; rsqrt16: 2^-14.9). len
+ * (may be NULL) as shade_unit's: |a| = sqrt(qn) 2^e. Returns 0 for the zero
+ * vector. */
 static int unit15_fast(const int32_t a[3], int32_t u[3], shade_len_t *len)
 {
     uint32_t mx = abs_u32(a[0]) | abs_u32(a[1]) | abs_u32(a[2]), q = 0, qn, r16;
@@ -770,14 +773,17 @@ static int unit15_fast(const int32_t a[3], int32_t u[3], shade_len_t *len)
     }
     sh = 17 - SPAN_CLZ(mx); /* bit length - 15 */
     for (int i = 0; i < 3; i++) {
-        b[i] = sh > 0 ? fx_asr32(a[i], (unsigned)sh) : a[i] * ((int32_t)1 << -sh);
+        int32_t t = sh > 0 ? fx_asr32(a[i], (unsigned)sh) : a[i] * ((int32_t)1 << -sh);
+        if (sh > 0 && t < (1 << 15) - 1 && ((uint32_t)a[i] >> (sh - 1) & 1u))
+            t++; /* rounded, kept below 2^15 so that b r16 < 2^31 */
+        b[i] = t;
         q += (uint32_t)(b[i] * b[i]);
     }
     j = q < (1u << 30);
     qn = q << (2 * j);
     r16 = rsqrt16(qn);
-    for (int i = 0; i < 3; i++)
-        u[i] = fx_asr32(b[i] * (int32_t)r16, (unsigned)(16 - j));
+    for (int i = 0; i < 3; i++) /* |b r16| <= (2^15 - 1) 2^16, + half: rounded */
+        u[i] = fx_asr32(b[i] * (int32_t)r16 + (1 << (15 - j)), (unsigned)(16 - j));
     if (len) {
         len->qn = qn;
         len->r16 = r16;
@@ -786,9 +792,38 @@ static int unit15_fast(const int32_t a[3], int32_t u[3], shade_len_t *len)
     return 1;
 }
 
+/* A Q2.30 unit vector rounded to Q1.15. */
+static void unit15(const shade_v3_t *u, int32_t *out)
+{
+    for (int i = 0; i < 3; i++)
+        out[i] = q30_to_q15(u->c[i]);
+}
+
 int fx_shade_unit15(const int32_t a[3], int32_t u[3])
 {
     return unit15_fast(a, u, NULL);
+}
+
+/* (s + v) / 2 in Q2.29 from s and v in Q2.30 (shade_unit, refine_unit),
+ * for the half vector near a grazing mirror angle; e: eye - p (any scale). */
+static void span_half30(const fx_shade_light_t *L, fx_vec3_t p, const int32_t e[3], shade_v3_t *w)
+{
+    shade_v3_t ev, v30, s30;
+    for (int i = 0; i < 3; i++)
+        ev.c[i] = e[i];
+    (void)shade_unit(&ev, &v30, NULL);
+    refine_unit(&v30);
+    if (L->type == FX_LIGHT_DIRECTIONAL) {
+        for (int i = 0; i < 3; i++)
+            s30.c[i] = L->dir30[i];
+    } else {
+        shade_v3_t a;
+        (void)shade_sub(L->pos, p, &a);
+        (void)shade_unit(&a, &s30, NULL);
+        refine_unit(&s30);
+    }
+    for (int i = 0; i < 3; i++)
+        w->c[i] = asr(s30.c[i], 1) + asr(v30.c[i], 1);
 }
 
 void fx_shade_sample(const fx_shade_frame_t *frame, fx_vec3_t p, int32_t *sample)
@@ -828,12 +863,35 @@ void fx_shade_sample(const fx_shade_frame_t *frame, fx_vec3_t p, int32_t *sample
             }
         }
         sample[6] = (int32_t)att;
-        if (!have_v)
-            continue; /* no view direction: h = 0 */
-        /* h = norm(s + v) */
+        /* h = norm(s + v), normalised and refined in Q2.30: near a grazing
+         * mirror angle s + v is short and a length error turns h (see
+         * shade_sum). No view direction, or v = -s: h = -s, which makes
+         * u = |m - h|^2 / 2 > 1 wherever s.m > 0, i.e. no specular term. */
         for (int i = 0; i < 3; i++)
             w[i] = sample[i] + v[i];
-        (void)unit15_fast(w, sample + 3, NULL);
+        if (have_v) {
+            shade_v3_t w30, h30;
+            uint32_t ww = 0;
+            for (int i = 0; i < 3; i++) {
+                int32_t t = fx_asr32(w[i], 1); /* |w| <= 2^16 + 4 */
+                ww += (uint32_t)(t * t);
+            }
+            if (ww < (1u << 26)) {
+                /* |s + v| < 1/2: the Q1.15 roundings of s and v would turn h
+                 * by up to 2^-15 / |s + v|; take both in Q2.30, refined */
+                span_half30(L, p, e.c, &w30);
+            } else {
+                for (int i = 0; i < 3; i++)
+                    w30.c[i] = w[i] * (1 << 14); /* Q2.29 */
+            }
+            if (shade_unit(&w30, &h30, NULL)) {
+                refine_unit(&h30);
+                unit15(&h30, sample + 3);
+                continue;
+            }
+        }
+        for (int i = 0; i < 3; i++)
+            sample[3 + i] = -sample[i];
     }
 }
 
@@ -852,12 +910,12 @@ static uint32_t dist2_15(const int32_t *a, const int32_t *b)
 }
 
 /* The bounds on the unit vectors to a light (Q2.30 squared distance: the
- * diffuse term moves by the direction's error, kept below 1e-3; runs
- * theta^2 <= 2.7e-3, triangles |d|^2 <= 1e-6, as for the half vectors
+ * diffuse term moves by the direction's error; runs theta^2 <= 2.7e-3,
+ * triangles |d|^2 <= 4e-6 at each check point, as for the half vectors
  * above) and on the attenuation (Q0.15: a run's ends within 1/128 of each
- * other, a triangle's centre within 1e-3). */
-static const uint32_t span_l_close30[2] = {2900000u, 1074u};
-static const int32_t span_att_close[2] = {256, 33};
+ * other, a triangle's check points within 2e-3). */
+static const uint32_t span_l_close30[2] = {2900000u, 4295u};
+static const int32_t span_att_close[2] = {256, 66};
 
 int fx_shade_samples_close(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat,
                            const int32_t *a, const int32_t *b, int how)

@@ -77,6 +77,38 @@ FX_TEST(span_two_lights)
     CHECK(nd * 10 < 200 * 150);
 }
 
+/* The per-triangle paths at every band height (two lights: quadratics
+ * over triangles where the checks allow). */
+FX_TEST(span_two_lights_every_band)
+{
+    static const int bands[] = {1, 7, 150};
+    size_t nd;
+    if (!FX_ENABLE_PHONG)
+        return;
+    for (size_t i = 0; i < sizeof bands / sizeof bands[0]; i++) {
+        CHECK(span_vs_general("data/span/two.scene", -1, bands[i], &nd) <= 1);
+        CHECK(nd * 10 < 200 * 150);
+    }
+}
+
+/* The hard cases: a highlight of shininess 1024 between the nodes of a
+ * two-triangle plane (lost_highlight) and on the peer sphere (sphere1024),
+ * colours near saturation whose quadratic overshoots (black_pixels), a
+ * floor triangle close to a point light whose colour no quadratic fits
+ * (fit4lsb), a grazing mirror angle (graze1), no light at all (nolight). */
+FX_TEST(span_hard_cases)
+{
+    static const char *const scenes[] = {
+        "data/span/lost_highlight.scene", "data/span/sphere1024.scene", "data/span/black_pixels.scene",
+        "data/span/fit4lsb.scene",        "data/span/graze1.scene",     "data/span/nolight.scene",
+    };
+    size_t nd;
+    if (!FX_ENABLE_PHONG)
+        return;
+    for (size_t i = 0; i < sizeof scenes / sizeof scenes[0]; i++)
+        CHECK(span_vs_general(scenes[i], -1, 16, &nd) <= 1);
+}
+
 FX_TEST(span_three_lights_every_band)
 {
     static const int bands[] = {1, 7, 16, 150};

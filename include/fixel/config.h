@@ -66,13 +66,15 @@
 #define FX_ENABLE_PHONG 1
 #endif
 
-/* Per-pixel Phong along spans (the span evaluator, fixel/shade.h): 1 = the
- * light and half vectors are evaluated at sample points of each span,
- * chosen adaptively so that linear interpolation between them stays below
- * 0.03 LSB, and only the normal is renormalised per pixel; 0 = the general
- * evaluator at every pixel (fx_shade_point, ~20x the instructions). Scenes
- * it does not cover (spot lights, the Phong reflection-vector model,
- * attenuation that can exceed 1) take the general evaluator either way. */
+/* Per-pixel Phong by the span evaluator (fixel/shade.h): 1 = the light and
+ * half vectors are evaluated at sample points (a triangle's quadratic
+ * nodes, or runs along a span) and interpolated where the checks find that
+ * within 0.5 LSB of the colour, the colour itself a quadratic where it is
+ * smooth; per pixel only the normal is renormalised. 0 = the general
+ * evaluator at every pixel (fx_shade_point, ~3x the instructions on the
+ * peer sphere). Scenes it does not cover (spot lights, the Phong
+ * reflection-vector model, attenuation that can exceed 1, no light) take the
+ * general evaluator either way. */
 #ifndef FX_SHADE_SPAN
 #define FX_SHADE_SPAN 1
 #endif
@@ -99,8 +101,8 @@
 
 /* Specular power table of the span evaluator: 2^FX_POW_TABLE_BITS + 1
  * entries of 16 bits per material (514 bytes at 8), interpolated linearly in
- * t = A (1 - h.m): error <= 2^-(2 bits + 3) of full intensity (0.12 LSB at
- * 8 bits, 0.03 at 9). 6..10. */
+ * t = A (1 - h.m), steps of t <= 16 / 2^bits: error <= 2^(5 - 2 bits) of full
+ * intensity (0.12 LSB at 8 bits, 0.03 at 9). 6..10. */
 #ifndef FX_POW_TABLE_BITS
 #define FX_POW_TABLE_BITS 8
 #endif

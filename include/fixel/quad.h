@@ -9,10 +9,11 @@
  *
  * CONVENTIONS
  *   Nodes (fx_quad_node): screen barycentrics in sixths. 0..2 the corners,
- *   3..5 the edges' middles (01, 12, 02), 6 the centroid, 7..9 points of
- *   three distinct weights. The fit takes nodes 0..5; 6..9 check it (cubic
- *   error terms that vanish at the six fit nodes show at 7..9, the bubble
- *   term at 6).
+ *   3..5 the edges' middles (01, 12, 02), 6 the centroid, 7..12 the six
+ *   points of weights 3, 2, 1 in every order. The fit takes nodes 0..5;
+ *   6..12 check it (of the cubic error terms that vanish at the six fit
+ *   nodes, the bubble shows at 6, the three l_i l_j (l_i - l_j) at 7..12,
+ *   with both signs whatever the corners' order).
  *   Pixels: X, Y integer offsets from the reference pixel (the one holding
  *   corner 0); the barycentrics l1 = u, l2 = v are u = u0 + ux X + uy Y
  *   (likewise v) in Q28 (fx_quad_frame_t, set up by the rasterizer).
@@ -24,7 +25,7 @@
 #include <stdint.h>
 #include "fixel/geometry.h"
 
-enum { FX_QUAD_FIT = 6, FX_QUAD_CENTRE = 6, FX_QUAD_NODES = 10 };
+enum { FX_QUAD_FIT = 6, FX_QUAD_CENTRE = 6, FX_QUAD_NODES = 13 };
 extern const uint8_t fx_quad_node[FX_QUAD_NODES][3];
 
 typedef struct fx_quad_frame {
@@ -46,7 +47,9 @@ void fx_quad_persp(const fx_vert_t *const v[3], const uint8_t b[3], int na, int3
  * values f at the fit nodes: Q = sum s_i l_i (2 l_i - 1) + 4 sum m_ij l_i l_j. */
 int64_t fx_quad_at36(const int64_t f[FX_QUAD_FIT], int k);
 
-/* c0..c5 of the quadratic through f (|f| < 2^25), units value 2^-sc (sc <= 40). */
+/* c0..c5 of the quadratic through f, units value 2^-sc, for |f| < 2^24 and
+ * |f| 2^sc < 2^56 (colours: 255 c in Q16 with sc = 24; samples: Q1.15 with
+ * sc = 40). */
 void fx_quad_coeffs(const int64_t f[FX_QUAD_FIT], const fx_quad_frame_t *g, int sc, int64_t c[6]);
 
 /* The value and its forward differences along a row at pixel (X, Y)

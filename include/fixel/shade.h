@@ -101,8 +101,9 @@ void fx_shade_point_parts(const fx_shade_frame_t *frame, const fx_shade_mat_t *m
  * interpolated normal is renormalised and fx_shade_span_pixel sums the
  * terms, with the specular power from the material's table.
  * Covers: Blinn specular (or none), point and directional lights,
- * attenuation <= 1 (kc >= 1); fx_shade_span_ok says whether a material can
- * take it in this frame, else fx_shade_point is the evaluator.
+ * attenuation <= 1 (kc >= 1), at least one light; fx_shade_span_covers says
+ * whether a material can take it in this frame, fx_shade_span_ok whether it
+ * is set up for it; else fx_shade_point is the evaluator.
  *
  * A sample is FX_SHADE_SAMPLE_N int32 per light: the unit vector to the light
  * (Q1.15) x3, the unit half vector (Q1.15) x3, the attenuation (Q0.15,
@@ -110,9 +111,15 @@ void fx_shade_point_parts(const fx_shade_frame_t *frame, const fx_shade_mat_t *m
  */
 #define FX_SHADE_SAMPLE_N 7
 
-static inline int fx_shade_span_ok(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat)
+static inline int fx_shade_span_covers(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat)
 {
     return frame->span_lights && (frame->specular_model == FX_SPECULAR_BLINN || !mat->has_specular);
+}
+
+/* ... and the material's table is ready (fx_shade_material_span_init). */
+static inline int fx_shade_span_ok(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat)
+{
+    return fx_shade_span_covers(frame, mat) && mat->pow_ready;
 }
 
 /* The span evaluator's part of a material (its power table, ~260 pow
@@ -129,9 +136,10 @@ void fx_shade_sample(const fx_shade_frame_t *frame, fx_vec3_t p, int32_t *sample
 
 /* Whether samples may be interpolated, with two readings of (a, b):
  *   FX_SHADE_CLOSE_RUN  the samples at both ends of a run of pixels;
- *   FX_SHADE_CLOSE_TRI  a triangle's corners' mean at its centre, and the
+ *   FX_SHADE_CLOSE_TRI  a triangle's quadratic at a check point, and the
  *                       sample there.
- * Either bound keeps the interpolated terms within 2e-3 (0.5 LSB). */
+ * Either bound keeps the interpolated terms within 2e-3 (0.5 LSB) where it
+ * is checked. */
 enum { FX_SHADE_CLOSE_RUN = 0, FX_SHADE_CLOSE_TRI = 1 };
 int fx_shade_samples_close(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat,
                            const int32_t *a, const int32_t *b, int how);
@@ -141,15 +149,14 @@ int fx_shade_samples_close(const fx_shade_frame_t *frame, const fx_shade_mat_t *
 int fx_shade_unit15(const int32_t a[3], int32_t u[3]);
 
 /* The unclamped sum (Q16 channels, < 2^21) at a pixel with unit normal m
- * (Q1.15, length within 2^-12 of 1) and its interpolated sample (values
+ * (Q1.15, length within 2^-11 of 1) and its interpolated sample (values
  * with FX_SHADE_SAMPLE_FRAC more fraction bits) of nl = frame->nlights
- * lights (a parameter, so that a caller can make it a constant).
- * spec_max (may be NULL): raised to the largest attenuated specular power. */
+ * lights (a parameter, so that a caller can make it a constant). */
 #if defined(__GNUC__)
 __attribute__((always_inline))
 #endif
 static inline void fx_shade_span_sum(const fx_shade_mat_t *mat, int nl, const int32_t m[3],
-                                     const int64_t *sample, uint32_t acc[3], uint32_t *spec_max)
+                                     const int64_t *sample, uint32_t acc[3])
 {
     acc[0] = (uint32_t)mat->ambient.r;
     acc[1] = (uint32_t)mat->ambient.g;
@@ -160,7 +167,8 @@ static inline void fx_shade_span_sum(const fx_shade_mat_t *mat, int nl, const in
         const int f = FX_SHADE_SAMPLE_FRAC;
         int32_t ndl = fx_asr32(m[0] * (int32_t)fx_asr64(sample[0], f) + m[1] * (int32_t)fx_asr64(sample[1], f) +
                                    m[2] * (int32_t)fx_asr64(sample[2], f), 15);
-        uint32_t att = (uint32_t)fx_asr64(sample[6], f), sd;
+        int64_t att64 = fx_asr64(sample[6], f); /* interpolated: clamp to [0, 2^15] */
+        uint32_t att = att64 < 0 ? 0u : att64 > 32768 ? 32768u : (uint32_t)att64, sd;
 
         if (ndl <= 0)
             continue;
@@ -194,8 +202,6 @@ static inline void fx_shade_span_sum(const fx_shade_mat_t *mat, int nl, const in
             t1 = mat->pow_tab[i + 1];
             ss = (uint32_t)(t0 + fx_asr32((t1 - t0) * (int32_t)(x & 255u), 8)); /* Q15 */
             ss = (att * ss) >> 15;
-            if (spec_max && ss > *spec_max)
-                *spec_max = ss; /* the largest attenuated power, Q0.15 */
             acc[0] += ((uint32_t)ks->r * ss) >> 15;
             acc[1] += ((uint32_t)ks->g * ss) >> 15;
             acc[2] += ((uint32_t)ks->b * ss) >> 15;
@@ -212,7 +218,7 @@ static inline fx_rgb_t fx_shade_span_pixel(const fx_shade_mat_t *mat, int nl, co
 {
     uint32_t acc[3];
     fx_rgb_t out;
-    fx_shade_span_sum(mat, nl, m, sample, acc, (uint32_t *)0);
+    fx_shade_span_sum(mat, nl, m, sample, acc);
     /* ambient <= 2^16 plus <= 8 lights of two terms <= 2^16 + 2^5 each */
     out.r = acc[0] > (uint32_t)Q16_ONE ? Q16_ONE : (q16_16_t)acc[0];
     out.g = acc[1] > (uint32_t)Q16_ONE ? Q16_ONE : (q16_16_t)acc[1];
