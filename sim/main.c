@@ -6,6 +6,9 @@
  *             [--format rgb888|rgb565] [--ids OUT.ids] [--stats] [--pcf]
  *             [--shadow-size N] [--no-shadows] [--quiet]
  *   fixel-sim SCENE --stats [--band B] [--format F]     (buffer sizes only)
+ *   fixel-sim SCENE --plan [-o OUT.png]        what the frame runs and skips
+ *   fixel-sim SCENE -o OUT.png --frames N [--spin OBJ] [--step DEG] [--orbit DEG]
+ *             [--full-redraw]                 an animation, one PNG per frame
  *   fixel-sim SCENE -o OUT.png --panel NAME [--rotate R] [--bus-stats] [--hz N]
  *
  * The flush callback plays the panel: it decodes each band's bytes (RGB888
@@ -27,6 +30,26 @@
  * --bus-stats prints the bytes that crossed the bus and the frame time at
  * --hz.
  *
+ * --plan prints fx_plan_explain's lines (what runs, what is skipped and
+ * why); with -o it renders too and adds the band decisions of the frame:
+ * "band: B bands, E empty, Z without depth test".
+ *
+ * --frames N renders N frames of an animation: frame k (0-based) turns
+ * object OBJ (--spin, an index in scene order) by k * DEG degrees about its
+ * y axis (--step, default 10) after its own rotation, and/or moves the
+ * camera eye by k * DEG degrees (--orbit) about the vertical axis through
+ * the camera target; --frames alone orbits by 10 degrees per frame. Frames
+ * go to OUT with -NNNN (frame number, 4 digits) before its extension
+ * (anim.png: anim-0000.png, ...), each through a temporary file and a
+ * rename. The renderer keeps a frame state (fixel/framestate.h) between
+ * frames and neither draws nor flushes the bands that did not change; the
+ * simulated panel keeps their rows from the frame before. --full-redraw
+ * draws every band of every frame instead (the reference the skipping is
+ * measured and tested against). Per frame one line:
+ * "fixel-sim: frame K: wrote PATH (T bands: D drawn, U unchanged, Z without
+ * depth test; F bytes flushed, S skipped)", and a total at the end.
+ * --no-depth-skip takes the depth test in every band.
+ *
  * Exit status: 0 written; 1 the scene could not be read or parsed, the
  * render or the write failed; 2 usage error (unknown option, missing or
  * bad value, --band outside 1..height, --ids in a build without IDs). On
@@ -44,7 +67,10 @@
 #include <unistd.h>
 
 #include "../tools/ref/ref_ids.h"
+#include "fixel/explain.h"
+#include "fixel/framestate.h"
 #include "fixel/parse.h"
+#include "fixel/plan.h"
 #include "fixel/render.h"
 #include "fixel/scene.h"
 #include "load.h"
@@ -93,6 +119,18 @@ static const char usage_text[] =
     "  --shadow-size N     shadow buffers of N x N texels (8..512) instead of\n"
     "                      the scene's `shadows buffer N`\n"
     "  --no-shadows        render as with `shadows none`\n"
+    "  --plan              print what the frame runs and skips, and why; without\n"
+    "                      -o nothing is rendered, with -o also the band decisions\n"
+    "  --frames N          render N frames of an animation to OUT-0000.png, ...\n"
+    "                      (1..100000), skipping the bands that did not change\n"
+    "  --spin OBJ          animation: turn object OBJ (index, scene order) about\n"
+    "                      its y axis by --step degrees per frame\n"
+    "  --step DEG          degrees per frame for --spin (integer, default 10)\n"
+    "  --orbit DEG         animation: move the camera eye DEG degrees per frame\n"
+    "                      about the vertical axis through its target (integer);\n"
+    "                      --frames alone orbits by 10\n"
+    "  --full-redraw       with --frames: draw and flush every band of every frame\n"
+    "  --no-depth-skip     take the depth test in every band\n"
     "  -q, --quiet         do not print the summary line\n"
     "  -h, --help          show this text\n"
     "\n"
@@ -146,6 +184,17 @@ static int parse_hz(const char *s, uint32_t *out)
     if (v < 1 || v > 1000000000u)
         return -1;
     *out = v;
+    return 0;
+}
+
+/* parse_int with an optional leading '-'. */
+static int parse_signed(const char *s, int *out)
+{
+    int neg = *s == '-';
+    if (parse_int(s + neg, out))
+        return -1;
+    if (neg)
+        *out = -*out;
     return 0;
 }
 
@@ -302,6 +351,44 @@ static void guard_outputs(const char *const paths[3])
     signal(SIGHUP, remove_tmps);
 }
 
+/* fx_explain_fn: one line of the plan to stdout. */
+static void print_line(void *ctx, const char *line)
+{
+    (void)ctx;
+    printf("%s\n", line);
+}
+
+/* The animation's frame k: object spin's y angle + k * step, the eye
+ * turned by k * orbit degrees about the vertical axis through the target. */
+static void animate(fx_scene_t *s, fx_object_t *objs, const fx_object_t *base, fx_vec3_t eye0,
+                    int k, int spin, int step, int orbit)
+{
+    if (spin >= 0) {
+        objs[spin] = base[spin];
+        objs[spin].rotate_deg.y = base[spin].rotate_deg.y + (q16_16_t)((k * step) % 360) * 65536;
+    }
+    if (orbit) {
+        q2_30_t sn, cs;
+        fx_vec3_t t = s->camera.target;
+        int64_t x = (int64_t)eye0.x - t.x, z = (int64_t)eye0.z - t.z;
+        fx_sincos_deg((q16_16_t)((k * orbit) % 360) * 65536, &sn, &cs);
+        s->camera.eye.x = (q16_16_t)(t.x + fx_rshift_round64(x * cs + z * sn, 30));
+        s->camera.eye.z = (q16_16_t)(t.z + fx_rshift_round64(z * cs - x * sn, 30));
+    }
+}
+
+/* OUT with "-NNNN" (frame k) before its extension; malloc'd. */
+static char *frame_path(const char *out, int k)
+{
+    size_t n = strlen(out);
+    const char *dot = strrchr(out, '.'), *slash = strrchr(out, '/');
+    size_t stem = dot && (!slash || dot > slash) && dot != out ? (size_t)(dot - out) : n;
+    char *p = malloc(n + 16);
+    if (p)
+        snprintf(p, n + 16, "%.*s-%04d%s", (int)stem, out, k, out + stem);
+    return p;
+}
+
 /* The value of option argv[*i]: after '=' in "--opt=value", else the next
  * argument. NULL when missing. */
 static const char *option_value(int argc, char **argv, int *i, const char *eq)
@@ -380,6 +467,8 @@ int main(int argc, char **argv)
     int rotate = 0, bus_stats = 0, rotate_given = 0, hz_given = 0, format_given = 0;
     uint32_t hz = DEFAULT_HZ;
     int shadow_size = 0, no_shadows = 0;
+    int plan = 0, frames = 0, spin = -1, step = 10, step_given = 0, orbit = 0, orbit_given = 0;
+    int full_redraw = 0, no_depth_skip = 0;
     fx_format_t format = FX_FORMAT_RGB888;
     int only_positional = 0;
 
@@ -410,7 +499,11 @@ int main(int argc, char **argv)
         int is_pcf = !strcmp(name, "--pcf");
         int is_bus = !strcmp(name, "--bus-stats");
         int is_noshadow = !strcmp(name, "--no-shadows");
-        if ((is_help || is_quiet || is_stats || is_pcf || is_bus || is_noshadow) && eq)
+        int is_plan = !strcmp(name, "--plan");
+        int is_full = !strcmp(name, "--full-redraw");
+        int is_nodskip = !strcmp(name, "--no-depth-skip");
+        if ((is_help || is_quiet || is_stats || is_pcf || is_bus || is_noshadow || is_plan || is_full ||
+             is_nodskip) && eq)
             return usage_error("option '%s' takes no value", name);
         if (is_help) {
             fputs(usage_text, stdout);
@@ -434,6 +527,37 @@ int main(int argc, char **argv)
         }
         if (is_noshadow) {
             no_shadows = 1;
+            continue;
+        }
+        if (is_plan || is_full || is_nodskip) {
+            plan |= is_plan;
+            full_redraw |= is_full;
+            no_depth_skip |= is_nodskip;
+            continue;
+        }
+        if (!strcmp(name, "--frames") || !strcmp(name, "--spin") || !strcmp(name, "--step") ||
+            !strcmp(name, "--orbit")) {
+            const char *nv = option_value(argc, argv, &i, eq);
+            int val;
+            if (!nv)
+                return usage_error("option '%s' needs a value", name);
+            if (parse_signed(nv, &val))
+                return usage_error("%s: bad number '%s'", name, nv);
+            if (!strcmp(name, "--frames")) {
+                if (val < 1 || val > 100000)
+                    return usage_error("--frames must be 1..100000, not %d", val);
+                frames = val;
+            } else if (!strcmp(name, "--spin")) {
+                if (val < 0)
+                    return usage_error("--spin: object index must be >= 0, not %d", val);
+                spin = val;
+            } else if (!strcmp(name, "--step")) {
+                step = val;
+                step_given = 1;
+            } else {
+                orbit = val;
+                orbit_given = 1;
+            }
             continue;
         }
         if ((!strcmp(name, "--ids") || !strcmp(name, "--shadow-mask")) && !FX_TRACK_IDS)
@@ -506,8 +630,14 @@ int main(int argc, char **argv)
     }
     if (!scene_path)
         return usage_error("no scene file given");
-    if (!out_path && (ids_path || mask_path || !stats))
+    if (!out_path && (ids_path || mask_path || frames || (!stats && !plan)))
         return usage_error("no output file given (-o OUT.png)");
+    if (!frames && (spin >= 0 || step_given || orbit_given || full_redraw))
+        return usage_error("--spin, --step, --orbit and --full-redraw need --frames N");
+    if (frames && (ids_path || mask_path))
+        return usage_error("--ids and --shadow-mask write one frame: not with --frames");
+    if (frames && spin < 0 && !orbit_given)
+        orbit = 10;
     if (out_path && ids_path && !strcmp(out_path, ids_path))
         return usage_error("--ids and -o name the same file ('%s')", out_path);
     if (mask_path && ((out_path && !strcmp(out_path, mask_path)) || (ids_path && !strcmp(ids_path, mask_path))))
@@ -518,6 +648,8 @@ int main(int argc, char **argv)
     if (panel_name && (ids_path || mask_path || stats || format_given))
         return usage_error("--panel does not go with --ids, --shadow-mask, --stats or --format "
                            "(panels take RGB565)");
+    if (panel_name && (plan || frames || no_depth_skip))
+        return usage_error("--panel does not go with --plan, --frames or --no-depth-skip");
 
     const char *const outputs[3] = { out_path, ids_path, mask_path };
     guard_outputs(outputs);
@@ -579,6 +711,30 @@ int main(int argc, char **argv)
             return fflush(stdout) == 0 ? EXIT_OK : EXIT_ERROR;
         }
     }
+    if (plan) {
+        fx_plan_t pl;
+        fx_render_opts_t po;
+        fx_render_opts_default(&po);
+        if (shading >= 0)
+            po.shading_override = shading;
+        int prc = fx_plan_init(&pl, &scene, &po);
+        if (prc < 0) {
+            fprintf(stderr, "fixel-sim: %s: no plan: %s (%d)\n", scene_path, strerror(-prc), prc);
+            sim_scene_free(&mem);
+            return EXIT_ERROR;
+        }
+        fx_plan_explain(&pl, &scene, print_line, NULL);
+        if (!out_path) {
+            sim_scene_free(&mem);
+            return fflush(stdout) == 0 ? EXIT_OK : EXIT_ERROR;
+        }
+    }
+    if (spin >= scene.nobjects) {
+        fprintf(stderr, "fixel-sim: --spin %d: the scene has %d objects\nTry 'fixel-sim --help'.\n",
+                spin, scene.nobjects);
+        sim_scene_free(&mem);
+        return EXIT_USAGE;
+    }
     uint8_t *line_buf = malloc(line_bytes);
     fx_depth_t *depth_buf = malloc(depth_bytes);
     void *work = malloc(work_size);
@@ -602,13 +758,38 @@ int main(int argc, char **argv)
         status = EXIT_ERROR;
     }
 
-    if (status == EXIT_OK) {
+    /* The animation works on a copy of the objects; the frame state is the
+     * renderer's memory of the previous frame. */
+    fx_object_t *objs = NULL;
+    const fx_object_t *base_objs = scene.objects;
+    fx_vec3_t eye0 = scene.camera.eye;
+    fx_framestate_t *fstate = NULL;
+    if (status == EXIT_OK && frames) {
+        size_t fs = fx_framestate_size(h, band);
+        objs = malloc((size_t)(scene.nobjects ? scene.nobjects : 1) * sizeof *objs);
+        fstate = full_redraw ? NULL : malloc(fs);
+        if (!objs || (!full_redraw && (!fstate || fx_framestate_init(fstate, fs, h, band) < 0))) {
+            fprintf(stderr, "fixel-sim: out of memory\n");
+            status = EXIT_ERROR;
+        } else {
+            if (scene.nobjects)
+                memcpy(objs, base_objs, (size_t)scene.nobjects * sizeof *objs);
+            scene.objects = objs;
+        }
+    }
+    long tot_bands = 0, tot_unchanged = 0;
+    unsigned long long tot_flushed = 0, tot_skipped = 0;
+    for (int k = 0; status == EXIT_OK && k < (frames ? frames : 1); k++) {
         fx_render_opts_t opts;
+        fx_render_stats_t rs;
         fx_render_opts_default(&opts);
         if (shading >= 0)
             opts.shading_override = shading;
         opts.shadow_pcf = pcf;
         opts.shade_span = span_eval;
+        opts.depth_skip = !no_depth_skip;
+        opts.state = fstate;
+        opts.stats = &rs;
         fx_target_t target = {
             .line_buf = line_buf,
             .depth_buf = depth_buf,
@@ -620,6 +801,10 @@ int main(int argc, char **argv)
             .id_buf = id_band,
 #endif
         };
+        if (frames)
+            animate(&scene, objs, base_objs, eye0, k, spin, step, orbit);
+        memset(frame.row_seen, 0, (size_t)h);
+        frame.bands = 0;
         int rc = fx_render(&scene, &opts, work, work_size, &target);
         if (rc != 0) {
             if (frame.error[0])
@@ -627,16 +812,49 @@ int main(int argc, char **argv)
             else
                 fprintf(stderr, "fixel-sim: render failed: %s (%d)\n", strerror(-rc), rc);
             status = EXIT_ERROR;
-        } else {
-            for (int y = 0; y < h; y++) {
-                if (!frame.row_seen[y]) {
-                    fprintf(stderr, "fixel-sim: render failed: row %d was never flushed\n", y);
-                    status = EXIT_ERROR;
-                    break;
-                }
-            }
+            break;
         }
+        /* every row arrives, except those of unchanged bands (the panel keeps them) */
+        int seen = 0;
+        for (int y = 0; y < h; y++)
+            seen += frame.row_seen[y];
+        if ((size_t)seen * (size_t)w * (size_t)fx_format_bpp(format) != rs.bytes_flushed ||
+            (rs.bands_unchanged == 0 && seen != h)) {
+            fprintf(stderr, "fixel-sim: render failed: %d of %d rows flushed, %lu bytes reported\n",
+                    seen, h, (unsigned long)rs.bytes_flushed);
+            status = EXIT_ERROR;
+            break;
+        }
+        if (plan)
+            printf("band: %d bands, %d empty, %d without depth test\n", rs.bands, rs.bands_empty,
+                   rs.bands_no_depth);
+        if (!frames)
+            break;
+        tot_bands += rs.bands;
+        tot_unchanged += rs.bands_unchanged;
+        tot_flushed += rs.bytes_flushed;
+        tot_skipped += rs.bytes_skipped;
+        char *fp = frame_path(out_path, k);
+        img_error_t ferr;
+        if (!fp) {
+            fprintf(stderr, "fixel-sim: out of memory\n");
+            status = EXIT_ERROR;
+        } else if (img_write(fp, frame.rgb, w, h, &ferr) != 0) {
+            fprintf(stderr, "fixel-sim: %s\n", ferr.message);
+            status = EXIT_ERROR;
+        } else if (!quiet) {
+            printf("fixel-sim: frame %d: wrote %s (%d bands: %d drawn, %d unchanged, %d without depth "
+                   "test; %lu bytes flushed, %lu skipped)\n",
+                   k, fp, rs.bands, rs.bands - rs.bands_unchanged, rs.bands_unchanged,
+                   rs.bands_no_depth, (unsigned long)rs.bytes_flushed, (unsigned long)rs.bytes_skipped);
+        }
+        free(fp);
     }
+    if (status == EXIT_OK && frames && !quiet)
+        printf("fixel-sim: %d frames: %ld of %ld bands unchanged, %llu of %llu bytes skipped\n", frames,
+               tot_unchanged, tot_bands, tot_skipped, tot_flushed + tot_skipped);
+    free(objs);
+    free(fstate);
 
     char *ids_tmp = NULL, *mask_tmp = NULL;
 #if FX_TRACK_IDS
@@ -655,7 +873,7 @@ int main(int argc, char **argv)
         }
     }
 #endif
-    if (status == EXIT_OK) {
+    if (status == EXIT_OK && !frames) {
         img_error_t err;
         if (img_write(out_path, frame.rgb, w, h, &err) != 0) {
             fprintf(stderr, "fixel-sim: %s\n", err.message);

@@ -49,3 +49,29 @@ void fx_bins_enter(fx_bins_t *bins, fx_frame_t *f, int b)
     *tail = 0;
     bins->active = head;
 }
+
+int fx_bins_depth_needed(const fx_bins_t *bins, const fx_frame_t *f)
+{
+#if !FX_ENABLE_DEPTH_SKIP
+    (void)bins;
+    (void)f;
+    return 1;
+#else
+    uint32_t i = bins->active;
+    const fx_tri_t *t0;
+    const fx_object_t *obj;
+
+    if (!i)
+        return 0;
+    t0 = &f->tris[i - 1];
+    if (!t0->next)
+        return (t0->flags & FX_TRI_CLIP) != 0;
+    obj = &f->scene->objects[t0->object];
+    if (!obj->cull_back || !f->scene->meshes[obj->mesh].convex)
+        return 1;
+    for (; i; i = f->tris[i - 1].next)
+        if (f->tris[i - 1].object != t0->object || (f->tris[i - 1].flags & FX_TRI_CLIP))
+            return 1;
+    return 0;
+#endif
+}

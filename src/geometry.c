@@ -212,7 +212,7 @@ static void light_vertex(fx_frame_t *f, const fx_object_t *obj, const fx_mat4_t 
     if (shading == FX_SHADE_FLAT)
         return;
     n = fx_vec3_normalize(fx_mat4_apply_dir(normal, mesh->normal[i]));
-    if (shading == FX_SHADE_PHONG) {
+    if (FX_ENABLE_PHONG && shading == FX_SHADE_PHONG) {
         v->attr[3] = n.x;
         v->attr[4] = n.y;
         v->attr[5] = n.z;
@@ -339,7 +339,7 @@ int fx_geometry_run(fx_frame_t *f, const fx_scene_t *scene, const fx_plan_t *pla
 #if FX_TRACK_IDS
             tri->id = tbase + t + 1;
 #endif
-            if (shading == FX_SHADE_FLAT) {
+            if (FX_ENABLE_FLAT && shading == FX_SHADE_FLAT) { /* compiled out with the flat path */
                 fx_vec3_t w[3] = {fx_vec3(a->attr[0], a->attr[1], a->attr[2]),
                                   fx_vec3(b->attr[0], b->attr[1], b->attr[2]),
                                   fx_vec3(c->attr[0], c->attr[1], c->attr[2])};

@@ -954,6 +954,7 @@ static int obj_parse(fx_mesh_t *mesh, const char *text, size_t len, const char *
     mesh->pos = out_pos;
     mesh->normal = out_nrm;
     mesh->tris = tris;
+    mesh->convex = (uint8_t)fx_mesh_convex(mesh);
     return 0;
 }
 

@@ -83,6 +83,11 @@ int fx_plan_init(fx_plan_t *plan, const fx_scene_t *scene, const fx_render_opts_
     plan->bg_rgb[0] = fx_channel8(scene->background.r);
     plan->bg_rgb[1] = fx_channel8(scene->background.g);
     plan->bg_rgb[2] = fx_channel8(scene->background.b);
+    for (int li = 0; li < scene->nlights; li++)
+        if (scene->lights[li].type == FX_LIGHT_SPOT && !FX_ENABLE_SPOT)
+            return -ENOTSUP; /* compiled out */
+    if (scene->shadow_mode == FX_SHADOWS_PLANE && !FX_ENABLE_PLANE_SHADOWS)
+        return -ENOTSUP;
 #if !FX_ENABLE_FLAT
     if (plan->uses[FX_SHADE_FLAT])
         return -EINVAL; /* compiled out */

@@ -111,6 +111,7 @@ typedef struct plane {
 } plane_t;
 
 typedef struct setup {
+    int ztest;                  /* the band's depth-test flag (fx_band_t) */
     int nq;                     /* planes in use: Z, P and the attributes */
     plane_t pl[NQ];
     int32_t x0, y0;             /* vertex 0, sub-pixel units */
@@ -244,13 +245,19 @@ static inline int64_t newton(int64_t r, int64_t p)
 }
 
 /* The depth test of one pixel: when z is nearer than the band's value,
- * store it (and the triangle's id) and return 1. */
+ * store it (and the triangle's id) and return 1; in a band without the
+ * test, just the id. */
 static FX_ALWAYS_INLINE int depth_pass(const setup_t *st, fx_depth_t *zb, uint32_t z)
 {
-    fx_depth_t d = depth_of(z);
-    if (d <= *zb)
-        return 0;
-    *zb = d;
+#if FX_ENABLE_DEPTH_SKIP
+    if (st->ztest)
+#endif
+    {
+        fx_depth_t d = depth_of(z);
+        if (d <= *zb)
+            return 0;
+        *zb = d;
+    }
 #if FX_TRACK_IDS
     st->ids[zb - st->zbase] = st->id;
 #else
@@ -1287,6 +1294,7 @@ static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_ve
         return;
 
     st.plan = plan;
+    st.ztest = band->ztest;
     st.fast = 0;
     st.tri_col = 0;
 #if FX_ENABLE_PHONG && FX_SHADE_SPAN
@@ -1460,10 +1468,15 @@ static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_ve
                 goto next_row;
             }
 #endif
-            /* One specialised span loop per shading mode and pixel format. */
+            /* One specialised span loop per shading mode and pixel format
+             * compiled in (FX_ENABLE_RGB888, FX_ENABLE_RGB565). */
+#if FX_ENABLE_RGB888 && FX_ENABLE_RGB565
 #define SPAN(mode)                                                                         \
     (band->format == FX_FORMAT_RGB565 ? span(&st, px, zb, n, FX_FORMAT_RGB565, dx, dy, mode) \
                                       : span(&st, px, zb, n, FX_FORMAT_RGB888, dx, dy, mode))
+#else
+#define SPAN(mode) span(&st, px, zb, n, FX_ENABLE_RGB565 ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888, dx, dy, mode)
+#endif
             switch (shading) {
 #if FX_ENABLE_FLAT
             case FX_SHADE_FLAT:
@@ -1524,7 +1537,7 @@ void fx_raster_triangle(const fx_frame_t *f, const fx_band_t *band, const fx_tri
     fx_vert_t unshadowed[3];
     int receives = f->plan->nshadow != 0;
     sh.plane = NULL;
-    if (receives && f->plan->shadow_plane) {
+    if (FX_ENABLE_PLANE_SHADOWS && receives && f->plan->shadow_plane) {
         /* ground plane: a receiver when its three world positions lie on
          * the plane (gouraud keeps them in attr[3..5], flat and phong in 0..2) */
         const int j = shading == FX_SHADE_GOURAUD ? 3 : 0;
@@ -1552,7 +1565,7 @@ void fx_raster_triangle(const fx_frame_t *f, const fx_band_t *band, const fx_tri
         sh.maps = f->maps;
         sh.pcf = f->shadow_pcf;
         sh.pbase = band->depth;
-        if (shading == FX_SHADE_FLAT) {
+        if (FX_ENABLE_FLAT && shading == FX_SHADE_FLAT) {
             /* the illumination of the whole triangle, split by shadow light */
             fx_vec3_t w[3] = {fx_vec3(a->attr[0], a->attr[1], a->attr[2]),
                               fx_vec3(b->attr[0], b->attr[1], b->attr[2]),

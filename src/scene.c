@@ -346,3 +346,55 @@ int fx_scene_validate(const fx_scene_t *s)
             return -EINVAL;
     return 0;
 }
+
+/* Coordinates are shifted right until |c| < 2^19, so that differences are
+ * < 2^20, the face normal's components < 2^41 and each dot product
+ * < 3 * 2^61 (int64). */
+int fx_mesh_convex(const fx_mesh_t *m)
+{
+    int64_t big = 0;
+    unsigned sh = 0;
+    int32_t lo[3] = {INT32_MAX, INT32_MAX, INT32_MAX}, hi[3] = {INT32_MIN, INT32_MIN, INT32_MIN};
+    int64_t tol;
+
+    if (!m || !m->pos || !m->tris || m->ntris == 0)
+        return 0;
+    if ((uint64_t)m->ntris * m->nverts > FX_CONVEX_MAX_TESTS)
+        return 0; /* too big to test: unknown */
+    for (uint32_t i = 0; i < m->nverts; i++) {
+        const int32_t c[3] = {m->pos[i].x, m->pos[i].y, m->pos[i].z};
+        for (int k = 0; k < 3; k++) {
+            int64_t a = c[k] < 0 ? -(int64_t)c[k] : c[k];
+            big = a > big ? a : big;
+            lo[k] = c[k] < lo[k] ? c[k] : lo[k];
+            hi[k] = c[k] > hi[k] ? c[k] : hi[k];
+        }
+    }
+    while ((big >> sh) >= ((int64_t)1 << 19))
+        sh++;
+    {
+        int64_t ext = 0;
+        for (int k = 0; k < 3; k++)
+            ext = (int64_t)hi[k] - lo[k] > ext ? (int64_t)hi[k] - lo[k] : ext;
+        tol = (ext >> sh >> 12) + 1; /* < 2^9 */
+    }
+    for (uint32_t t = 0; t < m->ntris; t++) {
+        const fx_vec3_t *p0 = &m->pos[m->tris[3 * t]], *p1 = &m->pos[m->tris[3 * t + 1]],
+                        *p2 = &m->pos[m->tris[3 * t + 2]];
+        int64_t a[3] = {fx_asr32(p0->x, sh), fx_asr32(p0->y, sh), fx_asr32(p0->z, sh)};
+        int64_t u[3] = {fx_asr32(p1->x, sh) - a[0], fx_asr32(p1->y, sh) - a[1], fx_asr32(p1->z, sh) - a[2]};
+        int64_t v[3] = {fx_asr32(p2->x, sh) - a[0], fx_asr32(p2->y, sh) - a[1], fx_asr32(p2->z, sh) - a[2]};
+        int64_t n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+        int64_t nl1 = (n[0] < 0 ? -n[0] : n[0]) + (n[1] < 0 ? -n[1] : n[1]) + (n[2] < 0 ? -n[2] : n[2]);
+        if (nl1 == 0)
+            continue;
+        for (uint32_t i = 0; i < m->nverts; i++) {
+            int64_t d = (fx_asr32(m->pos[i].x, sh) - a[0]) * n[0] +
+                        (fx_asr32(m->pos[i].y, sh) - a[1]) * n[1] +
+                        (fx_asr32(m->pos[i].z, sh) - a[2]) * n[2];
+            if (d > nl1 * tol) /* nl1 < 2^43, tol < 2^9 */
+                return 0;
+        }
+    }
+    return 1;
+}

@@ -638,7 +638,7 @@ void fx_shade_frame_init(fx_shade_frame_t *frame, const fx_scene_t *scene)
             continue;
         }
         L->active = 1;
-        if (sl->type == FX_LIGHT_SPOT) {
+        if (FX_ENABLE_SPOT && sl->type == FX_LIGHT_SPOT) {
             q2_30_t c = fx_cos_deg(sl->cutoff_deg);
             (void)shade_sub(sl->dir, zero, &a);
             L->active = (uint8_t)light_dir(L, &a);
@@ -728,12 +728,13 @@ void fx_shade_material_init(fx_shade_mat_t *mat, const fx_shade_frame_t *frame,
         if (i < frame->nlights) {
             const fx_light_t *sl = &frame->scene->lights[i];
             mat->diffuse[i] = rgb_product(sl->diffuse, material->diffuse);
-            mat->specular[i] = rgb_product(sl->specular, material->specular);
+            /* FX_ENABLE_SPECULAR=0: no specular term on any path */
+            mat->specular[i] = FX_ENABLE_SPECULAR ? rgb_product(sl->specular, material->specular) : zero;
         } else {
             mat->diffuse[i] = zero;
             mat->specular[i] = zero;
         }
-        if (mat->specular[i].r | mat->specular[i].g | mat->specular[i].b)
+        if (FX_ENABLE_SPECULAR && (mat->specular[i].r | mat->specular[i].g | mat->specular[i].b))
             mat->has_specular = 1;
     }
     mat->rho_d.r = clamp_unit(material->diffuse.r);
@@ -743,7 +744,10 @@ void fx_shade_material_init(fx_shade_mat_t *mat, const fx_shade_frame_t *frame,
     mat->rho_s.g = clamp_unit(material->specular.g);
     mat->rho_s.b = clamp_unit(material->specular.b);
     mat->shininess = material->shininess;
-    pow_setup(material->shininess, &mat->shin_m, &mat->shin_sh);
+    mat->shin_m = 0;
+    mat->shin_sh = 0;
+    if (FX_ENABLE_SPECULAR)
+        pow_setup(material->shininess, &mat->shin_m, &mat->shin_sh);
     mat->pow_ready = 0; /* fx_shade_material_span_init, for phong objects */
 }
 
@@ -968,7 +972,7 @@ static void shade_sum(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat, 
 {
     shade_v3_t m, v, nn;
     int32_t m15[3];
-    int spec = mat->has_specular;
+    int spec = FX_ENABLE_SPECULAR && mat->has_specular; /* 0: the specular code is compiled out */
     int phong = frame->specular_model == FX_SPECULAR_PHONG;
     int m_fine = 0, v_fine = 0;
     int npart = 0;
@@ -1074,7 +1078,7 @@ static void shade_sum(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat, 
             }
         }
 
-        if (L->type == FX_LIGHT_SPOT) {
+        if (FX_ENABLE_SPOT && L->type == FX_LIGHT_SPOT) {
             /* x = (-s).dir, 1 - x = |s + dir|^2 / 2 */
             int32_t w[3];
             uint32_t u, sp;

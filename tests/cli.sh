@@ -300,6 +300,44 @@ run "$SH" -o "$tmp/s16.ppm" -q --shadow-size 16
 if [ $status -eq 0 ] && ! cmp -s "$tmp/s16.ppm" "$tmp/sh.ppm"; then ok; else bad "--shadow-size 16 changes nothing"; fi
 rm -f "$tmp"/*.ppm
 
+# --plan: what runs and what is skipped, without rendering unless -o
+run "$S/good.scene" --plan
+expect "--plan" 0
+if grep -qx 'light 0 (directional): attenuation: skip (directional, or kc kl kq = 1 0 0)' "$tmp/out" &&
+    grep -qx 'frame: shadow pass: skip (shadows none)' "$tmp/out" &&
+    grep -qx 'object 0 (tri): back faces: skip (culled: cull back)' "$tmp/out"; then ok; else bad "--plan lines"; fi
+run "$S/good.scene" --plan -o "$tmp/p.png" -q
+expect "--plan -o" 0
+if [ -f "$tmp/p.png" ] && grep -qx 'band: 2 bands, [0-9]* empty, [0-9]* without depth test' "$tmp/out"; then ok
+else bad "--plan -o: image and band line"; fi
+rm -f "$tmp/p.png"
+run "$S/good.scene" --plan=yes;              expect "--plan with a value" 2 "takes no value"
+
+# --frames: numbered frames, each equal to the full redraw
+run "$S/good.scene" -o "$tmp/a.png" --frames 3 --spin 0 --step 30 --band 7
+expect "--frames" 0
+if grep -q '^fixel-sim: frame 1: wrote .*a-0001.png (5 bands: [0-9]* drawn, [0-9]* unchanged' "$tmp/out" &&
+    grep -q '^fixel-sim: 3 frames: [0-9]* of 15 bands unchanged' "$tmp/out"; then ok; else bad "--frames summary lines"; fi
+run "$S/good.scene" -o "$tmp/f.png" --frames 3 --spin 0 --step 30 --band 7 --full-redraw -q
+expect "--frames --full-redraw" 0
+same=1
+for k in 0000 0001 0002; do cmp -s "$tmp/a-$k.png" "$tmp/f-$k.png" || same=0; done
+if [ $same -eq 1 ] && [ ! -e "$tmp/a-0003.png" ] && [ ! -e "$tmp/a-0000.png.tmp" ]; then ok; else bad "--frames: frames differ from the full redraw"; fi
+rm -f "$tmp"/a-*.png "$tmp"/f-*.png
+# a still scene: every band after the first frame is unchanged
+run "$S/good.scene" -o "$tmp/s.png" --frames 2 --orbit 0
+if [ $status -eq 0 ] && grep -q '^fixel-sim: frame 1: .*(2 bands: 0 drawn, 2 unchanged' "$tmp/out"; then ok
+else bad "--frames --orbit 0: bands not skipped"; fi
+rm -f "$tmp"/s-*.png
+run "$S/good.scene" -o "$O" --frames 0;       expect "--frames 0" 2 "--frames must be 1..100000"
+run "$S/good.scene" -o "$O" --frames x;       expect "--frames x" 2 "bad number"
+run "$S/good.scene" -o "$O" --spin 0;         expect "--spin without --frames" 2 "need --frames"
+run "$S/good.scene" -o "$O" --frames 2 --spin 5; expect "--spin past the objects" 2 "has 1 objects"
+no_output "--spin past the objects" "${O%.*}-0000.${O##*.}"
+run "$S/good.scene" --frames 2;               expect "--frames without -o" 2 "no output file"
+run "$S/good.scene" -o "$tmp/no/such/a.png" --frames 2
+expect "--frames into a missing dir" 1 "No such file or directory"
+
 MAIN_SIM=$SIM
 [ $IDS_BUILD -eq 1 ] && ids_cases "$MAIN_SIM" fixel-sim
 if [ -n "$IDSIM" ]; then

@@ -7,9 +7,10 @@
 # fixel-ref/diff, the port layer: tests/port.sh); the unit tests again under ASan+UBSan; the library built
 # for Cortex-M0 and M3 with no soft-float routine referenced; the bundled
 # scenes under QEMU bit-exact with the host; a matrix of configurations
-# (4 sub-pixel bits, 32-bit depth, affine spans, Gouraud only, triangle IDs);
-# the bad-input corpus (tests/bad/); a bounded stress run. The fuzzers are
-# not part of it: .ci/run runs them after it (make fuzz).
+# (4 sub-pixel bits, 32-bit depth, affine spans, minimal Gouraud, Gouraud
+# with shadow buffers, triangle IDs); the bad-input corpus (tests/bad/); a
+# bounded stress run. The fuzzers are not part of it: .ci/run runs them
+# after it (make fuzz).
 set -u
 MAKE=${MAKE:-make}
 JOBS=${JOBS:--j2}
@@ -128,15 +129,22 @@ stage qemu sh tests/qemu.sh
 stage panelfw env B=build sh tests/panelfw.sh
 
 # 7. Configuration matrix: the unit tests in other configurations (golden
-#    images are for the default configuration only).
+#    images are for the default configuration only). The default build
+#    (stages 1-4) is the full configuration; min-gouraud is Gouraud alone
+#    with every optional feature compiled out (one pixel format, RGB888, the
+#    tests' reference format), gouraud-shadows the same plus shadow buffers
+#    (README "Build configurations"; tools/bench/configsize.sh measures them).
+MIN_GOURAUD="-DFX_ENABLE_FLAT=0 -DFX_ENABLE_PHONG=0 -DFX_ENABLE_PLANE_SHADOWS=0 -DFX_ENABLE_SPOT=0 \
+-DFX_ENABLE_SPECULAR=0 -DFX_ENABLE_RGB565=0 -DFX_ENABLE_FRAMESTATE=0"
 for cfg in "sub4:-DFX_SUBPIXEL_BITS=4" "depth32:-DFX_DEPTH_BITS=32" "affine:-DFX_PERSPECTIVE=0" \
-           "gouraud-only:-DFX_ENABLE_FLAT=0 -DFX_ENABLE_PHONG=0" "ids:-DFX_TRACK_IDS=1"; do
+           "min-gouraud:$MIN_GOURAUD -DFX_ENABLE_SHADOWS=0" "gouraud-shadows:$MIN_GOURAUD" \
+           "ids:-DFX_TRACK_IDS=1"; do
     name=${cfg%%:*}
     flags=${cfg#*:}
     check "cfg-$name-build" $MAKE $JOBS B=build/cfg-$name CPPFLAGS="$flags" build/cfg-$name/fixel-tests
     [ -x build/cfg-$name/fixel-tests ] &&
         stage "cfg-$name" env FIXEL_TEST_DIR=tests FIXEL_CONFIG="$name" build/cfg-$name/fixel-tests --skip golden \
-            $(case $name in gouraud-only) echo "--skip span" ;; esac)
+            $(case $name in gouraud-only | min-gouraud | gouraud-shadows) echo "--skip span" ;; esac)
 done
 
 # 8. Stress: STRESS_CASES (default 3000) random scenes from seed 1

@@ -21,6 +21,30 @@
 #include "harness.h"
 #include "testutil.h"
 
+#if !FX_ENABLE_PLANE_SHADOWS
+#include "fixel/plan.h"
+
+/* Ground-plane shadows compiled out: a scene asking for them is refused. */
+FX_TEST(pshadow_compiled_out_refused)
+{
+    fx_scene_t s;
+    fx_plan_t plan;
+    fx_render_opts_t opts;
+    tu_scene(&s, 8, 8, 3.0);
+    s.nlights = 1;
+    memset(s.lights, 0, sizeof s.lights);
+    s.lights[0].type = FX_LIGHT_DIRECTIONAL;
+    s.lights[0].dir = tu_vec(0, -1, 0);
+    s.lights[0].kc = Q16_ONE;
+    s.lights[0].shadow = 1;
+    s.shadow_mode = FX_SHADOWS_PLANE;
+    s.shadow_plane[1] = Q16_ONE;
+    fx_render_opts_default(&opts);
+    CHECK_EQ(fx_plan_init(&plan, &s, &opts), -ENOTSUP);
+    CHECK_EQ(fx_render_work_size(&s), 0);
+}
+#else
+
 #define W 64
 #define H 64
 
@@ -487,3 +511,4 @@ FX_TEST(pshadow_bad_arguments)
     CHECK_EQ(fx_render_work_size_band(&WD.s, H), fx_render_work_size(&WD.s));
     CHECK_EQ(fx_render_work_size_band(&WD.s, 0), 0);
 }
+#endif /* FX_ENABLE_PLANE_SHADOWS */

@@ -46,6 +46,7 @@ static fx_band_t full_band(void)
     b.format = FX_FORMAT_RGB888;
     b.pixels = pixels;
     b.depth = depth;
+    b.ztest = 1;
     return b;
 }
 

@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fixel/plan.h"
 #include "fixel/render.h"
 #include "harness.h"
 #include "testutil.h"
@@ -319,6 +320,12 @@ FX_TEST(render_rgb565_matches_rgb888)
     fx_object_t o[4];
     int bad = 0;
     busy_scene(&s, &q, &m, o);
+    if (!FX_ENABLE_RGB888 || !FX_ENABLE_RGB565) {
+        /* a format compiled out is refused */
+        CHECK_EQ(tu_render(&s, -1, 9, FX_ENABLE_RGB888 ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888, img, NULL),
+                 -ENOTSUP);
+        return;
+    }
     CHECK_EQ(tu_render(&s, -1, 9, FX_FORMAT_RGB888, img, NULL), 0);
     CHECK_EQ(tu_render(&s, -1, 9, FX_FORMAT_RGB565, img2, NULL), 0);
     for (int i = 0; i < 61 * 47; i++)
@@ -675,3 +682,39 @@ FX_TEST(render_shadow_too_many_lights)
     CHECK_EQ(tu_render(&s, -1, 8, FX_FORMAT_RGB888, img, NULL), 0);
 }
 #endif
+
+/* fx_plan_init's verdict on a scene, and when it accepts, fx_render's. */
+static int plan_and_render(const fx_scene_t *s, fx_format_t fmt)
+{
+    fx_plan_t p;
+    fx_render_opts_t o;
+    fx_render_opts_default(&o);
+    int rc = fx_plan_init(&p, s, &o);
+    return rc < 0 ? rc : tu_render(s, -1, 8, fmt, img, NULL);
+}
+
+/* Features compiled out (fixel/config.h) are refused with -ENOTSUP, never
+ * drawn wrong; compiled in, the same scenes render. */
+FX_TEST(render_compiled_out_features_refused)
+{
+    fx_scene_t s;
+    tu_quad_mesh_t q;
+    fx_material_t m;
+    fx_object_t o[4];
+    const fx_format_t fmt = FX_ENABLE_RGB888 ? FX_FORMAT_RGB888 : FX_FORMAT_RGB565;
+    busy_scene(&s, &q, &m, o);
+    s.lights[1].type = FX_LIGHT_SPOT;
+    s.lights[1].pos = tu_vec(0, 0, 4);
+    s.lights[1].dir = tu_vec(0, 0, -1);
+    s.lights[1].cutoff_deg = tu_q16(30);
+    CHECK_EQ(plan_and_render(&s, fmt), FX_ENABLE_SPOT ? 0 : -ENOTSUP);
+    s.lights[1].type = FX_LIGHT_DIRECTIONAL;
+    s.shadow_mode = FX_SHADOWS_PLANE;
+    s.shadow_plane[1] = Q16_ONE;
+    s.shadow_plane[3] = Q16_ONE;
+    CHECK_EQ(plan_and_render(&s, fmt), FX_ENABLE_PLANE_SHADOWS ? 0 : -ENOTSUP);
+    s.shadow_mode = FX_SHADOWS_BUFFER;
+    s.shadow_size = 16;
+    s.lights[1].shadow = 1;
+    CHECK_EQ(plan_and_render(&s, fmt), FX_ENABLE_SHADOWS ? 0 : -ENOTSUP);
+}

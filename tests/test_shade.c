@@ -192,6 +192,7 @@ FX_TEST(shade_point_attenuation)
  *    -> 0.2 + 0.8 * cos 45 = 0.765685 -> 195.25 -> 195; cutoff 44.5 (just outside) -> 51.
  *    Exactly at the cutoff the comparison of (-s).dir with cos(cutoff) is decided by
  *    the last bit of fx_cos_deg; both sides are right there. */
+#if FX_ENABLE_SPOT
 FX_TEST(shade_spot_cone)
 {
     fx_scene_t sc;
@@ -251,10 +252,12 @@ FX_TEST(shade_spot_exponent)
     CHECK_NEAR(c, 0.775899 * 65536, 4);
     CHECK_EQ(c8, 198);
 }
+#endif
 
 /* A material without specular (rho_s = 0: has_specular 0) ignores the eye, even
  * an eye at p: I_d 1, rho_d 0.5 from straight above -> 0.5 -> 128. With specular
  * and the eye at p there is no view direction: no specular term either. */
+#if FX_ENABLE_SPECULAR
 FX_TEST(shade_no_specular_material)
 {
     fx_scene_t sc;
@@ -279,6 +282,7 @@ FX_TEST(shade_no_specular_material)
     shade1(&sc, &m, v3(0, 0, 0), v3(0, 1, 0), &c8);
     CHECK_EQ(c8, 128);
 }
+#endif
 
 /* Mirror configuration: normal (0,1,0), light from s = (-1,1,0)/sqrt 2 (dir (1,-1,0)),
  * eye along v = (1,1,0)/sqrt 2. Blinn: h = norm(s + v) = (0,1,0), h.m = 1. Phong:
@@ -287,7 +291,8 @@ FX_TEST(shade_no_specular_material)
  * 10 deg off the mirror (v at 55 deg from the normal instead of 45), A = 8:
  *   Blinn h bisects s (-45 deg) and v (55 deg): 5 deg, h.m = cos 5 = 0.996195,
  *     0.5 * 0.996195^8 = 0.484980 -> 123.67 -> 124;
- *   Phong r.v = cos 10 = 0.984808, 0.5 * 0.984808^8 = 0.442366 -> 112.80 -> 113. */
+ *   Phong r.v = cos 10 = 0.984808, 0.5 * 0.984808^8 = 0.442366 -> 112.80 -> 113.
+ * With FX_ENABLE_SPECULAR=0 the term is left out: 0 everywhere. */
 FX_TEST(shade_specular_blinn_phong)
 {
     fx_scene_t sc;
@@ -307,15 +312,16 @@ FX_TEST(shade_specular_blinn_phong)
         for (unsigned i = 0; i < sizeof shin / sizeof shin[0]; i++) {
             m = material(0, 0, 0.5, shin[i]);
             c = shade1(&sc, &m, v3(0, 0, 0), v3(0, 1, 0), &c8);
-            CHECK_NEAR(c, 32768, 8);
-            CHECK_EQ(c8, 128);
+            CHECK_NEAR(c, FX_ENABLE_SPECULAR ? 32768 : 0, 8);
+            CHECK_EQ(c8, FX_ENABLE_SPECULAR ? 128 : 0);
         }
         sc.camera.eye = v3(5 * sin(a55), 5 * cos(a55), 0);
         m = material(0, 0, 0.5, 8);
         shade1(&sc, &m, v3(0, 0, 0), v3(0, 1, 0), &c8);
-        CHECK_EQ(c8, model ? 113 : 124);
+        CHECK_EQ(c8, !FX_ENABLE_SPECULAR ? 0 : model ? 113 : 124);
     }
 }
+
 
 /* s.m <= 0 gives no specular even where h.m > 0 (Blinn) or r.v > 0 (Phong):
  * light from just below the horizon s = norm(1, -0.05, 0) (dir (-1, 0.05, 0)),
@@ -344,6 +350,7 @@ FX_TEST(shade_no_specular_behind)
 
 /* Clamping: diffuse 0.8 (I_d 1, rho_d 0.8, s.m 1) + specular 0.8 (mirror) = 1.6 -> 1.0
  * = 65536 exactly -> 255; also ambient 1 * 1 plus any light stays 65536. */
+#if FX_ENABLE_SPECULAR
 FX_TEST(shade_clamp)
 {
     fx_scene_t sc;
@@ -376,6 +383,7 @@ FX_TEST(shade_clamp)
     c = shade1(&sc, &m, v3(0, 0, 0), v3(0, 1, 0), &c8);
     CHECK_EQ(c, Q16_ONE);
 }
+#endif
 
 #if FX_MAX_LIGHTS >= 8
 /* Eight lights sum: eight directional lights from above, I_d 0.1 each, rho_d 1:
@@ -546,6 +554,8 @@ static void ref_shade(const fx_scene_t *sc, const fx_material_t *mt, fx_vec3_t p
             double hm = ddot(dnorm(dadd(s, v)), m);
             spec = hm > 0 ? pow(hm, A) : 0;
         }
+        if (!FX_ENABLE_SPECULAR)
+            spec = 0;
         for (int c = 0; c < 3; c++)
             out[c] += f * (id[c] / 65536.0 * kd[c] / 65536.0 * sm +
                            is[c] / 65536.0 * ks[c] / 65536.0 * spec);
@@ -648,7 +658,7 @@ static int rand_case(const rand_ranges_t *rr, fx_scene_t *sc, fx_material_t *mt,
     for (int i = 0; i < nl; i++) {
         double t = urand(), dist = logrange(rr->dmin, rr->dmax);
         fx_light_t *l = light_add(sc, t < 0.34 ? FX_LIGHT_DIRECTIONAL
-                                      : t < 0.67 ? FX_LIGHT_POINT : FX_LIGHT_SPOT);
+                                      : t < 0.67 || !FX_ENABLE_SPOT ? FX_LIGHT_POINT : FX_LIGHT_SPOT);
         dv_t s;
         if (urand() < 0.5) {
             dv_t mir = dsub(dscale(nd, 2 * ddot(vd, nd)), vd);

@@ -17,7 +17,7 @@ static int flush(void *p, int y0, int lines, const uint8_t *px)
     ctx_t *c = p;
     int w = c->scene->width;
     c->info->bands++;
-    if (y0 != c->info->next_y || lines < 1 || y0 + lines > c->scene->height)
+    if (y0 < c->info->next_y || lines < 1 || y0 + lines > c->scene->height)
         c->info->order_ok = 0;
     c->info->next_y = y0 + lines;
     for (int i = 0; i < lines * w; i++) {

@@ -11,7 +11,7 @@
 typedef struct tu_render {
     int bands;          /* flush calls */
     int next_y;         /* the row the next flush must start at */
-    int order_ok;       /* every band came in order, inside the image */
+    int order_ok;       /* every band came in order (rows rising, none twice), inside the image */
     int stop_after;     /* > 0: the flush returns -EIO on that call */
 } tu_render_t;
 
@@ -19,7 +19,8 @@ typedef struct tu_render {
  * Returns fx_render's result. */
 int tu_render(const fx_scene_t *scene, int shading_override, int band_lines, fx_format_t format,
               uint8_t *rgb, tu_render_t *info);
-/* The same with every render option given. */
+/* The same with every render option given (frame state, depth skip,
+ * stats...). Only the rows of flushed bands of rgb are written. */
 int tu_render_opts(const fx_scene_t *scene, const fx_render_opts_t *opts, int band_lines,
                    fx_format_t format, uint8_t *rgb, tu_render_t *info);
 

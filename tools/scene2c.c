@@ -376,6 +376,7 @@ static void emit_source(out_t *o, const fx_scene_t *s, const char *ident, const 
             emit(o, "%s.pos = %s_pos_%d,\n", mi, ident, first_same(s, m, 0));
             emit(o, "%s.normal = %s_normal_%d,\n", mi, ident, first_same(s, m, 1));
             emit(o, "%s.tris = %s_tris_%d,\n", mi, ident, first_same(s, m, 2));
+            emit(o, "%s.convex = %d,\n", mi, me->convex);
             emit(o, "    },\n");
         }
         emit(o, "};\n\n");

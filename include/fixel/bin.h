@@ -30,4 +30,13 @@ void fx_bins_build(fx_bins_t *bins, fx_frame_t *frame, uint32_t *heads, int heig
 /* Make the active list that of band b (bands are visited in order 0, 1, ...). */
 void fx_bins_enter(fx_bins_t *bins, fx_frame_t *frame, int b);
 
+/* Whether the band whose active list this is needs the depth test: 0 when
+ * no pixel of it can be covered twice, i.e. it has no triangle (it costs
+ * only its fill), or one triangle that is not clipped, or only front faces
+ * of one object under `cull back` whose mesh is convex (fx_mesh_convex)
+ * and none of them clipped (a clipped triangle is drawn as a fan whose
+ * snapped vertices may fold). Then every covered pixel is written once, as
+ * the depth test would have let it, and the depth band need not be cleared. */
+int fx_bins_depth_needed(const fx_bins_t *bins, const fx_frame_t *frame);
+
 #endif /* FIXEL_BIN_H */

@@ -36,7 +36,8 @@
 #endif
 
 /* Shadow buffers (`shadows buffer N`): 1 = compiled in, 0 = removed
- * (fx_render then refuses such a scene with -ENOTSUP). FX_MAX_SHADOW_LIGHTS: lights flagged `shadow` a
+ * (fx_render then refuses such a scene with -ENOTSUP). Code: the largest
+ * optional part (README "Build configurations"). FX_MAX_SHADOW_LIGHTS: lights flagged `shadow` a
  * frame can honour, 1..8; each costs 12 bytes per vertex of Gouraud
  * objects' vertex record (all vertices: 4 * (6 + 3 * this) bytes of
  * attributes) and N * N * 2 bytes of workspace for its map. */
@@ -55,7 +56,21 @@
 #define FX_TRACK_IDS 0
 #endif
 
-/* Shading models compiled in (1 = present, 0 = removed). At least one. */
+/*
+ * Optional features: 1 = compiled in (default), 0 = removed. A scene that
+ * needs a removed feature is refused by fx_render with -ENOTSUP (shading
+ * modes: -EINVAL), except specular, which is then left out of the
+ * illumination. Cost: Cortex-M0 -Os code bytes of the render path, the
+ * full configuration's minus that of the full one with only this switch at
+ * 0, is what `sh tools/bench/configsize.sh no-NAME` prints (NAME: flat,
+ * gouraud, phong, shadows, pcf, plane-shadows, spot, specular, rgb888,
+ * rgb565, depth-skip, framestate); README "Build configurations" has the
+ * figures. Switches interact (spot and specular share the power
+ * function), so the savings of several together differ from the sum.
+ */
+
+/* Shading models (FX_SHADE_*). At least one. Code: each its span loops and
+ * set-up; Phong also the span evaluator (FX_SHADE_SPAN). */
 #ifndef FX_ENABLE_FLAT
 #define FX_ENABLE_FLAT 1
 #endif
@@ -107,6 +122,59 @@
 #define FX_POW_TABLE_BITS 8
 #endif
 
+/* Ground-plane shadows (`shadows plane A B C D`, fixel/planeshadow.h),
+ * built on the shadow code: needs FX_ENABLE_SHADOWS, defaults to it. 0: such
+ * a scene is refused. */
+#ifndef FX_ENABLE_PLANE_SHADOWS
+#define FX_ENABLE_PLANE_SHADOWS FX_ENABLE_SHADOWS
+#endif
+
+/* Spot lights (`light spot`): the cone and exponent factor. 0: a scene
+ * with a spot light is refused. Code: the cone and exponent terms. */
+#ifndef FX_ENABLE_SPOT
+#define FX_ENABLE_SPOT 1
+#endif
+
+/* Specular highlights (blinn and phong terms, the power function).
+ * 0: only ambient and diffuse are computed (scenes still render, without
+ * highlights). Code: the specular terms (with spot lights also off, the
+ * power function goes too). */
+#ifndef FX_ENABLE_SPECULAR
+#define FX_ENABLE_SPECULAR 1
+#endif
+
+/* Line-buffer pixel formats (fx_format_t). At least one; with only one,
+ * the format is a compile-time constant in every span loop. 0: a target of
+ * that format is refused. Code: a copy of every span loop per format. */
+#ifndef FX_ENABLE_RGB888
+#define FX_ENABLE_RGB888 1
+#endif
+#ifndef FX_ENABLE_RGB565
+#define FX_ENABLE_RGB565 1
+#endif
+
+/* The 2 x 2 percentage-closer filter of shadow buffers (fx_render_opts_t
+ * shadow_pcf). Needs FX_ENABLE_SHADOWS; defaults to it. 0: the shadow_pcf
+ * option is ignored (hard test). Code: the filtered test. */
+#ifndef FX_SHADOW_PCF
+#define FX_SHADOW_PCF FX_ENABLE_SHADOWS
+#endif
+
+/* Band-level depth-test skip (fixel/bin.h): bands where no pixel can be
+ * covered twice skip the depth test and the depth clear. Costs a test per
+ * pixel of the span loops; 0 = the depth test everywhere. Code: the
+ * per-band decision (fx_bins_depth_needed). */
+#ifndef FX_ENABLE_DEPTH_SKIP
+#define FX_ENABLE_DEPTH_SKIP 1
+#endif
+
+/* Changed-band skipping between frames (fixel/framestate.h): per-band
+ * hashes. 0: fx_render_opts_t.state is refused. Code: src/framestate.c;
+ * RAM: the caller's state, 24 + 8 bytes per band. */
+#ifndef FX_ENABLE_FRAMESTATE
+#define FX_ENABLE_FRAMESTATE 1
+#endif
+
 /* Assertion handler for caller programming errors (never for bad input,
  * which gets a negative return). Define FX_ASSERT(x) to your own handler,
  * or FX_NO_ASSERT to compile them out. */
@@ -139,6 +207,20 @@
 #endif
 #if !FX_ENABLE_FLAT && !FX_ENABLE_GOURAUD && !FX_ENABLE_PHONG
 #error "enable at least one of FX_ENABLE_FLAT, FX_ENABLE_GOURAUD, FX_ENABLE_PHONG"
+#endif
+#if !FX_ENABLE_RGB888 && !FX_ENABLE_RGB565
+#error "enable at least one pixel format: FX_ENABLE_RGB888=1 or FX_ENABLE_RGB565=1"
+#endif
+#if FX_ENABLE_PLANE_SHADOWS && !FX_ENABLE_SHADOWS
+#error "ground-plane shadows are built on the shadow code: set FX_ENABLE_SHADOWS=1 or FX_ENABLE_PLANE_SHADOWS=0"
+#endif
+#if FX_SHADOW_PCF && !FX_ENABLE_SHADOWS
+#error "FX_SHADOW_PCF filters shadow buffers: set FX_ENABLE_SHADOWS=1 or FX_SHADOW_PCF=0"
+#endif
+#if (FX_ENABLE_FLAT | FX_ENABLE_GOURAUD | FX_ENABLE_PHONG | FX_ENABLE_PLANE_SHADOWS | FX_ENABLE_SPOT | \
+     FX_ENABLE_SPECULAR | FX_ENABLE_RGB888 | FX_ENABLE_RGB565 | FX_SHADOW_PCF |            \
+     FX_ENABLE_DEPTH_SKIP | FX_ENABLE_FRAMESTATE | FX_ENABLE_SHADOWS) & ~1
+#error "FX_ENABLE_* switches take 0 or 1"
 #endif
 
 #endif /* FIXEL_CONFIG_H */

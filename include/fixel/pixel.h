@@ -12,7 +12,7 @@
 
 static inline void fx_pixel_put(uint8_t *dst, fx_format_t format, uint8_t r, uint8_t g, uint8_t b)
 {
-    if (format == FX_FORMAT_RGB565) {
+    if (fx_format_bpp(format) == 2) {
         dst[0] = (uint8_t)((r & 0xF8u) | (g >> 5));
         dst[1] = (uint8_t)(((g & 0x1Cu) << 3) | (b >> 3));
     } else {

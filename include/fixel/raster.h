@@ -29,6 +29,9 @@ typedef struct fx_band {
     fx_format_t format;
     uint8_t *pixels;        /* lines * width * bpp */
     fx_depth_t *depth;      /* lines * width */
+    int ztest;              /* 1: depth test; 0: no two triangles of the band overlap
+                             * (fx_bins_depth_needed): every pixel is written,
+                             * the depth band neither read nor written */
 #if FX_TRACK_IDS
     uint32_t *ids;          /* lines * width */
 #endif

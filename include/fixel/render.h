@@ -30,7 +30,20 @@ typedef enum fx_format {
     FX_FORMAT_RGB565 = 1    /* 2 bytes per pixel, big-endian (high byte first), as SPI panels take it */
 } fx_format_t;
 
-static inline int fx_format_bpp(fx_format_t f) { return f == FX_FORMAT_RGB565 ? 2 : 3; }
+/* With one format compiled in (FX_ENABLE_RGB888 / FX_ENABLE_RGB565) the
+ * answer is a constant. */
+static inline int fx_format_bpp(fx_format_t f)
+{
+#if !FX_ENABLE_RGB888
+    (void)f;
+    return 2;
+#elif !FX_ENABLE_RGB565
+    (void)f;
+    return 3;
+#else
+    return f == FX_FORMAT_RGB565 ? 2 : 3;
+#endif
+}
 
 /* Called after each band: rows y0 .. y0 + lines - 1, `lines` rows of
  * width pixels, tightly packed. Return 0 to go on, negative to stop the
@@ -71,11 +84,28 @@ typedef struct fx_target {
 #define FX_ID_SHADOW_TESTED 0x40000000u
 #define FX_ID_SHADOWED 0x80000000u
 
+/* What fx_render skipped in a frame (fx_render_opts_t.stats). */
+typedef struct fx_render_stats {
+    int bands;              /* bands of the frame */
+    int bands_empty;        /* no triangle: filled with the background only */
+    int bands_no_depth;     /* drawn without the depth test (fx_bins_depth_needed), empty ones included */
+    int bands_unchanged;    /* equal to the previous frame's (opts.state): neither drawn nor flushed */
+    uint32_t bytes_flushed; /* line-buffer bytes passed to flush */
+    uint32_t bytes_skipped; /* bytes of the unchanged bands, not sent */
+} fx_render_stats_t;
+
+struct fx_framestate;
+
 typedef struct fx_render_opts {
     int shading_override;   /* -1: each object's own; else an fx_shading_t for all */
     int shadow_pcf;         /* 1: 2 x 2 percentage-closer filter on shadow buffers (default 0) */
     int shade_span;         /* 1: per-pixel Phong by the span evaluator where it applies (default;
                              * FX_SHADE_SPAN); 0: the general evaluator at every pixel */
+    int depth_skip;         /* 1 (default): no depth test (nor depth clear) in bands where no
+                             * pixel can be covered twice; 0: every band takes the test */
+    struct fx_framestate *state; /* NULL (default), or the previous frame's state
+                             * (fixel/framestate.h): unchanged bands are skipped */
+    fx_render_stats_t *stats; /* NULL (default), or filled with what was skipped */
 } fx_render_opts_t;
 
 void fx_render_opts_default(fx_render_opts_t *opts);
@@ -88,7 +118,10 @@ size_t fx_render_work_size(const fx_scene_t *scene);
  * has ground-plane shadows (whose mask is one bit per pixel of a band). */
 size_t fx_render_work_size_band(const fx_scene_t *scene, int band_lines);
 
-/* Render one frame. Returns 0, -EINVAL for a bad scene/target/options,
+/* Render one frame. With opts->state, bands whose content equals the
+ * previous frame's are neither drawn nor flushed, and the state is updated.
+ * Returns 0, -EINVAL for a bad scene/target/options (or a state made for
+ * another height or band height),
  * -ENOMEM when work_size is too small, -ENOTSUP for a scene with more lights
  * flagged `shadow` than FX_MAX_SHADOW_LIGHTS (or shadow buffers compiled
  * out), or the flush (or wait) callback's negative value. When it returns,

@@ -102,6 +102,9 @@ typedef struct fx_mesh {
     const fx_vec3_t *pos;   /* nverts, object space */
     const fx_vec3_t *normal;/* nverts, unit */
     const uint16_t *tris;   /* 3 * ntris vertex indices */
+    uint8_t convex;         /* 1: fx_mesh_convex holds (the parser sets it); 0: unknown.
+                             * The renderer then skips the depth test in bands
+                             * only this mesh's front faces reach (fixel/bin.h). */
 } fx_mesh_t;
 
 typedef struct fx_object {
@@ -159,5 +162,15 @@ int fx_scene_validate(const fx_scene_t *scene);
  * enum fx_range value, FX_RANGE_OK when in range. */
 int fx_scene_camera_range(const fx_scene_t *scene);
 int fx_scene_object_range(const fx_scene_t *scene, int index);
+/* 1 when every vertex of the mesh lies behind or on (within 2^-12 of the
+ * mesh's extent) the plane of every non-degenerate triangle, facing out
+ * (counter-clockwise from outside): the triangles then lie on the
+ * boundary of their convex hull, so under back-face culling no two of
+ * them cover the same pixel, provided no two triangles overlap one another
+ * on a common plane (a duplicated face). 0 otherwise, and for meshes with
+ * triangles x vertices > FX_CONVEX_MAX_TESTS (not tested). O(triangles x
+ * vertices): call it once per mesh (the parser does), not per frame. */
+#define FX_CONVEX_MAX_TESTS (1u << 22)
+int fx_mesh_convex(const fx_mesh_t *mesh);
 
 #endif /* FIXEL_SCENE_H */

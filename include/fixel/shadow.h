@@ -145,11 +145,7 @@
 #include <stdint.h>
 #include "fixel/scene.h"
 
-/* 2 x 2 percentage-closer filter compiled in: 1 (default) or 0 (the pcf
- * argument is then ignored: hard test). Flash: ~300 bytes (Cortex-M0, -Os). */
-#ifndef FX_SHADOW_PCF
-#define FX_SHADOW_PCF 1
-#endif
+/* FX_SHADOW_PCF (the 2 x 2 percentage-closer filter) is in fixel/config.h. */
 
 /* Constant depth bias in depth LSB when the scene gives no `bias`: 0..4096.
  * Too small: acne from rounding; each LSB moves contact shadows by

@@ -1217,6 +1217,79 @@ static void print_targets(const char *tscene, const char *tconfig, const target_
     printf("Targets: %d met, %d not met, %d not measured\n", met, missed, unmeasured);
 }
 
+/* ---- skipping and code-size sections ------------------------------------ */
+
+/* Append CSV (any columns; the first line is the header) to the report as
+ * a Markdown table under a heading. Returns 0, or -1 with a message. */
+static int append_csv_section(const char *report, const char *heading, const char *intro,
+                              const char *csv)
+{
+    static char line[BP_MAX_LINE];
+    static char fields[BP_MAX_COLS][BP_MAX_FIELD];
+    char err[256];
+    int lineno = 0, ncols = 0, r, rc = 0;
+    FILE *in = fopen(csv, "rb"), *out;
+
+    if (!in)
+        return fail("%s: %s", csv, strerror(errno));
+    out = fopen(report, "a");
+    if (!out) {
+        fclose(in);
+        return fail("%s: %s", report, strerror(errno));
+    }
+    fprintf(out, "\n## %s\n\n%s\n\n", heading, intro);
+    while ((r = read_line(in, line, sizeof line)) != 0) {
+        lineno++;
+        if (r < 0) {
+            rc = fail("%s:%d: line too long or not text", csv, lineno);
+            break;
+        }
+        int n = split_csv(line, fields, BP_MAX_COLS, err, sizeof err);
+        if (n < 0 || (lineno > 1 && n != ncols)) {
+            rc = fail("%s:%d: %s", csv, lineno, n < 0 ? err : "field count differs from the header");
+            break;
+        }
+        if (lineno == 1)
+            ncols = n;
+        fputc('|', out);
+        for (int i = 0; i < n; i++)
+            fprintf(out, " %s |", fields[i]);
+        fputc('\n', out);
+        if (lineno == 1) {
+            fputc('|', out);
+            for (int i = 0; i < n; i++)
+                fputs("---|", out);
+            fputc('\n', out);
+        }
+    }
+    fclose(in);
+    if (fclose(out) != 0 && rc == 0)
+        rc = fail("%s: %s", report, strerror(errno));
+    return rc;
+}
+
+static int write_skip_sections(const char *report, const char *skip_csv, const char *size_csv)
+{
+    if (skip_csv &&
+        append_csv_section(report, "Skipping: changed bands, band-level depth test",
+                           "Host instructions of fx_render (callgrind, flush excluded), default "
+                           "build. `anim`: peer/trio, the cube turning 15 degrees per frame, 8 "
+                           "frames, 16-line bands, with the frame state (`state`) and with "
+                           "`--full-redraw` (`full`); bands and bytes over all frames. `depth`: "
+                           "one gouraud frame with the band-level depth-test skip (`skip`) and "
+                           "with `--no-depth-skip`.",
+                           skip_csv) != 0)
+        return -1;
+    if (size_csv &&
+        append_csv_section(report, "Code per configuration",
+                           "tools/bench/configsize.sh: Cortex-M0 -Os, -DFX_NO_ASSERT, the render "
+                           "path linked with --gc-sections (text + data); frame RAM from the "
+                           "configuration's host fixel-sim --stats (peer/sphere, 240x240, 16 lines).",
+                           size_csv) != 0)
+        return -1;
+    return 0;
+}
+
 /* ---- main --------------------------------------------------------------- */
 
 static const char usage_text[] =
@@ -1231,6 +1304,8 @@ static const char usage_text[] =
     "  --no-svg              write no plots\n"
     "  --target-scene NAME   scene of the targets (default sphere)\n"
     "  --target-config NAME  configuration of the targets (default default)\n"
+    "  --skip FILE           add the skipping rows (fixel-bench's skip.csv)\n"
+    "  --size FILE           add the code per configuration (size.csv)\n"
     "  --help                this text\n"
     "Exit status: 0 written; 1 bad arguments, bad CSV (FILE:LINE: message) or a\n"
     "failed write. Nothing is written when the CSV is bad.\n";
@@ -1239,6 +1314,7 @@ int main(int argc, char **argv)
 {
     const char *csv = NULL, *outdir = NULL, *report = NULL, *notes = NULL;
     const char *tscene = "sphere", *tconfig = "default";
+    const char *skip_csv = NULL, *size_csv = NULL;
     int svg = 1, rc = 1;
     table_t t;
     static scene_set_t sc[256];
@@ -1265,6 +1341,10 @@ int main(int argc, char **argv)
             dst = &tscene;
         } else if (!strcmp(a, "--target-config")) {
             dst = &tconfig;
+        } else if (!strcmp(a, "--skip")) {
+            dst = &skip_csv;
+        } else if (!strcmp(a, "--size")) {
+            dst = &size_csv;
         } else if (a[0] == '-' && a[1] != '\0') {
             fail("unknown option '%s' (fixel-benchplot --help)", a);
             return 1;
@@ -1329,6 +1409,8 @@ int main(int argc, char **argv)
     }
     if (write_report(&t, sc, nsc, report, notes, tscene, tconfig, res, met, missed, unmeasured,
                      svg) != 0)
+        goto out;
+    if (write_skip_sections(report, skip_csv, size_csv) != 0)
         goto out;
     print_targets(tscene, tconfig, res, met, missed, unmeasured);
     rc = fflush(stdout) == 0 ? 0 : 1;

@@ -461,23 +461,7 @@ csv_get() {
         NR == 2 && k { print $k; exit }' "$1"
 }
 # map_fixel_code MAP: bytes of .text/.rodata/.data input sections from libfixel.a
-map_fixel_code() {
-    awk 'function hex(s,   i, v) {
-            s = tolower(substr(s, 3)); v = 0
-            for (i = 1; i <= length(s); i++) v = v * 16 + index("0123456789abcdef", substr(s, i, 1)) - 1
-            return v
-        }
-        function add(sec, size, file) {
-            if (sec ~ /^\.(text|rodata|data)/ && file ~ /libfixel\.a\(/) { total += hex(size); found = 1 }
-        }
-        /^Linker script and memory map/ { m = 1; next }
-        !m { next }
-        /^ [^ *]/ && NF == 1 { sec = $1; next }
-        /^ [^ *]/ && NF >= 4 && $2 ~ /^0x/ && $3 ~ /^0x/ { add($1, $3, $4); sec = ""; next }
-        /^  +0x[0-9a-f]+ +0x[0-9a-f]+ / && NF >= 3 && sec != "" { add(sec, $2, $3); sec = ""; next }
-        /^[^ ]/ { sec = "" }
-        END { if (found) print total }' "$1"
-}
+map_fixel_code() { awk -v by=fixel -f "$ROOT/tools/bench/mapsize.awk" "$1"; }
 # size_td FILE: text + data of an object or ELF
 size_td() { "$ARM_SIZE" -B "$1" 2>/dev/null | awk 'NR == 2 { print $1 + $2 }'; }
 
@@ -641,6 +625,78 @@ while [ $k -lt "$JOBS" ]; do
 done
 wait
 
+# ---- skipping: changed bands, band-level depth test; code per configuration ----
+# skip_rows: $OUT/skip.csv, host instructions of fx_render (callgrind, flush
+# excluded) of the default build for
+#   anim      peer/trio, the cube (object 1) turning 15 degrees a frame, 8
+#             frames, 16-line bands: with the frame state (unchanged bands
+#             neither drawn nor flushed) and with --full-redraw;
+#   depth     one frame of each scene, gouraud, with the band-level
+#             depth-test skip and with --no-depth-skip.
+skip_rows() {
+    _sim=$OUT/cfg-default/fixel-sim
+    _csv=$OUT/skip.csv
+    if [ ! -x "$_sim" ] || [ $HAVE_VG -eq 0 ]; then
+        note "skip rows: need valgrind and the default configuration's fixel-sim; skip.csv not written"
+        return 0
+    fi
+    mkdir -p "$OUT/run/skip"
+    echo "test,scene,variant,host_ir,bands,bands_skipped,bytes,bytes_skipped,bands_no_depth" >"$_csv.tmp"
+    for _v in state full; do
+        progress "[skip] trio animation, $_v"
+        _o=$OUT/run/skip/anim-$_v
+        if "$VALGRIND" --tool=callgrind --toggle-collect=fx_render --toggle-collect=flush_band \
+            --callgrind-out-file="$_o.cg" "$_sim" "$TREE/scenes/peer/trio.scene" -o "$_o.png" \
+            --frames 8 --spin 1 --step 15 --band 16 $([ $_v = full ] && echo --full-redraw) \
+            >"$_o.log" 2>&1; then
+            _ir=$(awk '$1 == "summary:" { print $2; exit }' "$_o.cg")
+            # "fixel-sim: 8 frames: U of T bands unchanged, S of X bytes skipped"
+            _l=$(grep '^fixel-sim: [0-9]* frames:' "$_o.log" | sed 's/[^0-9 ]/ /g')
+            set -- $_l
+            echo "anim,peer/trio,$_v,$_ir,$3,$2,$5,$4," >>"$_csv.tmp"
+        else
+            note "skip rows: the trio animation ($_v) failed: $(grep -v '^==' "$_o.log" | head -n 1)"
+        fi
+    done
+    for _s in $SCENES; do
+        for _v in skip noskip; do
+            progress "[skip] $_s, depth test $_v"
+            _o=$OUT/run/skip/depth-${_s##*/}-$_v
+            if "$VALGRIND" --tool=callgrind --toggle-collect=fx_render --toggle-collect=flush_band \
+                --callgrind-out-file="$_o.cg" "$_sim" "$TREE/scenes/$_s.scene" -o "$_o.ppm" --plan \
+                --shading gouraud --band 16 $([ $_v = noskip ] && echo --no-depth-skip) >"$_o.log" 2>&1; then
+                _ir=$(awk '$1 == "summary:" { print $2; exit }' "$_o.cg")
+                # "band: B bands, E empty, Z without depth test"
+                set -- $(grep '^band:' "$_o.log" | sed 's/[^0-9 ]/ /g')
+                echo "depth,$_s,$_v,$_ir,$1,,,,$3" >>"$_csv.tmp"
+            else
+                note "skip rows: $_s ($_v) failed: $(grep -v '^==' "$_o.log" | head -n 1)"
+            fi
+        done
+    done
+    mv "$_csv.tmp" "$_csv"
+}
+# size_rows: $OUT/size.csv, tools/bench/configsize.sh on the snapshot
+# (--quick: the three configurations make test runs).
+size_rows() {
+    if [ $HAVE_ARM -eq 0 ]; then
+        note "size rows: $ARM_CC missing; size.csv not written"
+        return 0
+    fi
+    progress "[size] code per configuration (tools/bench/configsize.sh)"
+    _cfgs=
+    [ $QUICK -eq 1 ] && _cfgs="full gouraud-shadows min-gouraud"
+    if (cd "$TREE" && OUT="$OUT/size" MAKE="$MAKE" ARM_CC="$ARM_CC" ARM_SIZE="$ARM_SIZE" \
+        sh tools/bench/configsize.sh --csv $_cfgs) >"$OUT/size.csv.tmp" 2>"$LOG/size.log"; then
+        mv "$OUT/size.csv.tmp" "$OUT/size.csv"
+    else
+        rm -f "$OUT/size.csv.tmp"
+        note "size rows: configsize.sh failed ($LOG/size.log: $(tail -n 1 "$LOG/size.log"))"
+    fi
+}
+skip_rows
+size_rows
+
 # ---- results -------------------------------------------------------------------
 [ "$(src_sum "$ROOT")" = "$SUM0" ] ||
     note "the sources (src/, include/fixel/, port/cortex-m/) changed while the benchmark ran; the results are those of the snapshot taken at the start"
@@ -663,6 +719,8 @@ done
 T_END=$(date +%s)
 echo "run time: $((T_END - T_START)) s ($NROWS rows, $JOBS jobs)" >>"$NOTES"
 progress "[report] $OUT/report.md, $(for s in $SCENES; do printf '%s.svg ' "${s##*/}"; done)"
-"$PLOT" "$CSV" --outdir "$OUT" --notes "$NOTES" || die "fixel-benchplot failed"
+"$PLOT" "$CSV" --outdir "$OUT" --notes "$NOTES" \
+    $([ -f "$OUT/skip.csv" ] && echo "--skip $OUT/skip.csv") \
+    $([ -f "$OUT/size.csv" ] && echo "--size $OUT/size.csv") || die "fixel-benchplot failed"
 progress "$ME: wrote $CSV, $OUT/report.md in $((T_END - T_START)) s"
 exit 0
