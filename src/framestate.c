@@ -70,6 +70,7 @@ void fx_hash_bytes(fx_hash_t *h, const void *p, size_t n)
     mix(h, (uint32_t)n);
 }
 
+#if FX_ENABLE_SHADOWS
 static void hash_i64(fx_hash_t *h, int64_t v)
 {
     mix(h, (uint32_t)((uint64_t)v & 0xFFFFFFFFu));
@@ -93,6 +94,7 @@ static void hash_map(fx_hash_t *h, const fx_shadow_map_t *m)
     if (m->size > 0)
         fx_hash_bytes(h, m->texels, fx_shadow_texel_bytes(m->size));
 }
+#endif
 
 fx_hash_t fx_framestate_frame_hash(const fx_frame_t *f, int format, int shadow_pcf)
 {

@@ -357,6 +357,7 @@ static inline int32_t attr_at(const setup_t *st, const int32_t *a, int j, int64_
     return st->base[j] + (int32_t)fx_asr64((int64_t)a[j] * r, (unsigned)(60 - st->sh[j] - k));
 }
 
+#if (FX_ENABLE_PHONG && FX_SHADE_SPAN) || (FX_ENABLE_GOURAUD && FX_GOURAUD_QUAD)
 /* The pixel frame of the triangle's quadratics (fixel/quad.h): reference
  * pixel, barycentric gradients per pixel and values at its centre in Q28
  * (grad: num 2^16 / area2 for num < 2^56, here num 2^12). 0 for slivers. */
@@ -425,6 +426,8 @@ static int col_gentle(const int64_t col[][3], int64_t lim)
         }
     return 1;
 }
+
+#endif
 
 #if FX_GOURAUD_QUAD
 /* Gouraud bound: the quadratic within 1/16 LSB of the exact
