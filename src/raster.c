@@ -834,65 +834,83 @@ static int phong_fast_steps(const fx_vert_t *const v[3])
 #define COL_SM_MIN (1 << 11) /* s.m >= 1/16 at every node, for every light */
 #define COL_BEND (8 * 65536)  /* 8 LSB: see col_gentle */
 
-/* |a - b| of two Q1.15 vectors in Q1.15 (|d_i| <= 2^16 + 4: each square
+/* |a - b|^2 of two Q1.15 vectors in Q2.30 (|d_i| <= 2^16 + 4: each square
  * below 2^32.1, so the sum is taken in 64 bits). */
-static uint32_t dist15(const int32_t *a, const int32_t *b)
+static uint64_t dist2q(const int32_t *a, const int32_t *b)
 {
     uint64_t s = 0;
     for (int i = 0; i < 3; i++) {
         int64_t d = (int64_t)a[i] - b[i];
         s += (uint64_t)(d * d);
     }
-    return fx_isqrt64(s);
+    return s;
+}
+
+/* The samples' quadratics through the fit nodes within the samples'
+ * triangle bound (fx_shade_samples_close) of the sample at node k. */
+static int samples_fit(const setup_t *st, const int32_t smp[][SAMPLE_TRI], int k)
+{
+    const fx_shade_frame_t *fr = &st->plan->shade;
+    int32_t qc[SAMPLE_TRI];
+    for (int q = 0; q < FX_SHADE_SAMPLE_N * fr->nlights; q++) {
+        int64_t f[FX_QUAD_FIT];
+        for (int i = 0; i < FX_QUAD_FIT; i++)
+            f[i] = smp[i][q];
+        qc[q] = (int32_t)(fx_quad_at36(f, k) / 36); /* |s| <= 2^15 + 2 */
+    }
+    return fx_shade_samples_close(fr, st->mat, qc, smp[k], FX_SHADE_CLOSE_TRI);
 }
 
 /*
  * No highlight inside the triangle that its nodes could miss. A highlight
  * is narrow when its lobe, ~1/sqrt(A) radians wide, is narrower than the
  * angle m - h turns across the triangle (the spreads of the normal and of
- * the half vector): then every interior point must be provably outside it. The unit normal anywhere inside lies
- * within the corners' spread of every corner (the spherical triangle's
- * diameter is its longest side), the half vector within the nodes' spread
- * of every node; so |m - h| >= |m_k - h_k| - spread_m - spread_h at each
- * corner k, and where that is at least d_A, with (1 - d_A^2 / 2)^A <= 2^-9
- * (d_A^2 = 2 (1 - 2^(-9/A)) < 12.5 / A), the specular term stays below
- * 1/512 of its full value (0.5 LSB) everywhere.
+ * the half vector): then every interior point must be provably outside it.
+ * The unit normal anywhere inside lies within the corners' spread of every
+ * corner (the spherical triangle's diameter is its longest side), the half
+ * vector within the nodes' spread of every node; so |m - h| >= |m_k - h_k|
+ * - spread_m - spread_h at each corner k, and where that is at least d_A,
+ * with (1 - d_A^2 / 2)^A <= 2^-9 (d_A^2 = 2 (1 - 2^(-9/A)) < 12.5 / A), the
+ * specular term stays below 1/512 of its full value (0.5 LSB) everywhere.
+ * Distances are compared squared; one root per spread.
  */
 static int col_no_highlight(const setup_t *st, const int32_t nrm[][3], const int32_t smp[][SAMPLE_TRI])
 {
     const fx_shade_frame_t *fr = &st->plan->shade;
-    uint32_t spread_m = 0;
+    uint64_t m2 = 0;
+    uint32_t spread_m;
 
     for (int i = 0; i < 3; i++)
         for (int j = i + 1; j < 3; j++) {
-            uint32_t d = dist15(nrm[i], nrm[j]);
-            spread_m = d > spread_m ? d : spread_m;
+            uint64_t d = dist2q(nrm[i], nrm[j]);
+            m2 = d > m2 ? d : m2;
         }
+    spread_m = fx_isqrt64(m2);
     for (int li = 0; li < fr->nlights; li++) {
         const fx_rgb_t *ks = &st->mat->specular[li];
         const int o = FX_SHADE_SAMPLE_N * li + 3; /* the half vector */
-        uint32_t spread_h = 0, dmin = UINT32_MAX, need;
+        uint64_t h2 = 0, k2 = UINT64_MAX, sp;
+        uint32_t spread_h, need;
         if (!(ks->r | ks->g | ks->b))
             continue;
         for (int i = 0; i < FX_QUAD_NODES; i++)
             for (int j = i + 1; j < FX_QUAD_NODES; j++) {
-                uint32_t d = dist15(smp[i] + o, smp[j] + o);
-                spread_h = d > spread_h ? d : spread_h;
+                uint64_t d = dist2q(smp[i] + o, smp[j] + o);
+                h2 = d > h2 ? d : h2;
             }
+        spread_h = fx_isqrt64(h2);
         /* a wide lobe: sqrt(A) (spread_m + spread_h) / 2^15 <= 1 (A as 2^16 A,
          * spreads Q1.15, each <= 2^16 + 4) */
-        {
-            uint64_t sp = (uint64_t)spread_m + spread_h;
-            if (sp * sp * (uint32_t)st->mat->shininess <= ((uint64_t)1 << 46))
-                continue;
-        }
+        sp = (uint64_t)spread_m + spread_h;
+        if (sp * sp * (uint32_t)st->mat->shininess <= ((uint64_t)1 << 46))
+            continue;
         for (int k = 0; k < 3; k++) {
-            uint32_t d = dist15(nrm[k], smp[k] + o);
-            dmin = d < dmin ? d : dmin;
+            uint64_t d = dist2q(nrm[k], smp[k] + o);
+            k2 = d < k2 ? d : k2;
         }
         /* d_A in Q1.15: sqrt(12.5 / A) 2^15 = sqrt(12.5 2^46 / (2^16 A)) */
         need = fx_isqrt64((uint64_t)(((uint64_t)25 << 45) / (uint32_t)st->mat->shininess));
-        if ((int64_t)dmin - spread_m - spread_h < (int64_t)need)
+        if ((int64_t)fx_isqrt64(k2) - spread_m - spread_h < (int64_t)need)
             return 0;
     }
     return 1;
@@ -948,6 +966,8 @@ static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
         }
         if (k >= FX_QUAD_CENTRE && ok)
             ok = col_fits(col, k, COL_TOL);
+        if (k == FX_QUAD_CENTRE && !ok && !samples_fit(st, smp, k))
+            return; /* neither fit holds at the centre: runs, without the other six nodes */
     }
     /* the colour as quadratics: the checks hold, no node near a terminator
      * (where s.m crosses 0 the colour has a kink and the specular term a
@@ -971,16 +991,9 @@ static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
     }
     /* the samples as quadratics: within the samples' triangle bound at
      * every check node */
-    for (int k = FX_QUAD_CENTRE; k < FX_QUAD_NODES; k++) {
-        int32_t qc[SAMPLE_TRI];
-        for (int q = 0; q < ns; q++) {
-            for (int i = 0; i < FX_QUAD_FIT; i++)
-                f[i] = smp[i][q];
-            qc[q] = (int32_t)(fx_quad_at36(f, k) / 36); /* |s| <= 2^15 + 2 */
-        }
-        if (!fx_shade_samples_close(fr, st->mat, qc, smp[k], FX_SHADE_CLOSE_TRI))
+    for (int k = FX_QUAD_CENTRE; k < FX_QUAD_NODES; k++)
+        if (!samples_fit(st, smp, k))
             return;
-    }
     for (int q = 0; q < ns; q++) {
         for (int i = 0; i < FX_QUAD_FIT; i++)
             f[i] = smp[i][q];
