@@ -188,6 +188,17 @@ static int64_t grad(int64_t num, const inv_area_t *ia)
     return num < 0 ? -(int64_t)g : (int64_t)g;
 }
 
+/* plane_init's budget: screen differences inside the guard band, in
+ * sub-pixel units, below 2^23; values below 2^33 (Z < 2^32, P and the
+ * attributes < 2^30): each product d x below 2^56, as grad() needs. */
+_Static_assert(((int64_t)(FX_GUARD + 1) * FX_SCENE_MAX_SIZE << FX_SUBPIXEL_BITS) < ((int64_t)1 << 23),
+               "plane_init: screen differences must stay below 2^23 sub-pixel units");
+/* A span steps each value by its rounded per-pixel step: over the longest
+ * span (the widest image) the drift is at most half a unit a pixel, 1024
+ * units of values near 2^30 (2^-20), the bound the interpolation comments
+ * assume. */
+_Static_assert(FX_SCENE_MAX_SIZE <= 2048, "span drift budget assumes spans of at most 2048 pixels");
+
 static void plane_init(plane_t *pl, const fx_vert_t *const v[3], const inv_area_t *area2,
                        int64_t f0, int64_t f1, int64_t f2)
 {
