@@ -98,7 +98,12 @@ typedef struct rule {
       "not drawn into any shadow map")                                                            \
     X(o_convex, "depth-test skip", OBJ(i)->cull_back && s->meshes[OBJ(i)->mesh].convex,            \
       "convex mesh, cull back: bands only it reaches skip the depth test",                        \
-      "not a convex mesh under cull back")
+      "not a convex mesh under cull back")                                                        \
+    X(o_span, "phong span evaluator",                                                             \
+      fx_plan_shading(p, OBJ(i)) == FX_SHADE_PHONG && p->shade.span_lights &&                     \
+          (p->shade.specular_model == FX_SPECULAR_BLINN || rgb_zero(MAT(i)->specular)),           \
+      "light samples interpolated, the normal per pixel",                                        \
+      "not phong, or lights/model not covered: the general evaluator per pixel")
 
 #define RULE_FN(fn, name, cond, yes, no)                                                          \
     static int fn(const fx_plan_t *p, const fx_scene_t *s, int i)                                 \

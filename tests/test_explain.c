@@ -69,8 +69,8 @@ FX_TEST(explain_trio)
     }
     if (explain("peer/trio.scene", -1, &l) < 0)
         return;
-    /* 5 frame lines, 5 per light (1), 5 per object (3) */
-    CHECK_EQ(l.n, 5 + 5 + 3 * 5);
+    /* 5 frame lines, 5 per light (1), 6 per object (3) */
+    CHECK_EQ(l.n, 5 + 5 + 3 * 6);
     HAS(&l, "frame: shadow pass: skip (shadows none)\n");
     HAS(&l, "frame: gouraud path: run (some object is drawn gouraud)\n");
     HAS(&l, "frame: phong path: skip (no object is drawn phong)\n");
@@ -80,6 +80,11 @@ FX_TEST(explain_trio)
     HAS(&l, "object 1 (cube): shading: gouraud (its own)\n");
     HAS(&l, "object 1 (cube): back faces: skip (culled: cull back)\n");
     HAS(&l, "object 2 (grid): depth-test skip: run");
+    HAS(&l, "object 0 (sphere): phong span evaluator: skip (not phong");
+    /* the same scene drawn phong: one point light, Blinn, attenuation <= 1 */
+    if (!FX_ENABLE_PHONG || !FX_SHADE_SPAN || explain("peer/trio.scene", FX_SHADE_PHONG, &l) < 0)
+        return;
+    HAS(&l, "object 0 (sphere): phong span evaluator: run (light samples interpolated");
 }
 
 FX_TEST(explain_shadow_and_override)
