@@ -31,8 +31,10 @@
 
 #if defined(__GNUC__)
 #define FX_ALWAYS_INLINE inline __attribute__((always_inline))
+#define FX_NOINLINE __attribute__((noinline))
 #else
 #define FX_ALWAYS_INLINE inline
+#define FX_NOINLINE
 #endif
 
 /* floor(n / d), d > 0. A 64-bit division is a long library loop on
@@ -110,25 +112,21 @@ typedef struct plane {
     int32_t step;               /* per pixel, integer units */
 } plane_t;
 
+/* The small, often-read fields first: Cortex-M0 loads reach 1 KB above
+ * the stack pointer in one instruction. */
 typedef struct setup {
     int ztest;                  /* the band's depth-test flag (fx_band_t) */
     int nq;                     /* planes in use: Z, P and the attributes */
-    plane_t pl[NQ];
     int32_t x0, y0;             /* vertex 0, sub-pixel units */
-    int sh[FX_MAX_ATTR];        /* per attribute: its group's bit length (A = v P 2^-sh) */
-    int32_t base[FX_MAX_ATTR];  /* phong: vertex 0's attribute (positions are deltas) */
     const uint8_t *rgb;
     const fx_shade_mat_t *mat;
     const fx_plan_t *plan;
     int fast;                   /* phong: 1 or 2 Newton steps per normal with the span evaluator, 0 none */
-#if FX_ENABLE_PHONG && FX_SHADE_SPAN
-    int tri_lit;                /* phong: samples as quadratics over the triangle (lq) */
-    int64_t lq[FX_SHADE_SAMPLE_N * FX_SPAN_TRI_LIGHTS][6]; /* fixel/quad.h coefficients */
-#endif
     int tri_col;                /* gouraud, phong: the colour as quadratics over the triangle (lc) */
     int col_inside;             /* ... every node at least 1 LSB inside [0, 255]: no clamp */
-    fx_quad_frame_t qf;         /* their pixel frame */
-    int64_t lc[3][6];           /* 255 c in units of 2^-40 */
+#if FX_ENABLE_PHONG && FX_SHADE_SPAN
+    int tri_lit;                /* phong: samples as quadratics over the triangle (lq) */
+#endif
 #if FX_ENABLE_SHADOWS
     const fx_raster_shadow_t *shadow; /* NULL: the triangle takes no shadow test */
     fx_vec3_t face_n;           /* flat and gouraud: the receiver's normal for the test */
@@ -136,6 +134,14 @@ typedef struct setup {
 #if FX_TRACK_IDS
     uint32_t *ids, id;          /* id band and this triangle's id */
     const fx_depth_t *zbase;    /* depth band start: pixel index = zb - zbase */
+#endif
+    int sh[FX_MAX_ATTR];        /* per attribute: its group's bit length (A = v P 2^-sh) */
+    int32_t base[FX_MAX_ATTR];  /* phong: vertex 0's attribute (positions are deltas) */
+    plane_t pl[NQ];
+    fx_quad_frame_t qf;         /* the quadratics' pixel frame */
+    int64_t lc[3][6];           /* 255 c in units of 2^-40 */
+#if FX_ENABLE_PHONG && FX_SHADE_SPAN
+    int64_t lq[FX_SHADE_SAMPLE_N * FX_SPAN_TRI_LIGHTS][6]; /* fixel/quad.h coefficients */
 #endif
 } setup_t;
 
@@ -523,7 +529,9 @@ static FX_ALWAYS_INLINE void span_quad_col_loop(const setup_t *st, uint8_t *px, 
     }
 }
 
-static FX_ALWAYS_INLINE void span_quad_col(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
+/* (kept out of line: inlined into every mode's span loop it costs Cortex-M0
+ * the low registers the flat and Gouraud loops need) */
+static FX_NOINLINE void span_quad_col(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
                                            const fx_format_t fmt, int64_t dx, int64_t dy)
 {
     if (st->col_inside)
@@ -718,7 +726,7 @@ static FX_ALWAYS_INLINE void span_phong_tri_loop(const setup_t *st, uint8_t *px,
 
 /* The 32-bit loop where P fits (see gouraud_span32: one Newton step per
  * pixel, P after scaling below 2^31 on the whole span), else 64-bit. */
-static FX_ALWAYS_INLINE void span_phong_tri(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
+static FX_NOINLINE void span_phong_tri(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
                                             const fx_format_t fmt, int64_t dx, int64_t dy, const int nl)
 {
     span_persp_t sp;
@@ -738,7 +746,7 @@ static FX_ALWAYS_INLINE void span_phong_tri(const setup_t *st, uint8_t *px, fx_d
  * Between samples the values step linearly (exact steps: the run length
  * divides 2^SF). Samples are taken only for pixels that pass the depth test.
  */
-static FX_ALWAYS_INLINE void span_phong_runs(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
+static FX_NOINLINE void span_phong_runs(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
                                              const fx_format_t fmt, int64_t dx, int64_t dy)
 {
     const int bpp = fx_format_bpp(fmt);
