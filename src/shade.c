@@ -700,7 +700,7 @@ void fx_shade_material_span_init(fx_shade_mat_t *mat)
     const int bits = FX_POW_TABLE_BITS;
     uint32_t a = (uint32_t)(mat->shininess > Q16_ONE ? mat->shininess : Q16_ONE);
     uint32_t umax20 = a <= (16u << 16) ? 1u << 20 : (uint32_t)(((uint64_t)1 << 40) / a);
-    q16_16_t ra = fx_rsqrt((q16_16_t)a); /* 1 / sqrt(A), A >= 1: <= 2^16 */
+    q16_16_t ra = fx_rsqrt((q16_16_t)a); /* A^(-1/2), A >= 1: <= 2^16 */
     q16_16_t ia = fx_recip((q16_16_t)a);  /* 1 / A: <= 2^16 */
 
     mat->pow_umax20 = umax20;
