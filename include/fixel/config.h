@@ -100,8 +100,10 @@
  * with two 64-bit additions per channel and pixel; 0 = a reciprocal and
  * three products per pixel (gouraud_span32). The fit costs ~5,000
  * instructions per triangle and band: on the peer sphere (~100 pixels per
- * triangle and band) 1 saves 6 % on the host but costs 43 % more on
- * Cortex-M0, where the 64-bit products are library calls (make bench). */
+ * triangle and band) 1 costs 13 % more on the host and 68 % more on
+ * Cortex-M0, where the 64-bit products are library calls (make bench,
+ * configuration gquad: 4,532,335 / 20,990,480 against 3,999,597 /
+ * 12,480,720). */
 #ifndef FX_GOURAUD_QUAD
 #define FX_GOURAUD_QUAD 0
 #endif
