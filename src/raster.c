@@ -301,6 +301,22 @@ static FX_ALWAYS_INLINE int32_t shift_signed(int32_t v, int s)
     return s >= 0 ? fx_asr32(v, (unsigned)s) : v * (1 << -s);
 }
 
+/* The 32-bit reciprocal of the 32-bit spans: P in [2^29, 2^31) ->
+ * r ~ 2^30 / (P >> 15) in (2^14, 2^16], and its Newton step. */
+static FX_ALWAYS_INLINE int32_t recip30_16(int32_t p)
+{
+    uint32_t p16 = (uint32_t)p >> 15;
+    int c = fx_clz32(p16);
+    return (int32_t)(fx_recip_norm(p16 << c) >> (33 - c));
+}
+
+static FX_ALWAYS_INLINE int32_t newton32(int32_t r, int32_t p)
+{
+    uint32_t p16 = (uint32_t)p >> 15;
+    int32_t e = (int32_t)((1u << 30) - p16 * (uint32_t)r);
+    return r + fx_asr32(r * fx_asr32(e, 12), 18);
+}
+
 static FX_ALWAYS_INLINE void gouraud_span32(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
                                             const fx_format_t fmt, uint32_t z, uint32_t dz,
                                             int32_t p, int32_t dp, int k, const int32_t *a0,
@@ -309,9 +325,7 @@ static FX_ALWAYS_INLINE void gouraud_span32(const setup_t *st, uint8_t *px, fx_d
     const int bpp = fx_format_bpp(fmt);
     const int s = 30 - st->sh[0] - k;
     int32_t a[3] = {a0[0], a0[1], a0[2]};
-    uint32_t p16 = (uint32_t)p >> 15;
-    int c = fx_clz32(p16);
-    int32_t r = (int32_t)(fx_recip_norm(p16 << c) >> (33 - c));
+    int32_t r = recip30_16(p);
 
     for (;;) {
         if (depth_pass(st, zb, z)) {
@@ -326,11 +340,7 @@ static FX_ALWAYS_INLINE void gouraud_span32(const setup_t *st, uint8_t *px, fx_d
         a[0] += da[0];
         a[1] += da[1];
         a[2] += da[2];
-        p16 = (uint32_t)p >> 15;
-        {
-            int32_t e = (int32_t)((1u << 30) - p16 * (uint32_t)r);
-            r += fx_asr32(r * fx_asr32(e, 12), 18);
-        }
+        r = newton32(r, p);
         px += bpp;
         zb++;
     }
@@ -344,6 +354,14 @@ typedef struct span_persp {
     int64_t p, dp, pmin;
     int k;
 } span_persp_t;
+
+/* Newton steps per pixel for 1/P from the relative change of P per pixel:
+ * < 1/64: one (error < 2^-12 squared), < 1/8: two, else a division. */
+static FX_ALWAYS_INLINE int persp_steps(const span_persp_t *sp)
+{
+    int64_t adp = sp->dp < 0 ? -sp->dp : sp->dp;
+    return adp * 64 < sp->pmin ? 1 : adp * 8 < sp->pmin ? 2 : 0;
+}
 
 static FX_ALWAYS_INLINE int64_t span_persp_init(const setup_t *st, span_persp_t *sp, int na, int n,
                                                 int64_t dx, int64_t dy)
@@ -571,6 +589,22 @@ static fx_vec3_t span_pos_at(const setup_t *st, const span_persp_t *sp, const in
 #define SAMPLE_TRI (FX_SHADE_SAMPLE_N * FX_SPAN_TRI_LIGHTS)
 #define SF FX_SHADE_SAMPLE_FRAC
 
+/* m (Q1.15, |m|^2 = nn in Q2.30 within 0.1 of 1) scaled to unit length:
+ * one Newton step of 1/sqrt(nn) from 1, (3 - nn) / 2, and a second when
+ * steps > 1 (phong_fast_steps). */
+static FX_ALWAYS_INLINE void normal_renorm(int32_t m[3], int32_t nn, int steps)
+{
+    int32_t rn = 3 * (1 << 14) - fx_asr32(nn, 16); /* Q1.15 */
+    if (steps > 1) {
+        int32_t t = fx_asr32(fx_asr32(nn, 15) * rn, 15); /* nn r, Q15 */
+        t = fx_asr32(t * rn, 15);                       /* nn r^2 */
+        rn = (int32_t)(((uint32_t)rn * (uint32_t)(3 * (1 << 15) - t)) >> 16); /* < 2^32 */
+    }
+    FX_UNROLL
+    for (int j = 0; j < 3; j++)
+        m[j] = fx_asr32(m[j] * rn, 15);
+}
+
 /* The pixel's unit normal in Q1.15 from attributes 3..5 (one group: one
  * shift, shn = 61 - sh - k, see normal_shift): one or two Newton steps of
  * 1/sqrt(|n|^2) from 1 (st->fast; the set-up bounds |n|^2 so that the
@@ -583,39 +617,16 @@ static FX_ALWAYS_INLINE unsigned normal_shift(const setup_t *st, int k)
 static FX_ALWAYS_INLINE void span_normal(const setup_t *st, const int32_t *a, int64_t r, unsigned shn,
                                          int32_t m[3])
 {
-    int32_t nn = 0, rn;
+    int32_t nn = 0;
     FX_UNROLL
     for (int j = 0; j < 3; j++) {
         /* attr_at with base 0 (normals are absolute), Q16.16 -> Q1.15 */
         m[j] = (int32_t)fx_asr64((int64_t)a[3 + j] * r, shn);
         nn += m[j] * m[j]; /* Q2.30, < 2^30 1.1 */
     }
-    rn = 3 * (1 << 14) - fx_asr32(nn, 16); /* (3 - |n|^2) / 2, Q1.15 */
-    if (st->fast > 1) {
-        int32_t t = fx_asr32(fx_asr32(nn, 15) * rn, 15); /* |n|^2 r, Q15 */
-        t = fx_asr32(t * rn, 15);                       /* |n|^2 r^2 */
-        rn = (int32_t)(((uint32_t)rn * (uint32_t)(3 * (1 << 15) - t)) >> 16); /* < 2^32 */
-    }
-    FX_UNROLL
-    for (int j = 0; j < 3; j++)
-        m[j] = fx_asr32(m[j] * rn, 15);
+    normal_renorm(m, nn, st->fast);
 }
 
-/* The 32-bit reciprocal of gouraud_span32: P in [2^29, 2^31) ->
- * r ~ 2^30 / (P >> 15) in (2^14, 2^16], and its Newton step. */
-static FX_ALWAYS_INLINE int32_t recip30_16(int32_t p)
-{
-    uint32_t p16 = (uint32_t)p >> 15;
-    int c = fx_clz32(p16);
-    return (int32_t)(fx_recip_norm(p16 << c) >> (33 - c));
-}
-
-static FX_ALWAYS_INLINE int32_t newton32(int32_t r, int32_t p)
-{
-    uint32_t p16 = (uint32_t)p >> 15;
-    int32_t e = (int32_t)((1u << 30) - p16 * (uint32_t)r);
-    return r + fx_asr32(r * fx_asr32(e, 12), 18);
-}
 
 /* span_normal in 32-bit arithmetic: A >> 15 (< 2^15) times r (<= 2^16),
  * shifted by s = 31 - sh - k (the value v = A 2^sh / P in Q16.16 is
@@ -623,29 +634,15 @@ static FX_ALWAYS_INLINE int32_t newton32(int32_t r, int32_t p)
  * path's direction, as gouraud_span32's colours. */
 static FX_ALWAYS_INLINE void span_normal32(const int32_t *a, int32_t r, int s, int32_t m[3], int fast)
 {
-    int32_t nn = 0, rn;
+    int32_t nn = 0;
     FX_UNROLL
     for (int j = 0; j < 3; j++) {
         m[j] = shift_signed(fx_asr32(a[3 + j], 15) * r, s);
         nn += m[j] * m[j];
     }
-    rn = 3 * (1 << 14) - fx_asr32(nn, 16);
-    if (fast > 1) {
-        int32_t t = fx_asr32(fx_asr32(nn, 15) * rn, 15);
-        t = fx_asr32(t * rn, 15);
-        rn = (int32_t)(((uint32_t)rn * (uint32_t)(3 * (1 << 15) - t)) >> 16);
-    }
-    FX_UNROLL
-    for (int j = 0; j < 3; j++)
-        m[j] = fx_asr32(m[j] * rn, 15);
+    normal_renorm(m, nn, fast);
 }
 
-/* Newton steps per pixel for 1/P (see span()): 1, 2 or 0 (a division). */
-static FX_ALWAYS_INLINE int persp_steps(const span_persp_t *sp)
-{
-    int64_t adp = sp->dp < 0 ? -sp->dp : sp->dp;
-    return adp * 64 < sp->pmin ? 1 : adp * 8 < sp->pmin ? 2 : 0;
-}
 
 static FX_ALWAYS_INLINE int64_t persp_next(int64_t r, int64_t p, int steps)
 {
@@ -1202,13 +1199,7 @@ static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb
     int64_t pend = span_persp_init(st, &sp, na, n, dx, dy);
     int64_t p = sp.p, dp = sp.dp, r;
     (void)pend; /* the 32-bit Gouraud path's test (FX_PERSPECTIVE) */
-    int k = sp.k, steps;
-    {
-        /* Newton steps per pixel from the relative change of P per pixel:
-         * < 1/64: one (error < 2^-12 squared), < 1/8: two, else a division. */
-        int64_t adp = dp < 0 ? -dp : dp;
-        steps = adp * 64 < sp.pmin ? 1 : adp * 8 < sp.pmin ? 2 : 0;
-    }
+    int k = sp.k, steps = persp_steps(&sp);
 #if FX_PERSPECTIVE
     if (mode == FX_SHADE_GOURAUD && steps == 1 && pend < ((int64_t)1 << 31) &&
         p < ((int64_t)1 << 31)) {
