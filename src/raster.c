@@ -1277,61 +1277,55 @@ static void setup_group(setup_t *st, const fx_vert_t *const v[3], const int64_t 
     }
 }
 
-static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_vert_t *v0,
-                       const fx_vert_t *v1, const fx_vert_t *v2, fx_shading_t shading,
-                       const uint8_t rgb[3], const fx_shade_mat_t *mat,
-                       const fx_raster_shadow_t *shadow, uint32_t id)
+/* Order a triangle's vertices counter-clockwise on screen (area2 > 0);
+ * returns 0 for a degenerate one, else 1 (*swapped: v[1], v[2] exchanged). */
+static int tri_order(const fx_vert_t *v[3], int *swapped)
 {
-    const fx_vert_t *v[3] = {v0, v1, v2};
-    int64_t A[3], B[3], C[3];
-    edge_walk_t walk[3];
-    int kind[3]; /* 1 lower bound, -1 upper bound, 0 horizontal */
-    int64_t area2;
-    int swapped = 0;            /* v[1], v[2] exchanged: the face normal turns */
-    (void)swapped;              /* used by the shadow set-up only */
-    inv_area_t ia;
-    setup_t st;
-    int32_t ymin, ymax;
-    int64_t r0, r1;
-    int bpp = fx_format_bpp(band->format);
-
-    area2 = fx_geometry_area2(v[0], v[1], v[2]);
+    int64_t area2 = fx_geometry_area2(v[0], v[1], v[2]);
+    *swapped = 0;
     if (area2 == 0)
-        return;
+        return 0;
     if (area2 < 0) {
         const fx_vert_t *t = v[1];
         v[1] = v[2];
         v[2] = t;
-        area2 = -area2;
-        swapped = 1;
+        *swapped = 1;
     }
+    return 1;
+}
 
-    ymin = v[0]->sy < v[1]->sy ? v[0]->sy : v[1]->sy;
+/* The rows of the band whose centres the triangle's extent may cover:
+ * [*r0, *r1], empty when *r0 > *r1. */
+static void tri_rows(const fx_vert_t *const v[3], const fx_band_t *band, int64_t *r0, int64_t *r1)
+{
+    int32_t ymin = v[0]->sy < v[1]->sy ? v[0]->sy : v[1]->sy;
+    int32_t ymax = v[0]->sy > v[1]->sy ? v[0]->sy : v[1]->sy;
     ymin = v[2]->sy < ymin ? v[2]->sy : ymin;
-    ymax = v[0]->sy > v[1]->sy ? v[0]->sy : v[1]->sy;
     ymax = v[2]->sy > ymax ? v[2]->sy : ymax;
-    r0 = -floor_div(-((int64_t)ymin - SUB_HALF), SUB_ONE);
-    r1 = floor_div((int64_t)ymax - SUB_HALF, SUB_ONE);
-    if (r0 < band->y0)
-        r0 = band->y0;
-    if (r1 > band->y0 + band->lines - 1)
-        r1 = band->y0 + band->lines - 1;
-    if (r0 > r1)
-        return;
+    *r0 = -floor_div(-((int64_t)ymin - SUB_HALF), SUB_ONE);
+    *r1 = floor_div((int64_t)ymax - SUB_HALF, SUB_ONE);
+    if (*r0 < band->y0)
+        *r0 = band->y0;
+    if (*r1 > band->y0 + band->lines - 1)
+        *r1 = band->y0 + band->lines - 1;
+}
+
+/* The triangle's set-up that does not depend on the band: its planes and
+ * the shading path's data (v ordered by tri_order). */
+static void tri_setup(setup_t *st_, const fx_plan_t *plan, const fx_vert_t *const v[3], int swapped,
+                      fx_shading_t shading, const uint8_t rgb[3], const fx_shade_mat_t *mat,
+                      const fx_raster_shadow_t *shadow)
+{
+#define st (*st_)
+    int64_t area2 = fx_geometry_area2(v[0], v[1], v[2]);
+    inv_area_t ia;
+    (void)swapped;              /* used by the shadow set-up only */
 
     st.plan = plan;
-    st.ztest = band->ztest;
     st.fast = 0;
     st.tri_col = 0;
 #if FX_ENABLE_PHONG && FX_SHADE_SPAN
     st.tri_lit = 0;
-#endif
-#if FX_TRACK_IDS
-    st.ids = band->ids;
-    st.id = id;
-    st.zbase = band->depth;
-#else
-    (void)id;
 #endif
     st.rgb = rgb;
     st.mat = mat;
@@ -1427,7 +1421,30 @@ static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_ve
 #endif
         }
     }
+#undef st
+}
 
+/* Draw the band's rows of a triangle set up by tri_setup (st: its
+ * band-dependent fields are set here). */
+static void tri_band(setup_t *stp, const fx_vert_t *const v[3], const fx_band_t *band, int64_t r0,
+                     int64_t r1, fx_shading_t shading, uint32_t id)
+{
+#define st (*stp)
+    const fx_plan_t *plan = stp->plan;
+    int64_t A[3], B[3], C[3];
+    edge_walk_t walk[3];
+    int kind[3]; /* 1 lower bound, -1 upper bound, 0 horizontal */
+    int bpp = fx_format_bpp(band->format);
+
+    st.ztest = band->ztest;
+#if FX_TRACK_IDS
+    st.ids = band->ids;
+    st.id = id;
+    st.zbase = band->depth;
+#else
+    (void)id;
+#endif
+    (void)plan;
     /* Edge k is opposite vertex k, from v[k+1] to v[k+2]:
      * E(P) = A Px + B Py + C, positive inside, E(v[k]) = area2. */
     for (int k = 0; k < 3; k++) {
@@ -1534,13 +1551,95 @@ static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_ve
                 walk[k].f += walk[k].dq;
         }
     }
+#undef st
+}
+
+#if FX_SETUP_CACHE
+/* Set-ups kept from band to band: a slot holds the set-up of triangle
+ * tag - 1 (0: empty). A triangle that continues below its band takes a slot
+ * that is empty (emptied after its triangle's last band) or whose triangle
+ * ended above this band (bands are drawn top to bottom: not needed again);
+ * when every slot is in use it is set up again in the next band. */
+struct fx_raster_cache {
+    struct {
+        uint32_t tag;
+        setup_t st;
+    } slot[FX_SETUP_CACHE];
+};
+
+size_t fx_raster_cache_size(void) { return sizeof(fx_raster_cache_t); }
+
+void fx_raster_cache_init(fx_raster_cache_t *c)
+{
+    for (int i = 0; i < FX_SETUP_CACHE; i++)
+        c->slot[i].tag = 0;
+}
+#else
+size_t fx_raster_cache_size(void) { return 0; }
+void fx_raster_cache_init(fx_raster_cache_t *c) { (void)c; }
+#endif
+
+/* Rasterize a triangle's rows in the band. With a recorded triangle (tri)
+ * of a frame with a set-up cache (f->rcache), unclipped and without
+ * shadows: its set-up from the cache when an earlier band left it there,
+ * else made (and kept when the triangle continues below this band). */
+static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_vert_t *v0,
+                       const fx_vert_t *v1, const fx_vert_t *v2, fx_shading_t shading,
+                       const uint8_t rgb[3], const fx_shade_mat_t *mat,
+                       const fx_raster_shadow_t *shadow, uint32_t id, const fx_frame_t *f,
+                       const fx_tri_t *tri)
+{
+    const fx_vert_t *v[3] = {v0, v1, v2};
+    int swapped;
+    int64_t r0, r1;
+    setup_t local, *stp = &local;
+
+    if (!tri_order(v, &swapped))
+        return;
+    tri_rows(v, band, &r0, &r1);
+    if (r0 > r1)
+        return;
+#if FX_SETUP_CACHE
+    if (f && f->rcache && tri && !shadow) {
+        const uint32_t t = (uint32_t)(tri - f->tris) + 1;
+        const int32_t next = band->y0 + band->lines;
+        struct fx_raster_cache *rc = f->rcache;
+        if (tri->row_min < band->y0) {
+            /* begun above this band: perhaps kept */
+            for (int i = 0; i < FX_SETUP_CACHE; i++) {
+                if (rc->slot[i].tag == t) {
+                    tri_band(&rc->slot[i].st, v, band, r0, r1, shading, id);
+                    if (tri->row_max < next)
+                        rc->slot[i].tag = 0; /* its last band */
+                    return;
+                }
+            }
+        }
+        if (tri->row_max >= next) {
+            /* continues below: a slot that is empty or whose triangle ended above this band */
+            for (int i = 0; i < FX_SETUP_CACHE; i++) {
+                uint32_t tag = rc->slot[i].tag;
+                if (tag == 0 || f->tris[tag - 1].row_max < band->y0) {
+                    rc->slot[i].tag = t;
+                    stp = &rc->slot[i].st;
+                    break;
+                }
+            }
+        }
+    }
+#else
+    (void)f;
+    (void)tri;
+#endif
+    tri_setup(stp, plan, v, swapped, shading, rgb, mat, shadow);
+    tri_band(stp, v, band, r0, r1, shading, id);
 }
 
 void fx_raster_vertices(const fx_plan_t *plan, const fx_band_t *band, const fx_vert_t *v0,
                         const fx_vert_t *v1, const fx_vert_t *v2, fx_shading_t shading,
                         const uint8_t rgb[3], const fx_shade_mat_t *mat)
 {
-    raster_tri(plan, band, v0, v1, v2, shading, rgb, mat, NULL, 0);
+    raster_tri(plan, band, v0, v1, v2, shading, rgb, mat, NULL, 0, NULL, NULL);
 }
 
 void fx_raster_triangle(const fx_frame_t *f, const fx_band_t *band, const fx_tri_t *tri)
@@ -1606,8 +1705,8 @@ void fx_raster_triangle(const fx_frame_t *f, const fx_band_t *band, const fx_tri
         int n = fx_clip_triangle(f->plan, a, b, c, fx_attr_count(shading, f->plan->nshadow), poly);
         for (int i = 1; i + 1 < n; i++)
             raster_tri(f->plan, band, &poly[0], &poly[i], &poly[i + 1], shading, tri->flat_rgb, mat,
-                       shadow, id);
+                       shadow, id, NULL, NULL);
         return;
     }
-    raster_tri(f->plan, band, a, b, c, shading, tri->flat_rgb, mat, shadow, id);
+    raster_tri(f->plan, band, a, b, c, shading, tri->flat_rgb, mat, shadow, id, f, tri);
 }

@@ -42,12 +42,17 @@ static size_t shadow_work_size(const fx_scene_t *scene, const fx_plan_t *plan, i
 #endif
 }
 
-/* Workspace: plan | geometry | band heads | shadow maps and texels, or the
- * ground-plane shadow (caster vertices, band mask). */
+/* The set-up cache (fixel/raster.h), at every band height: the work
+ * size of the image's height bounds every shorter band's. */
+static size_t cache_work_size(void) { return align8(fx_raster_cache_size()); }
+
+/* Workspace: plan | geometry | band heads | set-up cache | shadow maps and
+ * texels, or the ground-plane shadow (caster vertices, band mask). */
 static size_t work_size(const fx_scene_t *scene, const fx_plan_t *plan, int band_lines)
 {
     return align8(sizeof(fx_plan_t)) + align8(fx_geometry_work_size(scene, plan)) +
-           align8(fx_bins_work_size(scene->height, 1)) + shadow_work_size(scene, plan, band_lines);
+           align8(fx_bins_work_size(scene->height, 1)) + cache_work_size() +
+           shadow_work_size(scene, plan, band_lines);
 }
 
 size_t fx_render_work_size(const fx_scene_t *scene)
@@ -218,6 +223,11 @@ int fx_render(const fx_scene_t *scene, const fx_render_opts_t *opts, void *work,
     heads = (uint32_t *)(void *)w;
     w += align8(fx_bins_work_size(scene->height, 1));
     fx_bins_build(&bins, &frame, heads, scene->height, t->band_lines);
+    if (cache_work_size()) {
+        frame.rcache = (fx_raster_cache_t *)(void *)w;
+        fx_raster_cache_init(frame.rcache);
+        w += cache_work_size();
+    }
 #if FX_ENABLE_SHADOWS
     fx_pshadow_t *ps = NULL;
     if (FX_ENABLE_PLANE_SHADOWS && plan->shadow_plane) {

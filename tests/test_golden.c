@@ -56,3 +56,37 @@ FX_TEST(golden_sphere_phong) { golden("peer/sphere.scene", FX_SHADE_PHONG, "sphe
 FX_TEST(golden_trio) { golden("peer/trio.scene", -1, "trio"); }
 FX_TEST(golden_demo) { golden("demo.scene", -1, "demo"); }
 FX_TEST(golden_shadow_plane) { golden("shadow/plane.scene", -1, "shadow-plane"); }
+
+/* The peer sphere in each mode, drawn in bands of 1, 3, 16 and 17 lines
+ * (triangles set up once and kept from band to band in the set-up cache,
+ * FX_SETUP_CACHE: more of them straddle a band edge than there are slots at
+ * 1-3 lines) equals the one-band image (nothing kept) byte for byte. */
+FX_TEST(golden_sphere_bands_equal_one_band)
+{
+    char path[512], err[512];
+    fx_scene_t s;
+    sim_scene_mem_t mem;
+    static const int bands[] = {1, 3, 16, 17};
+
+    memset(&mem, 0, sizeof mem);
+    snprintf(path, sizeof path, "%s/../scenes/peer/sphere.scene", fx_test_dir);
+    if (sim_load_scene(path, &s, &mem, err, sizeof err) < 0) {
+        CHECK_MSG(0, "%s", err);
+        return;
+    }
+    size_t n = (size_t)s.width * (size_t)s.height * 3;
+    uint8_t *one = calloc(n, 1), *img = calloc(n, 1);
+    for (int mode = FX_SHADE_FLAT; mode <= FX_SHADE_PHONG; mode++) {
+        if (!tu_mode_enabled(mode))
+            continue;
+        CHECK_EQ(tu_render(&s, mode, s.height, FX_FORMAT_RGB888, one, NULL), 0);
+        for (size_t i = 0; i < sizeof bands / sizeof bands[0]; i++) {
+            memset(img, 0, n);
+            CHECK_EQ(tu_render(&s, mode, bands[i], FX_FORMAT_RGB888, img, NULL), 0);
+            CHECK_MSG(memcmp(one, img, n) == 0, "mode %d, band %d differs from one band", mode, bands[i]);
+        }
+    }
+    free(one);
+    free(img);
+    sim_scene_free(&mem);
+}

@@ -108,6 +108,21 @@
 #define FX_GOURAUD_QUAD 0
 #endif
 
+/* Triangle set-ups kept from band to band: a triangle that spans several
+ * bands is set up (its planes, and for Phong the span evaluator's samples
+ * and quadratics) once instead of once per band. Slots of one set-up each
+ * (1,520 bytes on Cortex-M0, 1,536 on a 64-bit host): the render workspace
+ * (fx_render_work_size) grows by FX_SETUP_CACHE times that; a triangle that
+ * finds every slot taken is set up again in its next band. 0 = no cache.
+ * On the peer sphere (16-line bands; make bench, configurations default,
+ * cache8, cache0; host / Cortex-M0 instructions per frame): 16 slots Phong
+ * 13.76 M / 42.4 M, 8 slots 16.27 M / 52.5 M, none 19.58 M / 66.0 M;
+ * Gouraud 3.82 M / 9.88 M against 4.00 M / 10.75 M without; flat 1.62 M /
+ * 4.32 M against 1.65 M / 4.46 M. Images are the same. */
+#ifndef FX_SETUP_CACHE
+#define FX_SETUP_CACHE 16
+#endif
+
 /* Longest run of pixels between two sample points of the span evaluator:
  * 1..64, a power of two. Longer = fewer sample points where the light and
  * half vectors turn slowly (the adaptive test splits a run that turns
@@ -203,6 +218,9 @@
 #endif
 #if FX_POW_TABLE_BITS < 6 || FX_POW_TABLE_BITS > 10
 #error "FX_POW_TABLE_BITS must be 6..10"
+#endif
+#if FX_SETUP_CACHE < 0 || FX_SETUP_CACHE > 1024
+#error "FX_SETUP_CACHE must be in 0..1024 (slots; 0 = no cache)"
 #endif
 #if FX_SHADE_SPAN_RUN < 1 || FX_SHADE_SPAN_RUN > 64 || (FX_SHADE_SPAN_RUN & (FX_SHADE_SPAN_RUN - 1))
 #error "FX_SHADE_SPAN_RUN must be a power of two in 1..64"

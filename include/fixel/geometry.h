@@ -59,6 +59,8 @@ typedef struct fx_tri {
 #endif
 } fx_tri_t;
 
+typedef struct fx_raster_cache fx_raster_cache_t;
+
 typedef struct fx_frame {
     const fx_scene_t *scene;
     const fx_plan_t *plan;
@@ -67,6 +69,7 @@ typedef struct fx_frame {
     fx_tri_t *tris;
     uint32_t ntris;
     fx_shade_mat_t *mats;       /* one per scene material */
+    struct fx_raster_cache *rcache; /* set-ups kept between bands (fixel/raster.h), or NULL */
 #if FX_ENABLE_SHADOWS
     const struct fx_shadow_map *maps; /* plan->nshadow maps, in light order */
     int shadow_pcf;             /* 2 x 2 percentage-closer filter */

@@ -50,6 +50,11 @@ typedef struct fx_raster_shadow {
     uint32_t parts[FX_MAX_SHADOW_LIGHTS][3]; /* flat: each shadow light's terms */
 } fx_raster_shadow_t;
 
+/* Triangle set-ups kept from one band to the next (FX_SETUP_CACHE slots,
+ * config.h): frame->rcache, in the render workspace; NULL = none. */
+size_t fx_raster_cache_size(void);
+void fx_raster_cache_init(fx_raster_cache_t *cache);
+
 /* Draw the part of a recorded triangle that falls in the band. */
 void fx_raster_triangle(const fx_frame_t *frame, const fx_band_t *band, const fx_tri_t *tri);
 
