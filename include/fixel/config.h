@@ -116,9 +116,9 @@
  * finds every slot taken is set up again in its next band. 0 = no cache.
  * On the peer sphere (16-line bands; make bench, configurations default,
  * cache8, cache0; host / Cortex-M0 instructions per frame): 16 slots Phong
- * 13.76 M / 42.4 M, 8 slots 16.27 M / 52.5 M, none 19.58 M / 66.0 M;
- * Gouraud 3.82 M / 9.88 M against 4.00 M / 10.75 M without; flat 1.62 M /
- * 4.32 M against 1.65 M / 4.46 M. Images are the same. */
+ * 13.76 M / 42.4 M, 8 slots 16.27 M / 52.5 M, none 19.55 M / 66.1 M;
+ * Gouraud 3.82 M / 9.88 M against 3.98 M / 10.96 M without; flat 1.62 M /
+ * 4.32 M against 1.63 M / 4.49 M. Images are the same. */
 #ifndef FX_SETUP_CACHE
 #define FX_SETUP_CACHE 16
 #endif
