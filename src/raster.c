@@ -29,6 +29,9 @@
  * bytes in the set-up and 7 x 24 bytes of stepping state on the stack. */
 #define FX_SPAN_TRI_LIGHTS 2
 
+/* The paths that interpolate quadratics (fixel/quad.h) are compiled in. */
+#define FX_QUAD_PATHS ((FX_ENABLE_PHONG && FX_SHADE_SPAN) || (FX_ENABLE_GOURAUD && FX_GOURAUD_QUAD))
+
 #if defined(__GNUC__)
 #define FX_ALWAYS_INLINE inline __attribute__((always_inline))
 #define FX_NOINLINE __attribute__((noinline))
@@ -135,6 +138,7 @@ typedef struct setup {
     uint32_t *ids, id;          /* id band and this triangle's id */
     const fx_depth_t *zbase;    /* depth band start: pixel index = zb - zbase */
 #endif
+    struct row_state *rows;     /* the quadratics at the last span's start (row_quads) */
     int sh[FX_MAX_ATTR];        /* per attribute: its group's bit length (A = v P 2^-sh) */
     int32_t base[FX_MAX_ATTR];  /* phong: vertex 0's attribute (positions are deltas) */
     plane_t pl[NQ];
@@ -222,12 +226,21 @@ static void plane_init(plane_t *pl, const fx_vert_t *const v[3], const inv_area_
     pl->step = fx_sat32(fx_rshift_round64(g * ((int64_t)1 << FX_SUBPIXEL_BITS), PLANE_F));
 }
 
-/* Value of a plane at sub-pixel position (x, y), rounded to an integer. */
-static inline int64_t plane_at(const plane_t *pl, int64_t dx, int64_t dy)
+/* Exact value of a plane at sub-pixel position (x, y), Q.PLANE_F (wrapping:
+ * exact wherever the true value fits). */
+static inline uint64_t plane_raw(const plane_t *pl, int64_t dx, int64_t dy)
 {
-    uint64_t v = pl->v0 + (uint64_t)pl->gx * (uint64_t)dx + (uint64_t)pl->gy * (uint64_t)dy;
+    return pl->v0 + (uint64_t)pl->gx * (uint64_t)dx + (uint64_t)pl->gy * (uint64_t)dy;
+}
+
+/* A plane value rounded to an integer. */
+static inline int64_t plane_round(uint64_t v)
+{
     return fx_asr64((int64_t)(v + ((uint64_t)1 << (PLANE_F - 1))), PLANE_F);
 }
+
+/* Plane j at sub-pixel position (dx, dy) from vertex 0, rounded. */
+#define PLANE_AT(st, j, dx, dy) plane_round(plane_raw(&(st)->pl[j], dx, dy))
 
 /* Depth band value of Z. Z >= 2^15 inside every triangle (vertex values
  * are clamped there at set-up), so the value is never 0, the cleared band's
@@ -366,12 +379,13 @@ static FX_ALWAYS_INLINE int persp_steps(const span_persp_t *sp)
 static FX_ALWAYS_INLINE int64_t span_persp_init(const setup_t *st, span_persp_t *sp, int na, int n,
                                                 int64_t dx, int64_t dy)
 {
-    int64_t p = plane_at(&st->pl[Q_P], dx, dy), dp = st->pl[Q_P].step;
+
+    int64_t p = PLANE_AT(st, Q_P, dx, dy), dp = st->pl[Q_P].step;
     int64_t pend = p + dp * (n - 1), pmin = p < pend ? p : pend;
     int k;
 
     for (int j = 0; j < na; j++) {
-        sp->a[j] = (int32_t)plane_at(&st->pl[Q_A + j], dx, dy);
+        sp->a[j] = (int32_t)PLANE_AT(st, Q_A + j, dx, dy);
         sp->da[j] = st->pl[Q_A + j].step;
     }
     if (pmin < 1)
@@ -504,6 +518,87 @@ static void gouraud_tri_setup(setup_t *st, const fx_vert_t *const c[3], const in
 }
 #endif
 
+#if FX_QUAD_PATHS
+/*
+ * The quadratics' value and x-difference at a span's first pixel (the span
+ * evaluator's samples, the colour quadratic), evaluated from their
+ * coefficients on targets with a fast 64-bit product; with FX_ROW_STEP
+ * (default where pointers are 32 bits: on Cortex-M0 each 64-bit product is
+ * a library call of ~50 instructions) stepped from the previous span's
+ * first pixel when that is the row above and at most ROW_STEP_MAX pixels
+ * to the side, by forward differences (value, x- and y-difference: a few
+ * 64-bit additions). The arithmetic wraps, so both ways give the same bits.
+ * The state lives on tri_band's stack, one per triangle and band.
+ */
+#define ROW_STEP_MAX 4
+#define ROW_QUADS (FX_SHADE_SAMPLE_N * FX_SPAN_TRI_LIGHTS > 3 ? FX_SHADE_SAMPLE_N * FX_SPAN_TRI_LIGHTS : 3)
+
+typedef struct row_state {
+    int have;                   /* values held for pixel (X, Y) */
+    int32_t X, Y;
+    uint64_t qv[ROW_QUADS][3];  /* value, x-difference, y-difference */
+} row_state_t;
+
+#if FX_ROW_STEP
+/* The quadratics one row down and k pixels to the side. */
+static void row_step_quads(row_state_t *rs, const int64_t (*qc)[6], int nqd, int32_t k)
+{
+    for (int q = 0; q < nqd; q++) {
+        const int64_t *c = qc[q];
+        const uint64_t c3x2 = (uint64_t)c[3] * 2u, c4 = (uint64_t)c[4];
+        uint64_t v = rs->qv[q][0], ex = rs->qv[q][1], ey = rs->qv[q][2];
+        /* down a row: value += dy, dx += c4, dy += 2 c5 */
+        v += ey;
+        ex += c4;
+        ey += (uint64_t)c[5] * 2u;
+        if (k >= 0) {
+            for (int32_t i = k; i != 0; i--) { /* right: value += dx, dx += 2 c3, dy += c4 */
+                v += ex;
+                ex += c3x2;
+                ey += c4;
+            }
+        } else {
+            for (int32_t i = k; i != 0; i++) { /* left: the same backwards */
+                ex -= c3x2;
+                v -= ex;
+                ey -= c4;
+            }
+        }
+        rs->qv[q][0] = v;
+        rs->qv[q][1] = ex;
+        rs->qv[q][2] = ey;
+    }
+}
+#endif
+
+/* The nqd quadratics qc at pixel (X, Y) (offsets from the reference pixel;
+ * inside the band and the guard band, so they fit 32 bits). */
+static FX_NOINLINE const uint64_t (*row_quads(row_state_t *rs, const int64_t (*qc)[6], int nqd, int64_t X,
+                                              int64_t Y))[3]
+{
+#if FX_ROW_STEP
+    const int32_t x = (int32_t)X, y = (int32_t)Y, k = x - rs->X;
+    const int step = rs->have && y == rs->Y + 1 && k >= -ROW_STEP_MAX && k <= ROW_STEP_MAX;
+    rs->X = x;
+    rs->Y = y;
+    rs->have = 1;
+    if (step) {
+        row_step_quads(rs, qc, nqd, k);
+        return (const uint64_t (*)[3])rs->qv;
+    }
+#endif
+    for (int q = 0; q < nqd; q++) {
+        const int64_t *c = qc[q];
+        uint64_t dd;
+        fx_quad_row(c, X, Y, &rs->qv[q][0], &rs->qv[q][1], &dd);
+#if FX_ROW_STEP
+        rs->qv[q][2] = (uint64_t)c[2] + (uint64_t)c[4] * (uint64_t)X + (uint64_t)c[5] * (uint64_t)(2 * Y + 1);
+#endif
+    }
+    return (const uint64_t (*)[3])rs->qv;
+}
+#endif
+
 /* Gouraud or Phong where the colour itself is a quadratic over the
  * triangle (st->tri_col): three forward-differenced channels, nothing else
  * per pixel (255 c in units of 2^-40). The channels are clamped to
@@ -514,15 +609,18 @@ static FX_ALWAYS_INLINE void span_quad_col_loop(const setup_t *st, uint8_t *px, 
                                                 const int clamp)
 {
     const int bpp = fx_format_bpp(fmt);
-    uint32_t z = (uint32_t)plane_at(&st->pl[Q_Z], dx, dy);
+    uint32_t z = (uint32_t)PLANE_AT(st, Q_Z, dx, dy);
     const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
-    const int64_t X = fx_asr64(dx + st->x0 - SUB_HALF, FX_SUBPIXEL_BITS) - st->qf.qx;
-    const int64_t Y = fx_asr64(dy + st->y0 - SUB_HALF, FX_SUBPIXEL_BITS) - st->qf.qy;
     uint64_t val[3], d[3], dd[3];
 
+    const int64_t X = fx_asr64(dx + st->x0 - SUB_HALF, FX_SUBPIXEL_BITS) - st->qf.qx;
+    const int64_t Y = fx_asr64(dy + st->y0 - SUB_HALF, FX_SUBPIXEL_BITS) - st->qf.qy;
+    const uint64_t (*w)[3] = row_quads(st->rows, (const int64_t (*)[6])st->lc, 3, X, Y);
+
     for (int c = 0; c < 3; c++) {
-        fx_quad_row(st->lc[c], X, Y, &val[c], &d[c], &dd[c]);
-        val[c] += (uint64_t)1 << 39; /* rounding */
+        val[c] = w[c][0] + ((uint64_t)1 << 39); /* rounding */
+        d[c] = w[c][1];
+        dd[c] = (uint64_t)st->lc[c][3] * 2u;
     }
     for (;;) {
         if (depth_pass(st, zb, z)) {
@@ -666,7 +764,7 @@ static FX_ALWAYS_INLINE void span_phong_tri_loop(const setup_t *st, uint8_t *px,
 {
     const int bpp = fx_format_bpp(fmt);
     const int ns = FX_SHADE_SAMPLE_N * nl;
-    uint32_t z = (uint32_t)plane_at(&st->pl[Q_Z], dx, dy);
+    uint32_t z = (uint32_t)PLANE_AT(st, Q_Z, dx, dy);
     const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
     int32_t *a = sp->a;
     uint64_t val[SAMPLE_TRI], d[SAMPLE_TRI], dd[SAMPLE_TRI];
@@ -675,9 +773,6 @@ static FX_ALWAYS_INLINE void span_phong_tri_loop(const setup_t *st, uint8_t *px,
     const int steps = persp_steps(sp);
     const unsigned shn = normal_shift(st, sp->k);
     const int s32 = 31 - st->sh[3] - sp->k; /* the 32-bit reciprocal's shift, + 1 for Q1.15 */
-    /* the span's first pixel relative to the reference pixel */
-    const int64_t X = fx_asr64(dx + st->x0 - SUB_HALF, FX_SUBPIXEL_BITS) - st->qf.qx;
-    const int64_t Y = fx_asr64(dy + st->y0 - SUB_HALF, FX_SUBPIXEL_BITS) - st->qf.qy;
 
     if (w32) {
         p32 = (int32_t)p;
@@ -685,8 +780,16 @@ static FX_ALWAYS_INLINE void span_phong_tri_loop(const setup_t *st, uint8_t *px,
     } else {
         r = recip60(p);
     }
-    for (int q = 0; q < ns; q++)
-        fx_quad_row(st->lq[q], X, Y, &val[q], &d[q], &dd[q]);
+    /* the span's first pixel relative to the reference pixel */
+    const int64_t X = fx_asr64(dx + st->x0 - SUB_HALF, FX_SUBPIXEL_BITS) - st->qf.qx;
+    const int64_t Y = fx_asr64(dy + st->y0 - SUB_HALF, FX_SUBPIXEL_BITS) - st->qf.qy;
+    const uint64_t (*w)[3] = row_quads(st->rows, (const int64_t (*)[6])st->lq, ns, X, Y);
+
+    for (int q = 0; q < ns; q++) {
+        val[q] = w[q][0];
+        d[q] = w[q][1];
+        dd[q] = (uint64_t)st->lq[q][3] * 2u;
+    }
     for (;;) {
         if (depth_pass(st, zb, z)) {
             int32_t m[3];
@@ -749,7 +852,7 @@ static FX_NOINLINE void span_phong_runs(const setup_t *st, uint8_t *px, fx_depth
     const int bpp = fx_format_bpp(fmt);
     const fx_shade_frame_t *fr = &st->plan->shade;
     const int ns = FX_SHADE_SAMPLE_N * fr->nlights;
-    uint32_t z = (uint32_t)plane_at(&st->pl[Q_Z], dx, dy);
+    uint32_t z = (uint32_t)PLANE_AT(st, Q_Z, dx, dy);
     const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
     span_persp_t sp;
     int32_t *a = sp.a;
@@ -1037,9 +1140,10 @@ static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
 static void span_plane_flat(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n, fx_format_t fmt,
                             int64_t dx, int64_t dy)
 {
+
     const fx_raster_shadow_t *sh = st->shadow;
     const int bpp = fx_format_bpp(fmt);
-    uint32_t z = (uint32_t)plane_at(&st->pl[Q_Z], dx, dy);
+    uint32_t z = (uint32_t)PLANE_AT(st, Q_Z, dx, dy);
     const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
     uint8_t col[2][3]; /* [1]: in shadow */
 
@@ -1069,7 +1173,7 @@ static void span_shadowed(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
 {
     const fx_raster_shadow_t *sh = st->shadow;
     const int bpp = fx_format_bpp(fmt), na = st->nq - Q_A, ns = st->plan->nshadow;
-    uint32_t z = (uint32_t)plane_at(&st->pl[Q_Z], dx, dy);
+    uint32_t z = (uint32_t)PLANE_AT(st, Q_Z, dx, dy);
     const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
     span_persp_t sp;
     int32_t *a = sp.a;
@@ -1157,7 +1261,7 @@ static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb
                                   const fx_format_t fmt, int64_t dx, int64_t dy, const int mode)
 {
     const int bpp = fx_format_bpp(fmt);
-    uint32_t z = (uint32_t)plane_at(&st->pl[Q_Z], dx, dy);
+    uint32_t z = (uint32_t)PLANE_AT(st, Q_Z, dx, dy);
     const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
 
     if (mode == FX_SHADE_FLAT) {
@@ -1427,7 +1531,7 @@ static void tri_setup(setup_t *st_, const fx_plan_t *plan, const fx_vert_t *cons
 /* Draw the band's rows of a triangle set up by tri_setup (st: its
  * band-dependent fields are set here). */
 static void tri_band(setup_t *stp, const fx_vert_t *const v[3], const fx_band_t *band, int64_t r0,
-                     int64_t r1, fx_shading_t shading, uint32_t id)
+                     int64_t r1, fx_shading_t shading, uint32_t id, struct row_state *rows)
 {
 #define st (*stp)
     const fx_plan_t *plan = stp->plan;
@@ -1437,6 +1541,10 @@ static void tri_band(setup_t *stp, const fx_vert_t *const v[3], const fx_band_t 
     int bpp = fx_format_bpp(band->format);
 
     st.ztest = band->ztest;
+    st.rows = rows;
+#if FX_QUAD_PATHS
+    rows->have = 0;
+#endif
 #if FX_TRACK_IDS
     st.ids = band->ids;
     st.id = id;
@@ -1502,6 +1610,7 @@ static void tri_band(setup_t *stp, const fx_vert_t *const v[3], const fx_band_t 
             fx_depth_t *zb = band->depth + off;
             int n = (int)(xr - xl + 1);
 
+
 #if FX_ENABLE_SHADOWS
             if (SHADOWED(&st)) {
                 if (shading == FX_SHADE_FLAT && plan->shadow_plane)
@@ -1551,6 +1660,7 @@ static void tri_band(setup_t *stp, const fx_vert_t *const v[3], const fx_band_t 
                 walk[k].f += walk[k].dq;
         }
     }
+    st.rows = NULL; /* the caller's; a kept set-up gets its next band's */
 #undef st
 }
 
@@ -1579,6 +1689,12 @@ size_t fx_raster_cache_size(void) { return 0; }
 void fx_raster_cache_init(fx_raster_cache_t *c) { (void)c; }
 #endif
 
+#if FX_QUAD_PATHS
+#define ROWS (&rows)
+#else
+#define ROWS rows_p
+#endif
+
 /* Rasterize a triangle's rows in the band. With a recorded triangle (tri)
  * of a frame with a set-up cache (f->rcache), unclipped and without
  * shadows: its set-up from the cache when an earlier band left it there,
@@ -1593,6 +1709,11 @@ static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_ve
     int swapped;
     int64_t r0, r1;
     setup_t local, *stp = &local;
+#if FX_QUAD_PATHS
+    row_state_t rows; /* here, not in tri_band: Cortex-M0 reaches 1 KB of stack in one load */
+#else
+    struct row_state *const rows_p = NULL;
+#endif
 
     if (!tri_order(v, &swapped))
         return;
@@ -1608,7 +1729,7 @@ static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_ve
             /* begun above this band: perhaps kept */
             for (int i = 0; i < FX_SETUP_CACHE; i++) {
                 if (rc->slot[i].tag == t) {
-                    tri_band(&rc->slot[i].st, v, band, r0, r1, shading, id);
+                    tri_band(&rc->slot[i].st, v, band, r0, r1, shading, id, ROWS);
                     if (tri->row_max < next)
                         rc->slot[i].tag = 0; /* its last band */
                     return;
@@ -1632,7 +1753,7 @@ static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_ve
     (void)tri;
 #endif
     tri_setup(stp, plan, v, swapped, shading, rgb, mat, shadow);
-    tri_band(stp, v, band, r0, r1, shading, id);
+    tri_band(stp, v, band, r0, r1, shading, id, ROWS);
 }
 
 void fx_raster_vertices(const fx_plan_t *plan, const fx_band_t *band, const fx_vert_t *v0,

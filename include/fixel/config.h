@@ -123,6 +123,19 @@
 #define FX_SETUP_CACHE 16
 #endif
 
+/* Quadratics (the span evaluator's samples, colours) at each span's first
+ * pixel stepped from the row above by forward differences instead of
+ * evaluated with six 64-bit products: 1 pays where those products are
+ * library calls (Cortex-M0: ~50 instructions each), 0 where they are one
+ * instruction. Same bits either way. Default: 1 where pointers are 32 bits. */
+#ifndef FX_ROW_STEP
+#if defined(__SIZEOF_POINTER__) && __SIZEOF_POINTER__ <= 4
+#define FX_ROW_STEP 1
+#else
+#define FX_ROW_STEP 0
+#endif
+#endif
+
 /* Longest run of pixels between two sample points of the span evaluator:
  * 1..64, a power of two. Longer = fewer sample points where the light and
  * half vectors turn slowly (the adaptive test splits a run that turns
