@@ -53,7 +53,7 @@ set -u
 ME=fixel-bench
 ALL_SCENES="peer/sphere peer/trio demo dense shadow/spot shadow/point shadow/grazing shadow/plane"
 SHADOW_CONFIGS="n16 n32 n64 n128 n16-pcf n32-pcf n64-pcf n128-pcf"
-ALL_CONFIGS="default sub4 affine depth32 sub4-depth32 band1 bandfull general run4 run16 pow6 pow10 gquad cache0 cache8 noshadow $SHADOW_CONFIGS"
+ALL_CONFIGS="default sub4 affine depth32 sub4-depth32 band1 bandfull general run4 run16 pow6 pow10 gquad cache0 cache8 rowstep0 noshadow $SHADOW_CONFIGS"
 SHADINGS="flat gouraud phong"
 QUICK_SCENES="peer/sphere"
 QUICK_CONFIGS="default"
@@ -77,6 +77,7 @@ cfg_flags() {
     gquad) echo "-DFX_GOURAUD_QUAD=1" ;;
     cache0) echo "-DFX_SETUP_CACHE=0" ;;
     cache8) echo "-DFX_SETUP_CACHE=8" ;;
+    rowstep0) echo "-DFX_ROW_STEP=0" ;;
     *) return 1 ;;
     esac
 }
@@ -138,6 +139,7 @@ cfg_what() {
     gquad) echo "Gouraud colours as quadratics over triangles (FX_GOURAUD_QUAD=1)" ;;
     cache0) echo "every triangle set up again in each band (FX_SETUP_CACHE=0)" ;;
     cache8) echo "8 triangle set-ups kept between bands (FX_SETUP_CACHE=8)" ;;
+    rowstep0) echo "quadratics evaluated at every span start on Cortex-M too (FX_ROW_STEP=0)" ;;
     noshadow) echo "shadow scenes rendered without shadows (the cost baseline)" ;;
     n*-pcf) _n=${1%-pcf}; echo "shadow buffers of ${_n#n} x ${_n#n} texels, 2 x 2 PCF" ;;
     n*) echo "shadow buffers of ${1#n} x ${1#n} texels, no PCF" ;;
