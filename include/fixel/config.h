@@ -111,14 +111,15 @@
 /* Triangle set-ups kept from band to band: a triangle that spans several
  * bands is set up (its planes, and for Phong the span evaluator's samples
  * and quadratics) once instead of once per band. Slots of one set-up each
- * (1,520 bytes on Cortex-M0, 1,536 on a 64-bit host): the render workspace
+ * (1,520 bytes on Cortex-M0, 1,544 on a 64-bit host): the render workspace
  * (fx_render_work_size) grows by FX_SETUP_CACHE times that; a triangle that
  * finds every slot taken is set up again in its next band. 0 = no cache.
  * On the peer sphere (16-line bands; make bench, configurations default,
- * cache8, cache0; host / Cortex-M0 instructions per frame): 16 slots Phong
- * 13.76 M / 42.4 M, 8 slots 16.27 M / 52.5 M, none 19.55 M / 66.1 M;
- * Gouraud 3.82 M / 9.88 M against 3.98 M / 10.96 M without; flat 1.62 M /
- * 4.32 M against 1.63 M / 4.49 M. Images are the same. */
+ * cache8, cache0 at 7562ac2; host / Cortex-M0 instructions per frame):
+ * Phong 13.85 M / 39.2 M with 16 slots, 16.35 M / 49.2 M with 8, 19.64 M /
+ * 62.9 M with none; Gouraud 3.82 M / 9.89 M against 3.99 M / 10.93 M
+ * without; flat 1.62 M / 4.33 M against 1.63 M / 4.53 M. Images are the
+ * same. */
 #ifndef FX_SETUP_CACHE
 #define FX_SETUP_CACHE 16
 #endif
