@@ -54,6 +54,14 @@ void fx_quad_persp(const fx_vert_t *const v[3], const uint8_t b[3], int na, int3
         out[j] = (int32_t)((int64_t)v[0]->attr[j] + fx_asr64(d[j], 30));
 }
 
+int32_t fx_quad_at36_32(const int32_t f[FX_QUAD_FIT], int k)
+{
+    const uint8_t *b = fx_quad_node[k];
+    /* the weights' magnitudes sum to at most 60 (the centroid): < 2^30 */
+    return f[0] * (b[0] * (2 * b[0] - 6)) + f[1] * (b[1] * (2 * b[1] - 6)) + f[2] * (b[2] * (2 * b[2] - 6)) +
+           4 * (f[3] * (b[0] * b[1]) + f[4] * (b[1] * b[2]) + f[5] * (b[0] * b[2]));
+}
+
 int64_t fx_quad_at36(const int64_t f[FX_QUAD_FIT], int k)
 {
     const uint8_t *b = fx_quad_node[k];

@@ -972,10 +972,11 @@ static int samples_fit(const setup_t *st, const int32_t smp[][SAMPLE_TRI], int k
     const fx_shade_frame_t *fr = &st->plan->shade;
     int32_t qc[SAMPLE_TRI];
     for (int q = 0; q < FX_SHADE_SAMPLE_N * fr->nlights; q++) {
-        int64_t f[FX_QUAD_FIT];
+        int32_t f[FX_QUAD_FIT];
         for (int i = 0; i < FX_QUAD_FIT; i++)
             f[i] = smp[i][q];
-        qc[q] = (int32_t)(fx_quad_at36(f, k) / 36); /* |s| <= 2^15 + 2 */
+        /* |s| <= 2^15 + 2: 32-bit arithmetic (fx_quad_at36_32), 32-bit division */
+        qc[q] = fx_quad_at36_32(f, k) / 36;
     }
     return fx_shade_samples_close(fr, st->mat, qc, smp[k], FX_SHADE_CLOSE_TRI);
 }

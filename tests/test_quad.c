@@ -141,3 +141,25 @@ FX_TEST(quad_frame_rejects_slivers)
     g.vy = -((int64_t)1 << 29);
     CHECK(!fx_quad_frame_ok(&g));
 }
+
+/* fx_quad_at36_32 equals fx_quad_at36 at every check node for values up to
+ * its bound |f| < 2^24: the extremes of each sign and pseudo-random ones. */
+FX_TEST(quad_at36_32_equals_64)
+{
+    const int32_t lim = (1 << 24) - 1;
+    uint32_t seed = 12345u;
+    for (int t = 0; t < 2000; t++) {
+        int32_t f32[FX_QUAD_FIT];
+        int64_t f64[FX_QUAD_FIT];
+        for (int i = 0; i < FX_QUAD_FIT; i++) {
+            seed = seed * 1664525u + 1013904223u;
+            if (t < 64) /* every sign pattern of the extremes */
+                f32[i] = (t >> i) & 1 ? lim : -lim;
+            else
+                f32[i] = (int32_t)(seed % (2u * (uint32_t)lim + 1u)) - lim; /* [-lim, lim] */
+            f64[i] = f32[i];
+        }
+        for (int k = FX_QUAD_FIT; k < FX_QUAD_NODES; k++)
+            CHECK_EQ(fx_quad_at36_32(f32, k), fx_quad_at36(f64, k));
+    }
+}

@@ -47,6 +47,10 @@ void fx_quad_persp(const fx_vert_t *const v[3], const uint8_t b[3], int na, int3
  * values f at the fit nodes: Q = sum s_i l_i (2 l_i - 1) + 4 sum m_ij l_i l_j. */
 int64_t fx_quad_at36(const int64_t f[FX_QUAD_FIT], int k);
 
+/* The same in 32-bit arithmetic for |f| < 2^24 (the result below 2^30):
+ * no 64-bit product, which Cortex-M0 makes a library call. */
+int32_t fx_quad_at36_32(const int32_t f[FX_QUAD_FIT], int k);
+
 /* c0..c5 of the quadratic through f, units value 2^-sc, for |f| < 2^24 and
  * |f| 2^sc < 2^56 (colours: 255 c in Q16 with sc = 24; samples: Q1.15 with
  * sc = 40). */
