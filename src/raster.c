@@ -264,7 +264,9 @@ static inline uint8_t channel(int32_t v16)
 {
     /* v16: 255 c in Q16, off [0, 255 * 2^16] by rounding only */
     int32_t c = fx_asr32(v16 + 32768, 16);
-    return (uint8_t)(c < 0 ? 0 : c > 255 ? 255 : c);
+    if ((uint32_t)c > 255u) /* one test in the common case (Cortex-M0: ~4 instructions less) */
+        c = c < 0 ? 0 : 255;
+    return (uint8_t)c;
 }
 
 /* One Newton step of r ~ 2^60 / p: r (2 - p r / 2^60). */
