@@ -279,10 +279,12 @@ static inline int64_t newton(int64_t r, int64_t p)
 /* The depth test of one pixel: when z is nearer than the band's value,
  * store it (and the triangle's id) and return 1; in a band without the
  * test, just the id. */
-static FX_ALWAYS_INLINE int depth_pass(const setup_t *st, fx_depth_t *zb, uint32_t z)
+static FX_ALWAYS_INLINE int depth_pass_zt(const int zt, const setup_t *st, fx_depth_t *zb, uint32_t z)
 {
 #if FX_ENABLE_DEPTH_SKIP
-    if (st->ztest)
+    if (zt)
+#else
+    (void)zt;
 #endif
     {
         fx_depth_t d = depth_of(z);
@@ -296,6 +298,11 @@ static FX_ALWAYS_INLINE int depth_pass(const setup_t *st, fx_depth_t *zb, uint32
     (void)st;
 #endif
     return 1;
+}
+
+static FX_ALWAYS_INLINE int depth_pass(const setup_t *st, fx_depth_t *zb, uint32_t z)
+{
+    return depth_pass_zt(st->ztest, st, zb, z);
 }
 
 /*
@@ -332,25 +339,37 @@ static FX_ALWAYS_INLINE int32_t newton32(int32_t r, int32_t p)
     return r + fx_asr32(r * fx_asr32(e, 12), 18);
 }
 
-static FX_ALWAYS_INLINE void gouraud_span32(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
-                                            const fx_format_t fmt, uint32_t z, uint32_t dz,
-                                            int32_t p, int32_t dp, int k, const int32_t *a0,
-                                            const int32_t *da)
+/* The loop of gouraud_span32, one copy per depth-test flag (zt) and sign of
+ * the colour shift (neg: a left shift by ush): the fewer live values the
+ * better on Cortex-M0, which has eight low registers. */
+static FX_ALWAYS_INLINE void gouraud_span32_loop(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
+                                                 const fx_format_t fmt, uint32_t z, uint32_t dz,
+                                                 int32_t p, int32_t dp, unsigned ush, const int32_t *a0,
+                                                 const int32_t *da, const int zt, const int neg)
 {
     const int bpp = fx_format_bpp(fmt);
-    const int s = 30 - st->sh[0] - k;
+    const int32_t b0 = st->base[0], b1 = st->base[1], b2 = st->base[2]; /* pixel stores may alias *st */
     int32_t a[3] = {a0[0], a0[1], a0[2]};
     int32_t r = recip30_16(p);
 
     for (;;) {
-        if (depth_pass(st, zb, z)) {
-            fx_pixel_put(px, fmt, channel(st->base[0] + shift_signed(fx_asr32(a[0], 15) * r, s)),
-                         channel(st->base[1] + shift_signed(fx_asr32(a[1], 15) * r, s)),
-                         channel(st->base[2] + shift_signed(fx_asr32(a[2], 15) * r, s)));
+        if (depth_pass_zt(zt, st, zb, z)) {
+            int32_t t0 = fx_asr32(a[0], 15) * r, t1 = fx_asr32(a[1], 15) * r, t2 = fx_asr32(a[2], 15) * r;
+            if (neg) {
+                t0 *= 1 << ush;
+                t1 *= 1 << ush;
+                t2 *= 1 << ush;
+            } else {
+                t0 = fx_asr32(t0, ush);
+                t1 = fx_asr32(t1, ush);
+                t2 = fx_asr32(t2, ush);
+            }
+            fx_pixel_put(px, fmt, channel(b0 + t0), channel(b1 + t1), channel(b2 + t2));
         }
         if (--n == 0)
             break;
-        z += dz;
+        if (zt)
+            z += dz;
         p += dp;
         a[0] += da[0];
         a[1] += da[1];
@@ -358,6 +377,27 @@ static FX_ALWAYS_INLINE void gouraud_span32(const setup_t *st, uint8_t *px, fx_d
         r = newton32(r, p);
         px += bpp;
         zb++;
+    }
+}
+
+static FX_ALWAYS_INLINE void gouraud_span32(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
+                                            const fx_format_t fmt, uint32_t z, uint32_t dz,
+                                            int32_t p, int32_t dp, int k, const int32_t *a0,
+                                            const int32_t *da)
+{
+    const int s = 30 - st->sh[0] - k;
+    const unsigned ush = (unsigned)(s < 0 ? -s : s);
+
+    if (st->ztest) {
+        if (s >= 0)
+            gouraud_span32_loop(st, px, zb, n, fmt, z, dz, p, dp, ush, a0, da, 1, 0);
+        else
+            gouraud_span32_loop(st, px, zb, n, fmt, z, dz, p, dp, ush, a0, da, 1, 1);
+    } else {
+        if (s >= 0)
+            gouraud_span32_loop(st, px, zb, n, fmt, z, dz, p, dp, ush, a0, da, 0, 0);
+        else
+            gouraud_span32_loop(st, px, zb, n, fmt, z, dz, p, dp, ush, a0, da, 0, 1);
     }
 }
 
