@@ -1300,6 +1300,24 @@ static void span_shadowed(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
 }
 #endif
 
+/* The flat span, one copy per depth-test flag. */
+static FX_ALWAYS_INLINE void flat_loop(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
+                                       const fx_format_t fmt, uint32_t z, uint32_t dz, const int zt)
+{
+    const int bpp = fx_format_bpp(fmt);
+    const uint8_t r = st->rgb[0], g = st->rgb[1], b = st->rgb[2]; /* px stores may alias */
+    for (;;) {
+        if (depth_pass_zt(zt, st, zb, z))
+            fx_pixel_put(px, fmt, r, g, b);
+        if (--n == 0)
+            break;
+        if (zt)
+            z += dz;
+        px += bpp;
+        zb++;
+    }
+}
+
 static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
                                   const fx_format_t fmt, int64_t dx, int64_t dy, const int mode)
 {
@@ -1308,17 +1326,10 @@ static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb
     const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
 
     if (mode == FX_SHADE_FLAT) {
-        const uint8_t r = st->rgb[0], g = st->rgb[1], b = st->rgb[2]; /* px stores may alias */
-        for (;;) {
-            if (depth_pass(st, zb, z)) {
-                fx_pixel_put(px, fmt, r, g, b);
-            }
-            if (--n == 0)
-                break;
-            z += dz;
-            px += bpp;
-            zb++;
-        }
+        if (st->ztest)
+            flat_loop(st, px, zb, n, fmt, z, dz, 1);
+        else
+            flat_loop(st, px, zb, n, fmt, z, dz, 0);
         return;
     }
 
