@@ -802,10 +802,12 @@ static FX_ALWAYS_INLINE int64_t persp_next(int64_t r, int64_t p, int steps)
  */
 static FX_ALWAYS_INLINE void span_phong_tri_loop(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
                                                  const fx_format_t fmt, int64_t dx, int64_t dy,
-                                                 const int nl, span_persp_t *sp, const int w32)
+                                                 const int nl, span_persp_t *sp, const int w32,
+                                                 const int zt)
 {
     const int bpp = fx_format_bpp(fmt);
     const int ns = FX_SHADE_SAMPLE_N * nl;
+    const int fast = st->fast; /* pixel stores may alias *st */
     uint32_t z = (uint32_t)PLANE_AT(st, Q_Z, dx, dy);
     const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
     int32_t *a = sp->a;
@@ -833,11 +835,11 @@ static FX_ALWAYS_INLINE void span_phong_tri_loop(const setup_t *st, uint8_t *px,
         dd[q] = (uint64_t)st->lq[q][3] * 2u;
     }
     for (;;) {
-        if (depth_pass(st, zb, z)) {
+        if (depth_pass_zt(zt, st, zb, z)) {
             int32_t m[3];
             fx_rgb_t c;
             if (w32)
-                span_normal32(a, r32, s32, m, st->fast);
+                span_normal32(a, r32, s32, m, fast);
             else
                 span_normal(st, a, r, shn, m);
             c = fx_shade_span_pixel(st->mat, nl, m, (const int64_t *)val);
@@ -845,7 +847,8 @@ static FX_ALWAYS_INLINE void span_phong_tri_loop(const setup_t *st, uint8_t *px,
         }
         if (--n == 0)
             break;
-        z += dz;
+        if (zt)
+            z += dz;
         FX_UNROLL
         for (int j = 3; j < 6; j++)
             a[j] += sp->da[j];
@@ -873,10 +876,13 @@ static FX_NOINLINE void span_phong_tri(const setup_t *st, uint8_t *px, fx_depth_
 {
     span_persp_t sp;
     int64_t pend = span_persp_init(st, &sp, 6, n, dx, dy);
-    if (persp_steps(&sp) == 1 && pend < ((int64_t)1 << 31) && sp.p < ((int64_t)1 << 31))
-        span_phong_tri_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, 1);
+    const int w32 = persp_steps(&sp) == 1 && pend < ((int64_t)1 << 31) && sp.p < ((int64_t)1 << 31);
+    if (w32 && st->ztest)
+        span_phong_tri_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, 1, 1);
+    else if (w32)
+        span_phong_tri_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, 1, 0);
     else
-        span_phong_tri_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, 0);
+        span_phong_tri_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, 0, st->ztest); /* rare: not unswitched */
 }
 
 /*
