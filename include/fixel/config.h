@@ -115,10 +115,10 @@
  * (fx_render_work_size) grows by FX_SETUP_CACHE times that; a triangle that
  * finds every slot taken is set up again in its next band. 0 = no cache.
  * On the peer sphere (16-line bands; make bench, configurations default,
- * cache8, cache0 at 7562ac2; host / Cortex-M0 instructions per frame):
- * Phong 13.85 M / 39.2 M with 16 slots, 16.35 M / 49.2 M with 8, 19.64 M /
- * 62.9 M with none; Gouraud 3.82 M / 9.89 M against 3.99 M / 10.93 M
- * without; flat 1.62 M / 4.33 M against 1.63 M / 4.53 M. Images are the
+ * cache8, cache0 at 177856a; host / Cortex-M0 instructions per frame):
+ * Phong 13.67 M / 33.6 M with 16 slots, 16.12 M / 40.3 M with 8, 19.35 M /
+ * 49.7 M with none; Gouraud 3.45 M / 9.13 M against 3.58 M / 10.06 M
+ * without; flat 1.45 M / 3.83 M against 1.46 M / 4.00 M. Images are the
  * same. */
 #ifndef FX_SETUP_CACHE
 #define FX_SETUP_CACHE 16
@@ -128,7 +128,9 @@
  * pixel stepped from the row above by forward differences instead of
  * evaluated with six 64-bit products: 1 pays where those products are
  * library calls (Cortex-M0: ~50 instructions each), 0 where they are one
- * instruction. Same bits either way. Default: 1 where pointers are 32 bits. */
+ * instruction. Same bits either way. Default: 1 where pointers are 32 bits.
+ * Phong on the peer sphere, Cortex-M0: 33.6 M instructions against 36.7 M
+ * (make bench, configuration rowstep0, at 177856a). */
 #ifndef FX_ROW_STEP
 #if defined(__SIZEOF_POINTER__) && __SIZEOF_POINTER__ <= 4
 #define FX_ROW_STEP 1
