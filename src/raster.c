@@ -226,21 +226,12 @@ static void plane_init(plane_t *pl, const fx_vert_t *const v[3], const inv_area_
     pl->step = fx_sat32(fx_rshift_round64(g * ((int64_t)1 << FX_SUBPIXEL_BITS), PLANE_F));
 }
 
-/* Exact value of a plane at sub-pixel position (x, y), Q.PLANE_F (wrapping:
- * exact wherever the true value fits). */
-static inline uint64_t plane_raw(const plane_t *pl, int64_t dx, int64_t dy)
+/* Value of a plane at sub-pixel position (x, y), rounded to an integer. */
+static inline int64_t plane_at(const plane_t *pl, int64_t dx, int64_t dy)
 {
-    return pl->v0 + (uint64_t)pl->gx * (uint64_t)dx + (uint64_t)pl->gy * (uint64_t)dy;
-}
-
-/* A plane value rounded to an integer. */
-static inline int64_t plane_round(uint64_t v)
-{
+    uint64_t v = pl->v0 + (uint64_t)pl->gx * (uint64_t)dx + (uint64_t)pl->gy * (uint64_t)dy;
     return fx_asr64((int64_t)(v + ((uint64_t)1 << (PLANE_F - 1))), PLANE_F);
 }
-
-/* Plane j at sub-pixel position (dx, dy) from vertex 0, rounded. */
-#define PLANE_AT(st, j, dx, dy) plane_round(plane_raw(&(st)->pl[j], dx, dy))
 
 /* Depth band value of Z. Z >= 2^15 inside every triangle (vertex values
  * are clamped there at set-up), so the value is never 0, the cleared band's
@@ -421,13 +412,12 @@ static FX_ALWAYS_INLINE int persp_steps(const span_persp_t *sp)
 static FX_ALWAYS_INLINE int64_t span_persp_init(const setup_t *st, span_persp_t *sp, int na, int n,
                                                 int64_t dx, int64_t dy)
 {
-
-    int64_t p = PLANE_AT(st, Q_P, dx, dy), dp = st->pl[Q_P].step;
+    int64_t p = plane_at(&st->pl[Q_P], dx, dy), dp = st->pl[Q_P].step;
     int64_t pend = p + dp * (n - 1), pmin = p < pend ? p : pend;
     int k;
 
     for (int j = 0; j < na; j++) {
-        sp->a[j] = (int32_t)PLANE_AT(st, Q_A + j, dx, dy);
+        sp->a[j] = (int32_t)plane_at(&st->pl[Q_A + j], dx, dy);
         sp->da[j] = st->pl[Q_A + j].step;
     }
     if (pmin < 1)
@@ -448,7 +438,7 @@ static inline int32_t attr_at(const setup_t *st, const int32_t *a, int j, int64_
     return st->base[j] + (int32_t)fx_asr64((int64_t)a[j] * r, (unsigned)(60 - st->sh[j] - k));
 }
 
-#if (FX_ENABLE_PHONG && FX_SHADE_SPAN) || (FX_ENABLE_GOURAUD && FX_GOURAUD_QUAD)
+#if FX_QUAD_PATHS
 /* The pixel frame of the triangle's quadratics (fixel/quad.h): reference
  * pixel, barycentric gradients per pixel and values at its centre in Q28
  * (grad: num 2^16 / area2 for num < 2^56, here num 2^12). 0 for slivers. */
@@ -518,6 +508,22 @@ static int col_gentle(const int64_t col[][3], int64_t lim)
     return 1;
 }
 
+/* The colour as quadratics (st->lc, st->tri_col) through the fit nodes'
+ * colours col (255 c in Q16, < 2^24: coefficients in units of 2^-24, so the
+ * channel is val / 2^40), and st->col_inside. */
+static void col_quads(setup_t *st, const int64_t col[][3])
+{
+    int64_t f[FX_QUAD_FIT];
+    st->col_inside = 1;
+    for (int c = 0; c < 3; c++) {
+        for (int i = 0; i < FX_QUAD_FIT; i++)
+            f[i] = col[i][c];
+        st->col_inside &= col_inside(f);
+        fx_quad_coeffs(f, &st->qf, 24, st->lc[c]);
+    }
+    st->tri_col = 1;
+}
+
 #endif
 
 #if FX_GOURAUD_QUAD
@@ -535,7 +541,7 @@ static int col_gentle(const int64_t col[][3], int64_t lim)
  */
 static void gouraud_tri_setup(setup_t *st, const fx_vert_t *const c[3], const inv_area_t *ia)
 {
-    int64_t col[FX_QUAD_NODES][3], f[FX_QUAD_FIT];
+    int64_t col[FX_QUAD_NODES][3];
 
     st->tri_col = 0;
     if (!quad_frame_setup(st, c, ia))
@@ -549,14 +555,7 @@ static void gouraud_tri_setup(setup_t *st, const fx_vert_t *const c[3], const in
     for (int k = FX_QUAD_CENTRE; k < FX_QUAD_NODES; k++)
         if (!col_fits(col, k, GOURAUD_TOL))
             return;
-    st->col_inside = 1;
-    for (int ch = 0; ch < 3; ch++) {
-        for (int i = 0; i < FX_QUAD_FIT; i++)
-            f[i] = col[i][ch];
-        st->col_inside &= col_inside(f);
-        fx_quad_coeffs(f, &st->qf, 24, st->lc[ch]);
-    }
-    st->tri_col = 1;
+    col_quads(st, col);
 }
 #endif
 
@@ -570,7 +569,7 @@ static void gouraud_tri_setup(setup_t *st, const fx_vert_t *const c[3], const in
  * first pixel when that is the row above and at most ROW_STEP_MAX pixels
  * to the side, by forward differences (value, x- and y-difference: a few
  * 64-bit additions). The arithmetic wraps, so both ways give the same bits.
- * The state lives on tri_band's stack, one per triangle and band.
+ * The state lives in raster_tri's frame, one per triangle and band.
  */
 #define ROW_STEP_MAX 4
 #define ROW_QUADS (FX_SHADE_SAMPLE_N * FX_SPAN_TRI_LIGHTS > 3 ? FX_SHADE_SAMPLE_N * FX_SPAN_TRI_LIGHTS : 3)
@@ -613,11 +612,15 @@ static void row_step_quads(row_state_t *rs, const int64_t (*qc)[6], int nqd, int
 }
 #endif
 
-/* The nqd quadratics qc at pixel (X, Y) (offsets from the reference pixel;
+/* The nqd quadratics qc at the span's first pixel, (dx, dy) in sub-pixel
+ * units from vertex 0 (X, Y below: pixel offsets from the reference pixel,
  * inside the band and the guard band, so they fit 32 bits). */
-static FX_NOINLINE const uint64_t (*row_quads(row_state_t *rs, const int64_t (*qc)[6], int nqd, int64_t X,
-                                              int64_t Y))[3]
+static FX_NOINLINE const uint64_t (*row_quads(const setup_t *st, const int64_t (*qc)[6], int nqd, int64_t dx,
+                                              int64_t dy))[3]
 {
+    row_state_t *rs = st->rows;
+    const int64_t X = fx_asr64(dx + st->x0 - SUB_HALF, FX_SUBPIXEL_BITS) - st->qf.qx;
+    const int64_t Y = fx_asr64(dy + st->y0 - SUB_HALF, FX_SUBPIXEL_BITS) - st->qf.qy;
 #if FX_ROW_STEP
     const int32_t x = (int32_t)X, y = (int32_t)Y, k = x - rs->X;
     const int step = rs->have && y == rs->Y + 1 && k >= -ROW_STEP_MAX && k <= ROW_STEP_MAX;
@@ -639,7 +642,6 @@ static FX_NOINLINE const uint64_t (*row_quads(row_state_t *rs, const int64_t (*q
     }
     return (const uint64_t (*)[3])rs->qv;
 }
-#endif
 
 /* Gouraud or Phong where the colour itself is a quadratic over the
  * triangle (st->tri_col): three forward-differenced channels, nothing else
@@ -651,13 +653,10 @@ static FX_ALWAYS_INLINE void span_quad_col_loop(const setup_t *st, uint8_t *px, 
                                                 const int clamp)
 {
     const int bpp = fx_format_bpp(fmt);
-    uint32_t z = (uint32_t)PLANE_AT(st, Q_Z, dx, dy);
+    uint32_t z = (uint32_t)plane_at(&st->pl[Q_Z], dx, dy);
     const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
     uint64_t val[3], d[3], dd[3];
-
-    const int64_t X = fx_asr64(dx + st->x0 - SUB_HALF, FX_SUBPIXEL_BITS) - st->qf.qx;
-    const int64_t Y = fx_asr64(dy + st->y0 - SUB_HALF, FX_SUBPIXEL_BITS) - st->qf.qy;
-    const uint64_t (*w)[3] = row_quads(st->rows, (const int64_t (*)[6])st->lc, 3, X, Y);
+    const uint64_t (*w)[3] = row_quads(st, (const int64_t (*)[6])st->lc, 3, dx, dy);
 
     for (int c = 0; c < 3; c++) {
         val[c] = w[c][0] + ((uint64_t)1 << 39); /* rounding */
@@ -697,6 +696,7 @@ static FX_NOINLINE void span_quad_col(const setup_t *st, uint8_t *px, fx_depth_t
     else
         span_quad_col_loop(st, px, zb, n, fmt, dx, dy, 1);
 }
+#endif
 
 #if FX_ENABLE_PHONG && FX_SHADE_SPAN
 /* 2^60 / p for p in [2^12, 2^62) without a division: fx_recip_norm of the
@@ -808,7 +808,7 @@ static FX_ALWAYS_INLINE void span_phong_tri_loop(const setup_t *st, uint8_t *px,
     const int bpp = fx_format_bpp(fmt);
     const int ns = FX_SHADE_SAMPLE_N * nl;
     const int fast = st->fast; /* pixel stores may alias *st */
-    uint32_t z = (uint32_t)PLANE_AT(st, Q_Z, dx, dy);
+    uint32_t z = (uint32_t)plane_at(&st->pl[Q_Z], dx, dy);
     const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
     int32_t *a = sp->a;
     uint64_t val[SAMPLE_TRI], d[SAMPLE_TRI], dd[SAMPLE_TRI];
@@ -824,10 +824,7 @@ static FX_ALWAYS_INLINE void span_phong_tri_loop(const setup_t *st, uint8_t *px,
     } else {
         r = recip60(p);
     }
-    /* the span's first pixel relative to the reference pixel */
-    const int64_t X = fx_asr64(dx + st->x0 - SUB_HALF, FX_SUBPIXEL_BITS) - st->qf.qx;
-    const int64_t Y = fx_asr64(dy + st->y0 - SUB_HALF, FX_SUBPIXEL_BITS) - st->qf.qy;
-    const uint64_t (*w)[3] = row_quads(st->rows, (const int64_t (*)[6])st->lq, ns, X, Y);
+    const uint64_t (*w)[3] = row_quads(st, (const int64_t (*)[6])st->lq, ns, dx, dy);
 
     for (int q = 0; q < ns; q++) {
         val[q] = w[q][0];
@@ -900,7 +897,7 @@ static FX_NOINLINE void span_phong_runs(const setup_t *st, uint8_t *px, fx_depth
     const int bpp = fx_format_bpp(fmt);
     const fx_shade_frame_t *fr = &st->plan->shade;
     const int ns = FX_SHADE_SAMPLE_N * fr->nlights;
-    uint32_t z = (uint32_t)PLANE_AT(st, Q_Z, dx, dy);
+    uint32_t z = (uint32_t)plane_at(&st->pl[Q_Z], dx, dy);
     const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
     span_persp_t sp;
     int32_t *a = sp.a;
@@ -1146,15 +1143,7 @@ static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
         for (int c = 0; c < 3; c++)
             ok = ok && col[k][c] <= COL_MAX;
     if (ok) {
-        /* 255 c in Q16 (< 2^24) -> units of 2^-24: the channel is val / 2^40 */
-        st->col_inside = 1;
-        for (int c = 0; c < 3; c++) {
-            for (int i = 0; i < FX_QUAD_FIT; i++)
-                f[i] = col[i][c];
-            st->col_inside &= col_inside(f);
-            fx_quad_coeffs(f, &st->qf, 24, st->lc[c]);
-        }
-        st->tri_col = 1;
+        col_quads(st, col);
         return;
     }
     /* the samples as quadratics: within the samples' triangle bound at
@@ -1189,10 +1178,9 @@ static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
 static void span_plane_flat(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n, fx_format_t fmt,
                             int64_t dx, int64_t dy)
 {
-
     const fx_raster_shadow_t *sh = st->shadow;
     const int bpp = fx_format_bpp(fmt);
-    uint32_t z = (uint32_t)PLANE_AT(st, Q_Z, dx, dy);
+    uint32_t z = (uint32_t)plane_at(&st->pl[Q_Z], dx, dy);
     const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
     uint8_t col[2][3]; /* [1]: in shadow */
 
@@ -1222,7 +1210,7 @@ static void span_shadowed(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
 {
     const fx_raster_shadow_t *sh = st->shadow;
     const int bpp = fx_format_bpp(fmt), na = st->nq - Q_A, ns = st->plan->nshadow;
-    uint32_t z = (uint32_t)PLANE_AT(st, Q_Z, dx, dy);
+    uint32_t z = (uint32_t)plane_at(&st->pl[Q_Z], dx, dy);
     const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
     span_persp_t sp;
     int32_t *a = sp.a;
@@ -1328,7 +1316,7 @@ static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb
                                   const fx_format_t fmt, int64_t dx, int64_t dy, const int mode)
 {
     const int bpp = fx_format_bpp(fmt);
-    uint32_t z = (uint32_t)PLANE_AT(st, Q_Z, dx, dy);
+    uint32_t z = (uint32_t)plane_at(&st->pl[Q_Z], dx, dy);
     const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
 
     if (mode == FX_SHADE_FLAT) {
@@ -1339,10 +1327,12 @@ static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb
         return;
     }
 
+#if FX_QUAD_PATHS
     if ((mode == FX_SHADE_PHONG || FX_GOURAUD_QUAD) && st->tri_col) {
         span_quad_col(st, px, zb, n, fmt, dx, dy);
         return;
     }
+#endif
 #if FX_ENABLE_PHONG && FX_SHADE_SPAN
     if (mode == FX_SHADE_PHONG && st->fast) {
         /* the triangle paths for one light or two, the count a constant */
@@ -1441,21 +1431,21 @@ static void setup_group(setup_t *st, const fx_vert_t *const v[3], const int64_t 
     }
 }
 
-/* Order a triangle's vertices counter-clockwise on screen (area2 > 0);
- * returns 0 for a degenerate one, else 1 (*swapped: v[1], v[2] exchanged). */
-static int tri_order(const fx_vert_t *v[3], int *swapped)
+/* Order a triangle's vertices counter-clockwise on screen; returns twice
+ * its area in that order (> 0), 0 for a degenerate one (*swapped: v[1],
+ * v[2] exchanged). */
+static int64_t tri_order(const fx_vert_t *v[3], int *swapped)
 {
     int64_t area2 = fx_geometry_area2(v[0], v[1], v[2]);
     *swapped = 0;
-    if (area2 == 0)
-        return 0;
     if (area2 < 0) {
         const fx_vert_t *t = v[1];
         v[1] = v[2];
         v[2] = t;
         *swapped = 1;
+        area2 = -area2;
     }
-    return 1;
+    return area2;
 }
 
 /* The rows of the band whose centres the triangle's extent may cover:
@@ -1475,13 +1465,12 @@ static void tri_rows(const fx_vert_t *const v[3], const fx_band_t *band, int64_t
 }
 
 /* The triangle's set-up that does not depend on the band: its planes and
- * the shading path's data (v ordered by tri_order). */
-static void tri_setup(setup_t *st_, const fx_plan_t *plan, const fx_vert_t *const v[3], int swapped,
-                      fx_shading_t shading, const uint8_t rgb[3], const fx_shade_mat_t *mat,
+ * the shading path's data (v and area2 from tri_order). */
+static void tri_setup(setup_t *st_, const fx_plan_t *plan, const fx_vert_t *const v[3], int64_t area2,
+                      int swapped, fx_shading_t shading, const uint8_t rgb[3], const fx_shade_mat_t *mat,
                       const fx_raster_shadow_t *shadow)
 {
 #define st (*st_)
-    int64_t area2 = fx_geometry_area2(v[0], v[1], v[2]);
     inv_area_t ia;
     (void)swapped;              /* used by the shadow set-up only */
 
@@ -1670,7 +1659,6 @@ static void tri_band(setup_t *stp, const fx_vert_t *const v[3], const fx_band_t 
             fx_depth_t *zb = band->depth + off;
             int n = (int)(xr - xl + 1);
 
-
 #if FX_ENABLE_SHADOWS
             if (SHADOWED(&st)) {
                 if (shading == FX_SHADE_FLAT && plan->shadow_plane)
@@ -1749,12 +1737,6 @@ size_t fx_raster_cache_size(void) { return 0; }
 void fx_raster_cache_init(fx_raster_cache_t *c) { (void)c; }
 #endif
 
-#if FX_QUAD_PATHS
-#define ROWS (&rows)
-#else
-#define ROWS rows_p
-#endif
-
 /* Rasterize a triangle's rows in the band. With a recorded triangle (tri)
  * of a frame with a set-up cache (f->rcache), unclipped and without
  * shadows: its set-up from the cache when an earlier band left it there,
@@ -1767,15 +1749,17 @@ static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_ve
 {
     const fx_vert_t *v[3] = {v0, v1, v2};
     int swapped;
-    int64_t r0, r1;
+    int64_t r0, r1, area2;
     setup_t local, *stp = &local;
 #if FX_QUAD_PATHS
-    row_state_t rows; /* here, not in tri_band: Cortex-M0 reaches 1 KB of stack in one load */
+    row_state_t row_mem; /* here, not in tri_band: Cortex-M0 reaches 1 KB of stack in one load */
+    struct row_state *const rows = &row_mem;
 #else
-    struct row_state *const rows_p = NULL;
+    struct row_state *const rows = NULL;
 #endif
 
-    if (!tri_order(v, &swapped))
+    area2 = tri_order(v, &swapped);
+    if (area2 == 0)
         return;
     tri_rows(v, band, &r0, &r1);
     if (r0 > r1)
@@ -1789,7 +1773,7 @@ static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_ve
             /* begun above this band: perhaps kept */
             for (int i = 0; i < FX_SETUP_CACHE; i++) {
                 if (rc->slot[i].tag == t) {
-                    tri_band(&rc->slot[i].st, v, band, r0, r1, shading, id, ROWS);
+                    tri_band(&rc->slot[i].st, v, band, r0, r1, shading, id, rows);
                     if (tri->row_max < next)
                         rc->slot[i].tag = 0; /* its last band */
                     return;
@@ -1812,8 +1796,8 @@ static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_ve
     (void)f;
     (void)tri;
 #endif
-    tri_setup(stp, plan, v, swapped, shading, rgb, mat, shadow);
-    tri_band(stp, v, band, r0, r1, shading, id, ROWS);
+    tri_setup(stp, plan, v, area2, swapped, shading, rgb, mat, shadow);
+    tri_band(stp, v, band, r0, r1, shading, id, rows);
 }
 
 void fx_raster_vertices(const fx_plan_t *plan, const fx_band_t *band, const fx_vert_t *v0,
