@@ -112,9 +112,37 @@ done
 expect "fake spidev sync, odd bufsiz" 0 env FIXEL_FAKE_OUT="$tmp/sync.ppm" FIXEL_FAKE_BUFSIZ=999 \
     "$FAKE" --panel st7789 --spi /dev/spidev0.0 $WIRING --sync "$SCENE"
 cmp -s "$tmp/sync.ppm" "$tmp/ref0.ppm" && ok || bad "fake spidev --sync: picture differs"
+# an animation with the frame state and with --full-redraw: the same final
+# picture; with the state, the sphere's spin leaves the bands above and
+# below it (background only) unchanged, and those are not sent
 # shellcheck disable=SC2086
-expect "fake spin" 0 "$FAKE" --panel st7789 --spi /dev/spidev0.0 $WIRING --spin --frames 12 "$SCENE"
+expect "fake spin" 0 env FIXEL_FAKE_OUT="$tmp/spin.ppm" "$FAKE" --panel st7789 --spi /dev/spidev0.0 \
+    $WIRING --spin --frames 12 "$SCENE"
 has "fake spin frames" "$tmp/out" '12 frames: '
+has "fake spin skipped" "$tmp/out" \
+    '\(([0-9]+) bytes per frame\); [0-9]+ of 180 bands unchanged, [0-9]+ of 1382400 bytes skipped$'
+cp "$tmp/out" "$tmp/spin.txt"
+# shellcheck disable=SC2086
+expect "fake spin full redraw" 0 env FIXEL_FAKE_OUT="$tmp/spin-full.ppm" "$FAKE" --panel st7789 \
+    --spi /dev/spidev0.0 $WIRING --spin --frames 12 --full-redraw "$SCENE"
+has "fake spin full redraw figures" "$tmp/out" \
+    '\(115365 bytes per frame\); 0 of 180 bands unchanged, 0 of 1382400 bytes skipped$'
+cmp -s "$tmp/spin.ppm" "$tmp/spin-full.ppm" && ok || bad "fake spin: the frame state changes the final picture"
+# "... (B bytes per frame); U of T bands unchanged, S of A bytes skipped" -> "B U S"
+figures() {
+    sed -n 's/.*(\([0-9]*\) bytes per frame); \([0-9]*\) of [0-9]* bands unchanged, \([0-9]*\) of.*/\1 \2 \3/p' "$1"
+}
+# shellcheck disable=SC2046
+set -- $(figures "$tmp/spin.txt") $(figures "$tmp/out")
+if [ $# -eq 6 ] && [ "$2" -gt 0 ] && [ "$3" -gt 0 ] && [ "$1" -lt "$4" ]; then ok; else
+    bad "fake spin: no bands or bytes skipped, or no fewer SPI bytes than --full-redraw: $(cat "$tmp/spin.txt")"
+fi
+# shellcheck disable=SC2086
+expect "fake full redraw, one frame" 0 env FIXEL_FAKE_OUT="$tmp/full1.ppm" "$FAKE" --panel st7789 \
+    --spi /dev/spidev0.0 $WIRING --full-redraw "$SCENE"
+has "fake full redraw, one frame rate" "$tmp/out" '1 frame: [0-9]+\.[0-9]+ fps; .*\(115365 bytes per frame\)$'
+cmp -s "$tmp/full1.ppm" "$tmp/ref0.ppm" && ok || bad "fake --full-redraw: picture differs"
+"$PANEL" --help | grep -q -- '--full-redraw' && ok || bad "panel --help lacks --full-redraw"
 expect "fake bitbang" 0 env FIXEL_FAKE_OUT="$tmp/bb.ppm" "$FAKE" --panel st7789 --bitbang \
     --sclk 11 --mosi 10 --cs 8 --gpiochip pinctrl-test --dc GPIO25 --rst 27 "$SCENE"
 cmp -s "$tmp/bb.ppm" "$tmp/ref0.ppm" && ok || bad "fake bitbang: picture differs"
@@ -124,6 +152,14 @@ has "fake line in use message" "$tmp/err" "reset: GPIO line 27 on gpiochip0 is i
 # shellcheck disable=SC2086
 expect "fake failed transfer" 1 env FIXEL_FAKE_FAIL=1000 "$FAKE" --panel st7789 --spi /dev/spidev0.0 $WIRING "$SCENE"
 has "fake failed transfer message" "$tmp/err" 'frame 0: /dev/spidev0\.0: SPI transfer of [0-9]+ bytes failed: Input/output error'
+# a transfer fails in a later frame of an animation with the frame state:
+# the run ends there (exit 1, no summary), as in frame 0
+# shellcheck disable=SC2086
+expect "fake failed transfer, later frame" 1 env FIXEL_FAKE_FAIL=1500 "$FAKE" --panel st7789 \
+    --spi /dev/spidev0.0 $WIRING --spin --frames 12 "$SCENE"
+has "fake failed transfer, later frame message" "$tmp/err" \
+    'frame [1-9][0-9]*: /dev/spidev0\.0: SPI transfer of [0-9]+ bytes failed: Input/output error'
+[ ! -s "$tmp/out" ] && ok || bad "fake failed transfer, later frame: summary printed: $(head -n 1 "$tmp/out")"
 # shellcheck disable=SC2086
 expect "fake missing chip" 1 "$FAKE" --panel st7789 --spi /dev/spidev0.0 --gpiochip gpiochip4 --dc 25 "$SCENE"
 has "fake missing chip message" "$tmp/err" "GPIO chip 'gpiochip4'"

@@ -4,10 +4,16 @@
  * through libgpiod.
  *
  *   fixel-panel --panel st7789 --spi /dev/spidev0.0 --gpiochip gpiochip0 \
- *               --dc 25 --rst 27 --bl 18 [--rotate R] [--hz N] [--frames N] [--spin] SCENE
+ *               --dc 25 --rst 27 --bl 18 [--rotate R] [--hz N] [--frames N] [--spin]
+ *               [--full-redraw] SCENE
  *
  * Prints frames per second, split into render and transfer time (the
- * transfer overlaps the next band's rendering unless --sync). Exit
+ * transfer overlaps the next band's rendering unless --sync). From one
+ * frame to the next the renderer keeps a frame state (fixel/framestate.h):
+ * a band that did not change is neither drawn nor sent, the panel still
+ * shows it (each band is its own CASET/RASET window); --full-redraw draws
+ * and sends every band of every frame. With more than one frame the
+ * summary adds the bands and bytes skipped over all frames. Exit
  * status: 0 done; 1 the scene, the device, a line or a transfer failed
  * (the message names it); 2 usage error.
  */
@@ -21,6 +27,8 @@
 #include "../../sim/load.h"
 #include "../panel/panel.h"
 #include "board.h"
+#include "fixel/config.h"
+#include "fixel/framestate.h"
 #include "fixel/render.h"
 
 #define EXIT_USAGE 2
@@ -50,6 +58,9 @@ static const char usage_text[] =
     "                    sends band n while band n + 1 is drawn; spidev only)\n"
     "  --frames N        frames to draw (default 1, 100 with --spin)\n"
     "  --spin            turn every object 3 degrees about y per frame\n"
+    "  --full-redraw     draw and send every band of every frame (default: the\n"
+    "                    bands that did not change since the last frame are\n"
+    "                    neither drawn nor sent; the panel still shows them)\n"
     "  -q, --quiet       print only errors\n"
     "  -h, --help        show this text\n"
     "\n"
@@ -106,7 +117,7 @@ static void print_ms(const char *label, uint64_t ns)
 typedef struct args {
     const char *panel, *scene;
     fxl_board_cfg_t cfg;
-    int bitbang, rotate, band, spin, quiet;
+    int bitbang, rotate, band, spin, full_redraw, quiet;
     uint32_t frames;
     int frames_given;
 } args_t;
@@ -141,6 +152,10 @@ static int parse_args(int argc, char **argv, args_t *a)
         }
         if (!strcmp(o, "--spin")) {
             a->spin = 1;
+            continue;
+        }
+        if (!strcmp(o, "--full-redraw")) {
+            a->full_redraw = 1;
             continue;
         }
         if (!strcmp(o, "-q") || !strcmp(o, "--quiet")) {
@@ -268,9 +283,15 @@ int main(int argc, char **argv)
     fx_depth_t *depth = malloc(px * sizeof *depth);
     void *work = malloc(ws ? ws : 8);
     fx_object_t *objs = malloc(((size_t)scene.nobjects + 1u) * sizeof *objs);
-    if (!line || !depth || !work || !objs || !ws) {
-        fprintf(stderr, "fixel-panel: %s\n", ws ? "out of memory" : "invalid scene");
-        free(line), free(depth), free(work), free(objs);
+    /* the renderer's memory of the last frame (none: every band every frame) */
+    int skip = FX_ENABLE_FRAMESTATE && !a.full_redraw;
+    size_t fs = skip ? fx_framestate_size(scene.height, band) : 0;
+    fx_framestate_t *state = fs ? malloc(fs) : NULL;
+    int state_ok = !skip || (state && fx_framestate_init(state, fs, scene.height, band) == 0);
+    if (!line || !depth || !work || !objs || !ws || !state_ok) {
+        fprintf(stderr, "fixel-panel: %s\n", !ws ? "invalid scene"
+                : state_ok ? "out of memory" : "out of memory for the frame state");
+        free(line), free(depth), free(work), free(objs), free(state);
         sim_scene_free(&mem);
         return 1;
     }
@@ -301,7 +322,11 @@ int main(int argc, char **argv)
     }
 
     fx_render_opts_t opts;
+    fx_render_stats_t rs;
     fx_render_opts_default(&opts);
+    opts.state = state;
+    opts.stats = &rs;
+    unsigned long long bands = 0, unchanged = 0, flushed = 0, skipped = 0;
     fx_target_t t;
     fx_panel_target(&panel, &t, line, async ? line + px * 2 : NULL, depth, band);
     uint64_t spi0 = board.spi.bytes;
@@ -316,12 +341,18 @@ int main(int argc, char **argv)
             }
         }
         rc = fx_render(&scene, &opts, work, ws, &t);
+        /* a failed frame ends the run (the renderer has marked the state
+         * invalid: what the panel shows is unknown) */
         if (rc < 0) {
             fprintf(stderr, "fixel-panel: frame %lu: %s\n", (unsigned long)f,
                     board.err[0] ? board.err : strerror(-rc));
             status = 1;
             break;
         }
+        bands += (unsigned)rs.bands;
+        unchanged += (unsigned)rs.bands_unchanged;
+        flushed += rs.bytes_flushed;
+        skipped += rs.bytes_skipped;
     }
     uint64_t total = now_ns() - t0;
     if (status == 0 && !a.quiet) {
@@ -342,6 +373,9 @@ int main(int argc, char **argv)
         if (board.use_spi)
             printf(" (%llu bytes per frame)",
                    (unsigned long long)((board.spi.bytes - spi0) / a.frames));
+        if (a.frames > 1)
+            printf("; %llu of %llu bands unchanged, %llu of %llu bytes skipped", unchanged, bands,
+                   skipped, flushed + skipped);
         putchar('\n');
     }
 out_close:
@@ -351,6 +385,7 @@ out_free:
     free(depth);
     free(work);
     free(objs);
+    free(state);
     sim_scene_free(&mem);
     return status;
 }
