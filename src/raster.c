@@ -226,12 +226,93 @@ static void plane_init(plane_t *pl, const fx_vert_t *const v[3], const inv_area_
     pl->step = fx_sat32(fx_rshift_round64(g * ((int64_t)1 << FX_SUBPIXEL_BITS), PLANE_F));
 }
 
+/* A plane's raw value (Q.PLANE_F, wrapping) rounded to an integer. */
+static inline int64_t plane_round(uint64_t v)
+{
+    return fx_asr64((int64_t)(v + ((uint64_t)1 << (PLANE_F - 1))), PLANE_F);
+}
+
+/* Raw value of a plane at sub-pixel position (x, y) from vertex 0. */
+static inline uint64_t plane_raw(const plane_t *pl, int64_t dx, int64_t dy)
+{
+    return pl->v0 + (uint64_t)pl->gx * (uint64_t)dx + (uint64_t)pl->gy * (uint64_t)dy;
+}
+
 /* Value of a plane at sub-pixel position (x, y), rounded to an integer. */
 static inline int64_t plane_at(const plane_t *pl, int64_t dx, int64_t dy)
 {
-    uint64_t v = pl->v0 + (uint64_t)pl->gx * (uint64_t)dx + (uint64_t)pl->gy * (uint64_t)dy;
-    return fx_asr64((int64_t)(v + ((uint64_t)1 << (PLANE_F - 1))), PLANE_F);
+    return plane_round(plane_raw(pl, dx, dy));
 }
+
+#if FX_ROW_STEP
+/*
+ * The planes a span starts from (Z, P and three attributes from j0: the
+ * Gouraud colours, or the Phong normals of the span evaluator's triangle
+ * path) at its first pixel,
+ * stepped from the previous span's first pixel when that is the row above
+ * and at most ROW_STEP_MAX pixels to the side (a pixel is 2^S sub-pixel
+ * units: the value moves by g 2^S, a 64-bit addition) instead of two
+ * 64-bit products per plane (library calls on Cortex-M0). The arithmetic
+ * wraps like plane_at's, so both give the same bits. The state lives in
+ * the row loop's frame, one per triangle and band. pv[0] is Z, pv[1] P,
+ * pv[2 + i] attribute j0 + i.
+ */
+#define PLANE_ROWS_N (Q_A + 3)
+#define PLANE_STEP_MAX 7 /* |k| in three bits (plane_rows) */
+#define PLANE_ROW(j, j0) ((j) < Q_A ? (j) : (j) + (j0)) /* plane of pv[j] */
+
+typedef struct plane_rows {
+    int have;                                   /* values held for pixel (x, y) */
+    int32_t x, y;
+    uint64_t v[PLANE_ROWS_N];                   /* raw values there */
+    uint64_t sx[PLANE_ROWS_N], sy[PLANE_ROWS_N];/* steps of a pixel right, a row down */
+    uint64_t syr[PLANE_ROWS_N], syl[PLANE_ROWS_N];/* a row down and a pixel right, left */
+} plane_rows_t;
+
+static FX_NOINLINE const uint64_t *plane_rows(plane_rows_t *pr, const plane_t *pl, int j0, int64_t xl,
+                                              int64_t py, int64_t dx, int64_t dy)
+{
+    const int32_t x = (int32_t)xl, y = (int32_t)py, k = x - pr->x;
+
+    if (pr->have && y == pr->y + 1 && k >= -PLANE_STEP_MAX && k <= PLANE_STEP_MAX) {
+        const uint64_t *d = k == 0 ? pr->sy : k == 1 ? pr->syr : k == -1 ? pr->syl : NULL;
+        if (d) { /* the common steps: one addition */
+            for (int j = 0; j < PLANE_ROWS_N; j++)
+                pr->v[j] += d[j];
+        } else {
+            const unsigned ak = (unsigned)(k < 0 ? -k : k);
+            for (int j = 0; j < PLANE_ROWS_N; j++) {
+                /* |k| sx from shifts and additions (a loop of additions
+                 * would become the library product again) */
+                const uint64_t sx = pr->sx[j];
+                uint64_t m = 0;
+                if (ak & 1u)
+                    m = sx;
+                if (ak & 2u)
+                    m += sx << 1;
+                if (ak & 4u)
+                    m += sx << 2;
+                pr->v[j] += pr->sy[j] + (k < 0 ? 0u - m : m);
+            }
+        }
+    } else {
+        for (int j = 0; j < PLANE_ROWS_N; j++)
+            pr->v[j] = plane_raw(&pl[PLANE_ROW(j, j0)], dx, dy);
+        if (!pr->have) { /* the band's first span: the steps */
+            for (int j = 0; j < PLANE_ROWS_N; j++) {
+                pr->sx[j] = (uint64_t)pl[PLANE_ROW(j, j0)].gx << FX_SUBPIXEL_BITS;
+                pr->sy[j] = (uint64_t)pl[PLANE_ROW(j, j0)].gy << FX_SUBPIXEL_BITS;
+                pr->syr[j] = pr->sy[j] + pr->sx[j];
+                pr->syl[j] = pr->sy[j] - pr->sx[j];
+            }
+            pr->have = 1;
+        }
+    }
+    pr->x = x;
+    pr->y = y;
+    return pr->v;
+}
+#endif
 
 /* Depth band value of Z. Z >= 2^15 inside every triangle (vertex values
  * are clamped there at set-up), so the value is never 0, the cleared band's
@@ -318,9 +399,7 @@ static FX_ALWAYS_INLINE int32_t shift_signed(int32_t v, int s)
  * r ~ 2^30 / (P >> 15) in (2^14, 2^16], and its Newton step. */
 static FX_ALWAYS_INLINE int32_t recip30_16(int32_t p)
 {
-    uint32_t p16 = (uint32_t)p >> 15;
-    int c = fx_clz32(p16);
-    return (int32_t)(fx_recip_norm(p16 << c) >> (33 - c));
+    return (int32_t)((1u << 30) / ((uint32_t)p >> 15));
 }
 
 static FX_ALWAYS_INLINE int32_t newton32(int32_t r, int32_t p)
@@ -328,6 +407,51 @@ static FX_ALWAYS_INLINE int32_t newton32(int32_t r, int32_t p)
     uint32_t p16 = (uint32_t)p >> 15;
     int32_t e = (int32_t)((1u << 30) - p16 * (uint32_t)r);
     return r + fx_asr32(r * fx_asr32(e, 12), 18);
+}
+
+/* The same step for a relative error below 1/8 (the first of two steps
+ * when P changes by 1/64 .. 1/8 per pixel): |e| < 2^27, so e >> 13 is
+ * below 2^14 and r (e >> 13) below 2^31; after it the relative error is
+ * below 2^-6 and a newton32 step brings it to newton32's. */
+static FX_ALWAYS_INLINE int32_t newton32_wide(int32_t r, int32_t p)
+{
+    uint32_t p16 = (uint32_t)p >> 15;
+    int32_t e = (int32_t)((1u << 30) - p16 * (uint32_t)r);
+    return r + fx_asr32(r * fx_asr32(e, 13), 17);
+}
+
+/* gouraud_span32 for spans whose P changes by 1/64 of itself per pixel or
+ * more (steps 2: two Newton steps a pixel; 0: a reciprocal a pixel), with
+ * the depth test and the shift's sign tested per pixel: out of line, as
+ * such spans are few (short spans at the silhouette, steep perspective)
+ * and their loop then does not weigh on the common one's registers. */
+static FX_NOINLINE void gouraud_span32_steep(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
+                                             const fx_format_t fmt, uint32_t z, uint32_t dz, int32_t p,
+                                             int32_t dp, int s, const int32_t *a0, const int32_t *da,
+                                             int steps)
+{
+    const int bpp = fx_format_bpp(fmt);
+    int32_t a[3] = {a0[0], a0[1], a0[2]};
+    int32_t r = recip30_16(p);
+
+    for (;;) {
+        if (depth_pass(st, zb, z)) {
+            int32_t t0 = shift_signed(fx_asr32(a[0], 15) * r, s), t1 = shift_signed(fx_asr32(a[1], 15) * r, s);
+            int32_t t2 = shift_signed(fx_asr32(a[2], 15) * r, s);
+            fx_pixel_put(px, fmt, channel(st->base[0] + t0), channel(st->base[1] + t1),
+                         channel(st->base[2] + t2));
+        }
+        if (--n == 0)
+            break;
+        z += dz;
+        p += dp;
+        a[0] += da[0];
+        a[1] += da[1];
+        a[2] += da[2];
+        r = steps ? newton32(newton32_wide(r, p), p) : recip30_16(p);
+        px += bpp;
+        zb++;
+    }
 }
 
 /* The loop of gouraud_span32, one copy per depth-test flag (zt) and sign of
@@ -392,6 +516,20 @@ static FX_ALWAYS_INLINE void gouraud_span32(const setup_t *st, uint8_t *px, fx_d
     }
 }
 
+/* A plane's step times m (0 <= m < 2048, a span's length): with
+ * FX_ROW_STEP (no fast 64-bit product) from two 32-bit products of the
+ * step's 16-bit halves (each below 2^27), else one 64-bit product. */
+static FX_ALWAYS_INLINE int64_t step_times(int32_t step, int m)
+{
+#if FX_ROW_STEP
+    int32_t hi = fx_asr32(step, 16) * m;
+    uint32_t lo = ((uint32_t)step & 0xffffu) * (uint32_t)m;
+    return (int64_t)hi * 65536 + (int64_t)lo;
+#else
+    return (int64_t)step * m;
+#endif
+}
+
 /* The perspective state of a span's first pixel: the attributes and their
  * steps, and P scaled by 2^k so that its smallest value on the span (n
  * pixels) is in [2^29, 2^30). Returns the scaled P's value on the last pixel. */
@@ -409,15 +547,17 @@ static FX_ALWAYS_INLINE int persp_steps(const span_persp_t *sp)
     return adp * 64 < sp->pmin ? 1 : adp * 8 < sp->pmin ? 2 : 0;
 }
 
-static FX_ALWAYS_INLINE int64_t span_persp_init(const setup_t *st, span_persp_t *sp, int na, int n,
-                                                int64_t dx, int64_t dy)
+/* ... of attributes j0 .. na - 1 (the others are left unset); pv: the
+ * planes' raw values (plane_rows: attribute j at pv[Q_A + j - j0]) or NULL. */
+static FX_ALWAYS_INLINE int64_t span_persp_init(const setup_t *st, span_persp_t *sp, int j0, int na, int n,
+                                                int64_t dx, int64_t dy, const uint64_t *pv)
 {
-    int64_t p = plane_at(&st->pl[Q_P], dx, dy), dp = st->pl[Q_P].step;
-    int64_t pend = p + dp * (n - 1), pmin = p < pend ? p : pend;
+    int64_t p = pv ? plane_round(pv[Q_P]) : plane_at(&st->pl[Q_P], dx, dy), dp = st->pl[Q_P].step;
+    int64_t pend = p + step_times(st->pl[Q_P].step, n - 1), pmin = p < pend ? p : pend;
     int k;
 
-    for (int j = 0; j < na; j++) {
-        sp->a[j] = (int32_t)plane_at(&st->pl[Q_A + j], dx, dy);
+    for (int j = j0; j < na; j++) {
+        sp->a[j] = (int32_t)(pv ? plane_round(pv[Q_A + j - j0]) : plane_at(&st->pl[Q_A + j], dx, dy));
         sp->da[j] = st->pl[Q_A + j].step;
     }
     if (pmin < 1)
@@ -803,12 +943,12 @@ static FX_ALWAYS_INLINE int64_t persp_next(int64_t r, int64_t p, int steps)
 static FX_ALWAYS_INLINE void span_phong_tri_loop(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
                                                  const fx_format_t fmt, int64_t dx, int64_t dy,
                                                  const int nl, span_persp_t *sp, const int w32,
-                                                 const int zt)
+                                                 const int zt, const uint64_t *pv)
 {
     const int bpp = fx_format_bpp(fmt);
     const int ns = FX_SHADE_SAMPLE_N * nl;
     const int fast = st->fast; /* pixel stores may alias *st */
-    uint32_t z = (uint32_t)plane_at(&st->pl[Q_Z], dx, dy);
+    uint32_t z = (uint32_t)(pv ? plane_round(pv[Q_Z]) : plane_at(&st->pl[Q_Z], dx, dy));
     const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
     int32_t *a = sp->a;
     uint64_t val[SAMPLE_TRI], d[SAMPLE_TRI], dd[SAMPLE_TRI];
@@ -869,17 +1009,18 @@ static FX_ALWAYS_INLINE void span_phong_tri_loop(const setup_t *st, uint8_t *px,
 /* The 32-bit loop where P fits (see gouraud_span32: one Newton step per
  * pixel, P after scaling below 2^31 on the whole span), else 64-bit. */
 static FX_NOINLINE void span_phong_tri(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
-                                            const fx_format_t fmt, int64_t dx, int64_t dy, const int nl)
+                                       const fx_format_t fmt, int64_t dx, int64_t dy, const int nl,
+                                       const uint64_t *pv)
 {
     span_persp_t sp;
-    int64_t pend = span_persp_init(st, &sp, 6, n, dx, dy);
+    int64_t pend = span_persp_init(st, &sp, 3, 6, n, dx, dy, pv);
     const int w32 = persp_steps(&sp) == 1 && pend < ((int64_t)1 << 31) && sp.p < ((int64_t)1 << 31);
     if (w32 && st->ztest)
-        span_phong_tri_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, 1, 1);
+        span_phong_tri_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, 1, 1, pv);
     else if (w32)
-        span_phong_tri_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, 1, 0);
+        span_phong_tri_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, 1, 0, pv);
     else
-        span_phong_tri_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, 0, st->ztest); /* rare: not unswitched */
+        span_phong_tri_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, 0, st->ztest, pv); /* rare: not unswitched */
 }
 
 /*
@@ -907,7 +1048,7 @@ static FX_NOINLINE void span_phong_runs(const setup_t *st, uint8_t *px, fx_depth
     int64_t cur[SAMPLE_MAX], step[SAMPLE_MAX];
     unsigned shn;
 
-    (void)span_persp_init(st, &sp, 6, n, dx, dy);
+    (void)span_persp_init(st, &sp, 0, 6, n, dx, dy, NULL);
     p = sp.p;
     steps = persp_steps(&sp);
     shn = normal_shift(st, sp.k);
@@ -1218,7 +1359,7 @@ static void span_shadowed(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
     int64_t p, dp, r;
     int k;
 
-    (void)span_persp_init(st, &sp, na, n, dx, dy);
+    (void)span_persp_init(st, &sp, 0, na, n, dx, dy, NULL);
     p = sp.p;
     dp = sp.dp;
     k = sp.k;
@@ -1312,11 +1453,14 @@ static FX_ALWAYS_INLINE void flat_loop(const setup_t *st, uint8_t *px, fx_depth_
     }
 }
 
+/* A span of n pixels from (dx, dy); pv: the planes' raw values there
+ * (plane_rows), NULL: evaluated here. */
 static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
-                                  const fx_format_t fmt, int64_t dx, int64_t dy, const int mode)
+                                  const fx_format_t fmt, int64_t dx, int64_t dy, const int mode,
+                                  const uint64_t *pv)
 {
     const int bpp = fx_format_bpp(fmt);
-    uint32_t z = (uint32_t)plane_at(&st->pl[Q_Z], dx, dy);
+    uint32_t z = (uint32_t)(pv ? plane_round(pv[Q_Z]) : plane_at(&st->pl[Q_Z], dx, dy));
     const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
 
     if (mode == FX_SHADE_FLAT) {
@@ -1337,9 +1481,9 @@ static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb
     if (mode == FX_SHADE_PHONG && st->fast) {
         /* the triangle paths for one light or two, the count a constant */
         if (st->tri_lit && st->plan->shade.nlights == 1)
-            span_phong_tri(st, px, zb, n, fmt, dx, dy, 1);
+            span_phong_tri(st, px, zb, n, fmt, dx, dy, 1, pv);
         else if (st->tri_lit)
-            span_phong_tri(st, px, zb, n, fmt, dx, dy, 2);
+            span_phong_tri(st, px, zb, n, fmt, dx, dy, 2, pv);
         else
             span_phong_runs(st, px, zb, n, fmt, dx, dy);
         return;
@@ -1350,14 +1494,17 @@ static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb
     span_persp_t sp;
     int32_t *a = sp.a;
     const int32_t *da = sp.da;
-    int64_t pend = span_persp_init(st, &sp, na, n, dx, dy);
+    int64_t pend = span_persp_init(st, &sp, 0, na, n, dx, dy, mode == FX_SHADE_GOURAUD ? pv : NULL);
     int64_t p = sp.p, dp = sp.dp, r;
     (void)pend; /* the 32-bit Gouraud path's test (FX_PERSPECTIVE) */
     int k = sp.k, steps = persp_steps(&sp);
 #if FX_PERSPECTIVE
-    if (mode == FX_SHADE_GOURAUD && steps == 1 && pend < ((int64_t)1 << 31) &&
-        p < ((int64_t)1 << 31)) {
-        gouraud_span32(st, px, zb, n, fmt, z, dz, (int32_t)p, (int32_t)dp, k, a, da);
+    if (mode == FX_SHADE_GOURAUD && pend < ((int64_t)1 << 31) && p < ((int64_t)1 << 31)) {
+        if (steps == 1)
+            gouraud_span32(st, px, zb, n, fmt, z, dz, (int32_t)p, (int32_t)dp, k, a, da);
+        else
+            gouraud_span32_steep(st, px, zb, n, fmt, z, dz, (int32_t)p, (int32_t)dp, 30 - st->sh[0] - k, a,
+                                 da, steps);
         return;
     }
 #endif
@@ -1579,29 +1726,12 @@ static void tri_setup(setup_t *st_, const fx_plan_t *plan, const fx_vert_t *cons
 
 /* Draw the band's rows of a triangle set up by tri_setup (st: its
  * band-dependent fields are set here). */
-static void tri_band(setup_t *stp, const fx_vert_t *const v[3], const fx_band_t *band, int64_t r0,
-                     int64_t r1, fx_shading_t shading, uint32_t id, struct row_state *rows)
+/* The triangle's three edges as walks from row r0 (their span bounds per
+ * row); kind[k]: 1 lower bound, -1 upper bound, 0 horizontal. */
+static void edges_init(const fx_vert_t *const v[3], int64_t r0, edge_walk_t walk[3], int kind[3])
 {
-#define st (*stp)
-    const fx_plan_t *plan = stp->plan;
     int64_t A[3], B[3], C[3];
-    edge_walk_t walk[3];
-    int kind[3]; /* 1 lower bound, -1 upper bound, 0 horizontal */
-    int bpp = fx_format_bpp(band->format);
 
-    st.ztest = band->ztest;
-    st.rows = rows;
-#if FX_QUAD_PATHS
-    rows->have = 0;
-#endif
-#if FX_TRACK_IDS
-    st.ids = band->ids;
-    st.id = id;
-    st.zbase = band->depth;
-#else
-    (void)id;
-#endif
-    (void)plan;
     /* Edge k is opposite vertex k, from v[k+1] to v[k+2]:
      * E(P) = A Px + B Py + C, positive inside, E(v[k]) = area2. */
     for (int k = 0; k < 3; k++) {
@@ -1637,6 +1767,46 @@ static void tri_band(setup_t *stp, const fx_vert_t *const v[3], const fx_band_t 
             walk[k].dq = B[k] * SUB_ONE;
         }
     }
+}
+
+/* One copy per shading mode (tri_band below): each mode's row loop gets
+ * its own registers (Cortex-M0 has eight low ones; the flat loop's code
+ * reacted to the Gouraud loop's state when they shared a function). */
+static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const v[3], const fx_band_t *band,
+                                           int64_t r0, int64_t r1, const fx_shading_t shading, uint32_t id,
+                                           struct row_state *rows)
+{
+#define st (*stp)
+    const fx_plan_t *plan = stp->plan;
+#if FX_ROW_STEP
+    plane_rows_t prow;
+    int prow_j0 = -1; /* spans start from plane_rows's values, attributes from j0; -1: from plane_at */
+    prow.have = 0;
+    if (shading == FX_SHADE_GOURAUD)
+        prow_j0 = 0;
+#if FX_ENABLE_PHONG && FX_SHADE_SPAN
+    if (shading == FX_SHADE_PHONG && !st.tri_col && st.fast && st.tri_lit)
+        prow_j0 = 3; /* span_phong_tri: the normals */
+#endif
+#endif
+    edge_walk_t walk[3];
+    int kind[3]; /* 1 lower bound, -1 upper bound, 0 horizontal */
+    int bpp = fx_format_bpp(band->format);
+
+    st.ztest = band->ztest;
+    st.rows = rows;
+#if FX_QUAD_PATHS
+    rows->have = 0;
+#endif
+#if FX_TRACK_IDS
+    st.ids = band->ids;
+    st.id = id;
+    st.zbase = band->depth;
+#else
+    (void)id;
+#endif
+    (void)plan;
+    edges_init(v, r0, walk, kind);
 
     for (int64_t py = r0; py <= r1; py++) {
         int64_t xl = 0, xr = band->width - 1;
@@ -1670,12 +1840,18 @@ static void tri_band(setup_t *stp, const fx_vert_t *const v[3], const fx_band_t 
 #endif
             /* One specialised span loop per shading mode and pixel format
              * compiled in (FX_ENABLE_RGB888, FX_ENABLE_RGB565). */
+            const uint64_t *pv = NULL;
+#if FX_ROW_STEP
+            if (prow_j0 >= 0)
+                pv = plane_rows(&prow, st.pl, prow_j0, xl, py, dx, dy);
+#endif
 #if FX_ENABLE_RGB888 && FX_ENABLE_RGB565
-#define SPAN(mode)                                                                         \
-    (band->format == FX_FORMAT_RGB565 ? span(&st, px, zb, n, FX_FORMAT_RGB565, dx, dy, mode) \
-                                      : span(&st, px, zb, n, FX_FORMAT_RGB888, dx, dy, mode))
+#define SPAN(mode)                                                                             \
+    (band->format == FX_FORMAT_RGB565 ? span(&st, px, zb, n, FX_FORMAT_RGB565, dx, dy, mode, pv) \
+                                      : span(&st, px, zb, n, FX_FORMAT_RGB888, dx, dy, mode, pv))
 #else
-#define SPAN(mode) span(&st, px, zb, n, FX_ENABLE_RGB565 ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888, dx, dy, mode)
+#define SPAN(mode) \
+    span(&st, px, zb, n, FX_ENABLE_RGB565 ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888, dx, dy, mode, pv)
 #endif
             switch (shading) {
 #if FX_ENABLE_FLAT
@@ -1710,6 +1886,53 @@ static void tri_band(setup_t *stp, const fx_vert_t *const v[3], const fx_band_t 
     }
     st.rows = NULL; /* the caller's; a kept set-up gets its next band's */
 #undef st
+}
+
+#if FX_ENABLE_FLAT
+static FX_NOINLINE void tri_band_flat(setup_t *st, const fx_vert_t *const v[3], const fx_band_t *band,
+                                      int64_t r0, int64_t r1, uint32_t id, struct row_state *rows)
+{
+    tri_band_mode(st, v, band, r0, r1, FX_SHADE_FLAT, id, rows);
+}
+#endif
+#if FX_ENABLE_GOURAUD
+static FX_NOINLINE void tri_band_gouraud(setup_t *st, const fx_vert_t *const v[3], const fx_band_t *band,
+                                         int64_t r0, int64_t r1, uint32_t id, struct row_state *rows)
+{
+    tri_band_mode(st, v, band, r0, r1, FX_SHADE_GOURAUD, id, rows);
+}
+#endif
+#if FX_ENABLE_PHONG
+static FX_NOINLINE void tri_band_phong(setup_t *st, const fx_vert_t *const v[3], const fx_band_t *band,
+                                       int64_t r0, int64_t r1, uint32_t id, struct row_state *rows)
+{
+    tri_band_mode(st, v, band, r0, r1, FX_SHADE_PHONG, id, rows);
+}
+#endif
+
+/* Edges and spans of one triangle in rows r0 .. r1 of the band. */
+static void tri_band(setup_t *st, const fx_vert_t *const v[3], const fx_band_t *band, int64_t r0,
+                     int64_t r1, fx_shading_t shading, uint32_t id, struct row_state *rows)
+{
+    switch (shading) {
+#if FX_ENABLE_FLAT
+    case FX_SHADE_FLAT:
+        tri_band_flat(st, v, band, r0, r1, id, rows);
+        break;
+#endif
+#if FX_ENABLE_GOURAUD
+    case FX_SHADE_GOURAUD:
+        tri_band_gouraud(st, v, band, r0, r1, id, rows);
+        break;
+#endif
+#if FX_ENABLE_PHONG
+    case FX_SHADE_PHONG:
+        tri_band_phong(st, v, band, r0, r1, id, rows);
+        break;
+#endif
+    default:
+        break;
+    }
 }
 
 #if FX_SETUP_CACHE
