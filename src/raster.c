@@ -54,6 +54,28 @@ static int64_t floor_div(int64_t n, int64_t d)
     return q;
 }
 
+/* floor(n / d) for d > 0, and the remainder n - q d in [0, d) (without
+ * the product: a library call on Cortex-M0). */
+static int64_t floor_divmod(int64_t n, int64_t d, int64_t *rem)
+{
+    if (n >= INT32_MIN && n <= INT32_MAX && d <= INT32_MAX) {
+        int32_t n32 = (int32_t)n, d32 = (int32_t)d, q32 = n32 / d32, r32 = n32 % d32;
+        if (r32 < 0) { /* n < 0 and inexact: round down */
+            q32--;
+            r32 += d32;
+        }
+        *rem = r32;
+        return q32;
+    }
+    int64_t q = n / d, r = n % d;
+    if (r < 0) {
+        q--;
+        r += d;
+    }
+    *rem = r;
+    return q;
+}
+
 /* Exact walk of one edge's span bound from row to row:
  * bound = floor(m / d) kept as quotient f and remainder r in [0, d). */
 typedef struct edge_walk {
@@ -64,12 +86,10 @@ typedef struct edge_walk {
  * vertex) so the division usually fits in 32 bits. */
 static void walk_init(edge_walk_t *w, int64_t off, int64_t m, int64_t d, int64_t step)
 {
-    int64_t q = floor_div(m, d);
+    int64_t q = floor_divmod(m, d, &w->r);
     w->d = d;
     w->f = off + q;
-    w->r = m - q * d;
-    w->dq = floor_div(step, d);
-    w->dr = step - w->dq * d;
+    w->dq = floor_divmod(step, d, &w->dr);
 }
 
 static inline void walk_step(edge_walk_t *w)
@@ -1738,9 +1758,11 @@ static void edges_init(const fx_vert_t *const v[3], int64_t r0, edge_walk_t walk
         const fx_vert_t *a = v[(k + 1) % 3], *b = v[(k + 2) % 3];
         int64_t yc = r0 * SUB_ONE + SUB_HALF;
         int64_t bias, K, xa, qx, rx;
+        /* |A|, |B| < 2^22 and the coordinates < 2^21 (guard band; rows
+         * and row centres alike): every product below is int32 x int32 */
         A[k] = (int64_t)a->sy - b->sy;
         B[k] = (int64_t)b->sx - a->sx;
-        C[k] = -(A[k] * a->sx + B[k] * a->sy);
+        C[k] = -(fx_smul64((int32_t)A[k], a->sx) + fx_smul64((int32_t)B[k], a->sy));
         /* Top-left rule: samples on a top or left edge are inside. */
         bias = (A[k] > 0 || (A[k] == 0 && B[k] > 0)) ? 0 : 1;
         /* Inside when A Xc + K >= 0 with K = B yc + C - bias, i.e. with
@@ -1750,7 +1772,7 @@ static void edges_init(const fx_vert_t *const v[3], int64_t r0, edge_walk_t walk
         xa = (int64_t)a->sx - SUB_HALF;
         qx = fx_asr64(xa, FX_SUBPIXEL_BITS);
         rx = xa - qx * SUB_ONE;
-        K = A[k] * rx - B[k] * (yc - a->sy) + bias;
+        K = fx_smul64((int32_t)A[k], (int32_t)rx) - fx_smul64((int32_t)B[k], (int32_t)(yc - a->sy)) + bias;
         if (A[k] > 0) {
             /* px >= qx + ceil(N / (A 2^S)) */
             int64_t d = A[k] * SUB_ONE;
@@ -1763,7 +1785,7 @@ static void edges_init(const fx_vert_t *const v[3], int64_t r0, edge_walk_t walk
             walk_init(&walk[k], qx, -K, d, B[k] * SUB_ONE);
         } else {
             kind[k] = 0;
-            walk[k].f = B[k] * yc + C[k] - bias; /* horizontal: inside when >= 0 */
+            walk[k].f = fx_smul64((int32_t)B[k], (int32_t)yc) + C[k] - bias; /* horizontal: inside when >= 0 */
             walk[k].dq = B[k] * SUB_ONE;
         }
     }

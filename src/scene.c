@@ -132,7 +132,7 @@ static int normal_ok(fx_vec3_t n)
 
     if (n.x < -lim || n.x > lim || n.y < -lim || n.y > lim || n.z < -lim || n.z > lim)
         return 0;
-    len2 = (int64_t)n.x * n.x + (int64_t)n.y * n.y + (int64_t)n.z * n.z;
+    len2 = fx_smul64(n.x, n.x) + fx_smul64(n.y, n.y) + fx_smul64(n.z, n.z);
     return len2 >= ((int64_t)1 << 32) - ((int64_t)1 << 26) &&
            len2 <= ((int64_t)1 << 32) + ((int64_t)1 << 26);
 }

@@ -21,7 +21,7 @@ typedef struct acc {
 
 static inline void acc_mac(acc_t *acc, int32_t a, int32_t b)
 {
-    int64_t p = (int64_t)a * b;
+    int64_t p = fx_smul64(a, b);
     acc->hi += fx_asr64(p, 2);
     acc->lo += (uint32_t)((uint64_t)p & 3u);
 }
@@ -29,7 +29,7 @@ static inline void acc_mac(acc_t *acc, int32_t a, int32_t b)
 /* acc -= a * b */
 static inline void acc_msub(acc_t *acc, int32_t a, int32_t b)
 {
-    int64_t p = -((int64_t)a * b); /* |a * b| <= 2^62: negation is safe */
+    int64_t p = -fx_smul64(a, b); /* |a * b| <= 2^62: negation is safe */
     acc->hi += fx_asr64(p, 2);
     acc->lo += (uint32_t)((uint64_t)p & 3u);
 }

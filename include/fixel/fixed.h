@@ -85,11 +85,21 @@ static inline int64_t fx_rshift_round64(int64_t v, unsigned s)
     return fx_asr64(v + ((int64_t)1 << (s - 1)), s);
 }
 
+/* a * b exactly (int32 x int32 -> int64). ARMv6-M (Cortex-M0, M0+, M1)
+ * has no 32 x 32 -> 64 multiply: the compiler calls its 64 x 64 library
+ * product there (~50 instructions); fx_smul64 is instead an out-of-line
+ * routine of 20 from four 16 x 16 products (src/fixed.c). */
+#if defined(__ARM_ARCH_6M__)
+int64_t fx_smul64(int32_t a, int32_t b);
+#else
+static inline int64_t fx_smul64(int32_t a, int32_t b) { return (int64_t)a * b; }
+#endif
+
 /* a * b in Q16.16, rounded half up, saturated to the int32 range.
  * Error: <= 0.5 LSB (exact rounding of the true product) unless saturated. */
 static inline q16_16_t fx_mul(q16_16_t a, q16_16_t b)
 {
-    return fx_sat32(fx_rshift_round64((int64_t)a * b, 16));
+    return fx_sat32(fx_rshift_round64(fx_smul64(a, b), 16));
 }
 
 /* Convert between formats. */

@@ -1,0 +1,63 @@
+/*
+ * fixel's Cortex-M arithmetic routines against the compiler's own
+ * (tests/qemu.sh runs it on QEMU, built for each CPU): fx_smul64, the
+ * Thumb-1 routine on ARMv6-M, must equal the int64 product that libgcc's
+ * __aeabi_lmul computes, for the extremes of every sign and half-word
+ * pattern and for pseudo-random operands of every magnitude.
+ * Prints "fx_smul64: N products, M differ"; exit status 0 when M is 0.
+ */
+#include <stdint.h>
+#include <stdio.h>
+
+#include "fixel/fixed.h"
+
+static uint32_t lcg(uint32_t *x)
+{
+    *x = *x * 1664525u + 1013904223u;
+    return *x;
+}
+
+/* The int32 with the bits of u (two's complement, without relying on
+ * the conversion of out-of-range values). */
+static int32_t s32(uint32_t u)
+{
+    return u < 0x80000000u ? (int32_t)u : (int32_t)(u - 0x80000000u) + INT32_MIN;
+}
+
+static unsigned n, bad;
+
+static void check(int32_t a, int32_t b)
+{
+    /* volatile: the reference product must be the compiler's, not folded */
+    volatile int32_t va = a, vb = b;
+    int64_t want = (int64_t)va * (int64_t)vb, got = fx_smul64(a, b);
+    n++;
+    if (got != want) {
+        if (bad < 5)
+            printf("fx_smul64(%ld, %ld): got %08lx%08lx, want %08lx%08lx\n", (long)a, (long)b,
+                   (unsigned long)((uint64_t)got >> 32), (unsigned long)(uint32_t)got,
+                   (unsigned long)((uint64_t)want >> 32), (unsigned long)(uint32_t)want);
+        bad++;
+    }
+}
+
+int main(void)
+{
+    static const uint32_t edge[] = {0u,          1u,          2u,          0x7fffu,     0x8000u,
+                                    0xffffu,     0x10000u,    0x10001u,    0x7fffffffu, 0x80000000u,
+                                    0x80000001u, 0xffff0000u, 0xffff8000u, 0xffff7fffu, 0xfffffffeu,
+                                    0xffffffffu, 0x12345678u, 0xedcba988u, 0x0000ffffu, 0x00018000u};
+    const unsigned ne = sizeof edge / sizeof edge[0];
+    uint32_t x = 1;
+
+    for (unsigned i = 0; i < ne; i++)
+        for (unsigned j = 0; j < ne; j++)
+            check(s32(edge[i]), s32(edge[j]));
+    for (unsigned k = 0; k < 20000; k++) {
+        uint32_t a = lcg(&x), b = lcg(&x);
+        /* every magnitude: shift each operand right by 0..31 (arithmetically) */
+        check(fx_asr32(s32(a), k % 32), fx_asr32(s32(b), (k / 32) % 32));
+    }
+    printf("fx_smul64: %u products, %u differ\n", n, bad);
+    return bad != 0;
+}
