@@ -145,6 +145,34 @@ __asm__(".pushsection .text\n"
         "    pop {r4}\n"
         "    bx lr\n"
         ".size fx_smul64, . - fx_smul64\n"
+        /* fx_umul64: the same with unsigned halves (the cross products
+         * below 2^32 each, added as (c mod 2^16) 2^16 and c / 2^16) */
+        ".balign 2\n"
+        ".global fx_umul64\n"
+        ".type fx_umul64, %function\n"
+        ".thumb_func\n"
+        "fx_umul64:\n"
+        "    push {r4}\n"
+        "    uxth r2, r0\n"          /* al */
+        "    lsrs r0, r0, #16\n"     /* ah */
+        "    uxth r3, r1\n"          /* bl */
+        "    lsrs r1, r1, #16\n"     /* bh */
+        "    movs r4, r2\n"
+        "    muls r4, r3, r4\n"      /* al bl: the low word */
+        "    muls r2, r1, r2\n"      /* al bh */
+        "    muls r3, r0, r3\n"      /* ah bl */
+        "    muls r1, r0, r1\n"      /* ah bh: the high word; r0 free */
+        "    lsls r0, r3, #16\n"
+        "    lsrs r3, r3, #16\n"
+        "    adds r4, r4, r0\n"
+        "    adcs r1, r1, r3\n"
+        "    lsls r0, r2, #16\n"
+        "    lsrs r2, r2, #16\n"
+        "    adds r0, r4, r0\n"
+        "    adcs r1, r1, r2\n"
+        "    pop {r4}\n"
+        "    bx lr\n"
+        ".size fx_umul64, . - fx_umul64\n"
         ".popsection\n");
 #endif
 

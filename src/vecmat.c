@@ -377,7 +377,7 @@ fx_vec4_t fx_mat4_apply(const fx_mat4_t *m, fx_vec3_t p)
         acc_mac(&acc, m->m[i][0], p.x);
         acc_mac(&acc, m->m[i][1], p.y);
         acc_mac(&acc, m->m[i][2], p.z);
-        acc_mac(&acc, m->m[i][3], Q16_ONE);
+        acc.hi += (int64_t)m->m[i][3] * (Q16_ONE / 4); /* acc_mac(m[i][3], 2^16): exact quarter, no rest */
         r[i] = acc_round(acc, 16);
     }
     fx_vec4_t v = {r[0], r[1], r[2], r[3]};

@@ -14,7 +14,8 @@
 #    `fixel-sim SCENE -o X.ppm --band 16 [--shading S]`; the frame's
 #    instruction count is printed per case. A firmware built with too small
 #    a workspace must exit non-zero.
-# 5. The Cortex-M arithmetic routines (tests/port/fw_arith.c: fx_smul64)
+# 5. The Cortex-M arithmetic routines (tests/fw/arith.c: fx_smul64,
+#    fx_umul64)
 #    equal the compiler's products on QEMU, per CPU.
 # One line per case, then "N passed, N failed"; exit status 1 on any failure.
 #
@@ -79,6 +80,9 @@ suffix() { [ "$1" = own ] && echo "" || echo "-$1"; }
 shade_flag() { [ "$1" = own ] && echo "" || echo "--shading $1"; }
 
 targets="$B/fixel-sim $B/fixel-scene2c"
+for cpu in $CPUS; do # the arithmetic check below links these
+    targets="$targets $B/fw/$cpu/libfixel.a $B/fw/$cpu/port/startup.o"
+done
 for s in $SCENES; do
     for sh in $SHADINGS; do
         targets="$targets $B/fw/host/$s$(suffix "$sh").elf"
@@ -280,19 +284,20 @@ for s in $SCENES; do
 done
 
 # the arithmetic routines written for Cortex-M (fx_smul64: Thumb-1 on
-# ARMv6-M) against the compiler's own products (tests/port/fw_arith.c)
+# ARMv6-M, and fx_umul64) against the compiler's own products
+# (tests/fw/arith.c)
 for cfg in $CPUS; do
     ar=$T/arith-$cfg
     mkdir -p "$ar"
     if "$ARM_CC" -mcpu=$cfg -mthumb -O2 -std=c11 -Wall -Wextra -Werror -Iinclude -Iport/cortex-m \
-        -c tests/port/fw_arith.c -o "$ar/arith.o" >"$ar/link.log" 2>&1 &&
+        -c tests/fw/arith.c -o "$ar/arith.o" >"$ar/link.log" 2>&1 &&
         "$ARM_CC" -mcpu=$cfg -mthumb -nostartfiles -T port/cortex-m/mps2-an385.ld \
             --specs=nano.specs --specs=rdimon.specs -Wl,--gc-sections "$ar/arith.o" \
             "$B/fw/$cfg/port/startup.o" "$B/fw/$cfg/libfixel.a" -o "$ar/arith.elf" >>"$ar/link.log" 2>&1; then
         # shellcheck disable=SC2086
         (cd "$ar" && timeout "$TIMEOUT" "$QEMU" $QEMU_FLAGS -kernel arith.elf) >"$ar/out.txt" 2>&1
         rc=$?
-        if [ $rc -eq 0 ] && grep -q '^fx_smul64: [0-9]* products, 0 differ$' "$ar/out.txt"; then
+        if [ $rc -eq 0 ] && grep -q '^fx_smul64, fx_umul64: [0-9]* products each, 0 differ$' "$ar/out.txt"; then
             ok "qemu       arithmetic $cfg: $(cat "$ar/out.txt")"
         else
             bad "qemu       arithmetic $cfg: FAILED (status $rc)"

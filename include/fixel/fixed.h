@@ -91,8 +91,10 @@ static inline int64_t fx_rshift_round64(int64_t v, unsigned s)
  * routine of 20 from four 16 x 16 products (src/fixed.c). */
 #if defined(__ARM_ARCH_6M__)
 int64_t fx_smul64(int32_t a, int32_t b);
+uint64_t fx_umul64(uint32_t a, uint32_t b); /* the same unsigned */
 #else
 static inline int64_t fx_smul64(int32_t a, int32_t b) { return (int64_t)a * b; }
+static inline uint64_t fx_umul64(uint32_t a, uint32_t b) { return (uint64_t)a * b; }
 #endif
 
 /* a * b in Q16.16, rounded half up, saturated to the int32 range.

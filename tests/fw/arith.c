@@ -1,10 +1,11 @@
 /*
  * fixel's Cortex-M arithmetic routines against the compiler's own
- * (tests/qemu.sh runs it on QEMU, built for each CPU): fx_smul64, the
- * Thumb-1 routine on ARMv6-M, must equal the int64 product that libgcc's
- * __aeabi_lmul computes, for the extremes of every sign and half-word
- * pattern and for pseudo-random operands of every magnitude.
- * Prints "fx_smul64: N products, M differ"; exit status 0 when M is 0.
+ * (tests/qemu.sh runs it on QEMU, built for each CPU): fx_smul64 and
+ * fx_umul64, Thumb-1 routines on ARMv6-M, must equal the 64-bit products
+ * that libgcc's __aeabi_lmul computes, for the extremes of every sign and
+ * half-word pattern and for pseudo-random operands of every magnitude.
+ * Prints "fx_smul64, fx_umul64: N products each, M differ"; exit status 0
+ * when M is 0.
  */
 #include <stdint.h>
 #include <stdio.h>
@@ -31,7 +32,16 @@ static void check(int32_t a, int32_t b)
     /* volatile: the reference product must be the compiler's, not folded */
     volatile int32_t va = a, vb = b;
     int64_t want = (int64_t)va * (int64_t)vb, got = fx_smul64(a, b);
+    volatile uint32_t ua = (uint32_t)a, ub = (uint32_t)b;
+    uint64_t uwant = (uint64_t)ua * (uint64_t)ub, ugot = fx_umul64((uint32_t)a, (uint32_t)b);
     n++;
+    if (ugot != uwant) {
+        if (bad < 5)
+            printf("fx_umul64(%lu, %lu): got %08lx%08lx, want %08lx%08lx\n", (unsigned long)ua,
+                   (unsigned long)ub, (unsigned long)(ugot >> 32), (unsigned long)(uint32_t)ugot,
+                   (unsigned long)(uwant >> 32), (unsigned long)(uint32_t)uwant);
+        bad++;
+    }
     if (got != want) {
         if (bad < 5)
             printf("fx_smul64(%ld, %ld): got %08lx%08lx, want %08lx%08lx\n", (long)a, (long)b,
@@ -58,6 +68,6 @@ int main(void)
         /* every magnitude: shift each operand right by 0..31 (arithmetically) */
         check(fx_asr32(s32(a), k % 32), fx_asr32(s32(b), (k / 32) % 32));
     }
-    printf("fx_smul64: %u products, %u differ\n", n, bad);
+    printf("fx_smul64, fx_umul64: %u products each, %u differ\n", n, bad);
     return bad != 0;
 }
