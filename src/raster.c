@@ -352,6 +352,17 @@ static inline fx_depth_t depth_of(uint32_t z)
 }
 #define Z_MIN ((int64_t)1 << 15)
 
+/* channel(v16) of v16 = v - 2^15: the rounding already added (a base
+ * that holds it saves Cortex-M0, whose additions take 8-bit constants, a
+ * constant and an addition per channel and pixel). */
+static inline uint8_t channel_r(int32_t v)
+{
+    int32_t c = fx_asr32(v, 16);
+    if ((uint32_t)c > 255u)
+        c = c < 0 ? 0 : 255;
+    return (uint8_t)c;
+}
+
 static inline uint8_t channel(int32_t v16)
 {
     /* v16: 255 c in Q16, off [0, 255 * 2^16] by rounding only */
@@ -483,7 +494,8 @@ static FX_ALWAYS_INLINE void gouraud_span32_loop(const setup_t *st, uint8_t *px,
                                                  const int32_t *da, const int zt, const int neg)
 {
     const int bpp = fx_format_bpp(fmt);
-    const int32_t b0 = st->base[0], b1 = st->base[1], b2 = st->base[2]; /* pixel stores may alias *st */
+    /* the bases with channel()'s rounding in them (pixel stores may alias *st) */
+    const int32_t b0 = st->base[0] + 32768, b1 = st->base[1] + 32768, b2 = st->base[2] + 32768;
     int32_t a[3] = {a0[0], a0[1], a0[2]};
     int32_t r = recip30_16(p);
 
@@ -499,7 +511,7 @@ static FX_ALWAYS_INLINE void gouraud_span32_loop(const setup_t *st, uint8_t *px,
                 t1 = fx_asr32(t1, ush);
                 t2 = fx_asr32(t2, ush);
             }
-            fx_pixel_put(px, fmt, channel(b0 + t0), channel(b1 + t1), channel(b2 + t2));
+            fx_pixel_put(px, fmt, channel_r(b0 + t0), channel_r(b1 + t1), channel_r(b2 + t2));
         }
         if (--n == 0)
             break;
