@@ -48,7 +48,9 @@
  * measured and tested against). Per frame one line:
  * "fixel-sim: frame K: wrote PATH (T bands: D drawn, U unchanged, Z without
  * depth test; F bytes flushed, S skipped)", and a total at the end.
- * --no-depth-skip takes the depth test in every band.
+ * --no-depth-skip takes the depth test in every band; --no-light-skip lights
+ * every object by every light (no spot light is skipped for an object its
+ * cone misses).
  *
  * Exit status: 0 written; 1 the scene could not be read or parsed, the
  * render or the write failed; 2 usage error (unknown option, missing or
@@ -131,6 +133,8 @@ static const char usage_text[] =
     "                      --frames alone orbits by 10\n"
     "  --full-redraw       with --frames: draw and flush every band of every frame\n"
     "  --no-depth-skip     take the depth test in every band\n"
+    "  --no-light-skip     light every object by every light (by default a spot\n"
+    "                      light is left out for the objects its cone misses)\n"
     "  -q, --quiet         do not print the summary line\n"
     "  -h, --help          show this text\n"
     "\n"
@@ -468,7 +472,7 @@ int main(int argc, char **argv)
     uint32_t hz = DEFAULT_HZ;
     int shadow_size = 0, no_shadows = 0;
     int plan = 0, frames = 0, spin = -1, step = 10, step_given = 0, orbit = 0, orbit_given = 0;
-    int full_redraw = 0, no_depth_skip = 0;
+    int full_redraw = 0, no_depth_skip = 0, no_light_skip = 0;
     fx_format_t format = FX_FORMAT_RGB888;
     int only_positional = 0;
 
@@ -502,8 +506,9 @@ int main(int argc, char **argv)
         int is_plan = !strcmp(name, "--plan");
         int is_full = !strcmp(name, "--full-redraw");
         int is_nodskip = !strcmp(name, "--no-depth-skip");
+        int is_nlskip = !strcmp(name, "--no-light-skip");
         if ((is_help || is_quiet || is_stats || is_pcf || is_bus || is_noshadow || is_plan || is_full ||
-             is_nodskip) && eq)
+             is_nodskip || is_nlskip) && eq)
             return usage_error("option '%s' takes no value", name);
         if (is_help) {
             fputs(usage_text, stdout);
@@ -529,10 +534,11 @@ int main(int argc, char **argv)
             no_shadows = 1;
             continue;
         }
-        if (is_plan || is_full || is_nodskip) {
+        if (is_plan || is_full || is_nodskip || is_nlskip) {
             plan |= is_plan;
             full_redraw |= is_full;
             no_depth_skip |= is_nodskip;
+            no_light_skip |= is_nlskip;
             continue;
         }
         if (!strcmp(name, "--frames") || !strcmp(name, "--spin") || !strcmp(name, "--step") ||
@@ -685,6 +691,7 @@ int main(int argc, char **argv)
         if (shading >= 0)
             opts.shading_override = shading;
         opts.shadow_pcf = pcf;
+        opts.light_skip = !no_light_skip;
         int prc = run_panel(&scene, &opts, panel_name, rotate, band, bus_stats, hz, quiet, out_path);
         sim_scene_free(&mem);
         return prc;
@@ -717,6 +724,7 @@ int main(int argc, char **argv)
         fx_render_opts_default(&po);
         if (shading >= 0)
             po.shading_override = shading;
+        po.light_skip = !no_light_skip;
         int prc = fx_plan_init(&pl, &scene, &po);
         if (prc < 0) {
             fprintf(stderr, "fixel-sim: %s: no plan: %s (%d)\n", scene_path, strerror(-prc), prc);
@@ -787,6 +795,7 @@ int main(int argc, char **argv)
             opts.shading_override = shading;
         opts.shadow_pcf = pcf;
         opts.shade_span = span_eval;
+        opts.light_skip = !no_light_skip;
         opts.depth_skip = !no_depth_skip;
         opts.state = fstate;
         opts.stats = &rs;

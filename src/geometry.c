@@ -18,7 +18,7 @@ static size_t align8(size_t n) { return (n + 7u) & ~(size_t)7u; }
 size_t fx_geometry_work_size(const fx_scene_t *scene, const fx_plan_t *plan)
 {
     return align8(plan->total_verts * sizeof(fx_vert_t)) + align8(plan->total_tris * sizeof(fx_tri_t)) +
-           align8((size_t)scene->nmaterials * sizeof(fx_shade_mat_t));
+           align8((size_t)scene->nmaterials * sizeof(fx_shade_mat_t)) + align8((size_t)scene->nobjects);
 }
 
 /* round(n / d) for d > 0, ties away from zero. */
@@ -150,9 +150,9 @@ static fx_vec3_t centroid3(const fx_vec3_t w[3])
 void fx_geometry_flat_parts(const fx_frame_t *f, const fx_object_t *obj, const fx_vec3_t w[3],
                             uint32_t rest[3], uint32_t parts[][3])
 {
-    fx_shade_point_parts(&f->plan->shade, &f->mats[obj->material], centroid3(w),
-                         fx_geometry_face_normal(w[0], w[1], w[2]), f->plan->shadow_split, rest,
-                         parts);
+    fx_shade_point_parts_in(&f->plan->shade, &f->mats[obj->material], centroid3(w),
+                            fx_geometry_face_normal(w[0], w[1], w[2]), f->plan->shadow_split,
+                            f->lights[obj - f->scene->objects], rest, parts);
 }
 
 static void flat_colour(const fx_frame_t *f, const fx_object_t *obj, const fx_vec3_t w[3],
@@ -163,7 +163,8 @@ static void flat_colour(const fx_frame_t *f, const fx_object_t *obj, const fx_ve
 
     centroid = centroid3(w);
     n = fx_geometry_face_normal(w[0], w[1], w[2]);
-    c = fx_shade_point(&f->plan->shade, &f->mats[obj->material], centroid, n);
+    c = fx_shade_point_in(&f->plan->shade, &f->mats[obj->material], centroid, n, NULL,
+                          f->lights[obj - f->scene->objects]);
     rgb[0] = fx_channel8(c.r);
     rgb[1] = fx_channel8(c.g);
     rgb[2] = fx_channel8(c.b);
@@ -222,8 +223,8 @@ static void light_vertex(fx_frame_t *f, const fx_object_t *obj, const fx_mat4_t 
 #if FX_ENABLE_SHADOWS
     if (f->plan->nshadow) {
         uint32_t rest[3], parts[FX_MAX_SHADOW_LIGHTS][3];
-        fx_shade_point_parts(&f->plan->shade, &f->mats[obj->material], p, n, f->plan->shadow_split,
-                             rest, parts);
+        fx_shade_point_parts_in(&f->plan->shade, &f->mats[obj->material], p, n, f->plan->shadow_split,
+                                f->lights[obj - f->scene->objects], rest, parts);
         v->attr[3] = p.x;
         v->attr[4] = p.y;
         v->attr[5] = p.z;
@@ -235,7 +236,8 @@ static void light_vertex(fx_frame_t *f, const fx_object_t *obj, const fx_mat4_t 
         return;
     }
 #endif
-    col = fx_shade_point(&f->plan->shade, &f->mats[obj->material], p, n);
+    col = fx_shade_point_in(&f->plan->shade, &f->mats[obj->material], p, n, NULL,
+                            f->lights[obj - f->scene->objects]);
     v->attr[0] = col.r;
     v->attr[1] = col.g;
     v->attr[2] = col.b;
@@ -261,6 +263,11 @@ int fx_geometry_run(fx_frame_t *f, const fx_scene_t *scene, const fx_plan_t *pla
     f->tris = (fx_tri_t *)(void *)p;
     p += align8(plan->total_tris * sizeof(fx_tri_t));
     f->mats = (fx_shade_mat_t *)(void *)p;
+    p += align8((size_t)scene->nmaterials * sizeof(fx_shade_mat_t));
+    _Static_assert(FX_MAX_LIGHTS <= 8, "a light mask per object is one byte");
+    f->lights = p;
+    for (int oi = 0; oi < scene->nobjects; oi++)
+        f->lights[oi] = (uint8_t)fx_plan_object_lights(plan, scene, oi);
     for (int i = 0; i < scene->nmaterials; i++)
         fx_shade_material_init(&f->mats[i], &plan->shade, &scene->materials[i]);
     /* the span evaluator's power tables, for the materials of phong objects */

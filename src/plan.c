@@ -7,6 +7,23 @@
 
 #include "fixel/plan.h"
 
+unsigned fx_plan_object_lights(const fx_plan_t *plan, const fx_scene_t *scene, int i)
+{
+    const fx_object_t *o = &scene->objects[i];
+    const int64_t origin[3] = { o->translate.x, o->translate.y, o->translate.z };
+    int64_t r;
+
+    if (!plan->light_skip)
+        return FX_SHADE_ALL_LIGHTS;
+    /* the ball about the object's origin that holds its mesh (one pass
+     * over the vertices; meshes are modelled about their origin), within
+     * the world's 2^29 for a valid scene */
+    if (fx_shade_lights_reaching(&plan->shade, origin, 0) == FX_SHADE_ALL_LIGHTS)
+        return FX_SHADE_ALL_LIGHTS; /* every cone holds the origin: no need for the radius */
+    r = fx_scene_object_radius(scene, i);
+    return fx_shade_lights_reaching(&plan->shade, origin, r > ((int64_t)1 << 30) ? (int64_t)1 << 30 : r);
+}
+
 int fx_plan_init(fx_plan_t *plan, const fx_scene_t *scene, const fx_render_opts_t *opts)
 {
     fx_mat4_t proj;
@@ -16,6 +33,8 @@ int fx_plan_init(fx_plan_t *plan, const fx_scene_t *scene, const fx_render_opts_
     if (opts->shade_span < 0 || opts->shade_span > 1)
         return -EINVAL;
     if (opts->shading_override < -1 || opts->shading_override > FX_SHADE_PHONG)
+        return -EINVAL;
+    if (opts->light_skip < 0 || opts->light_skip > 1)
         return -EINVAL;
     if (fx_scene_validate(scene) < 0)
         return -EINVAL;
@@ -34,6 +53,9 @@ int fx_plan_init(fx_plan_t *plan, const fx_scene_t *scene, const fx_render_opts_
         return -EINVAL;
     fx_mat4_mul(&plan->viewproj, &proj, &plan->view);
     fx_shade_frame_init(&plan->shade, scene);
+    for (int li = 0; li < plan->shade.nlights && opts->light_skip; li++)
+        if (plan->shade.lights[li].type == FX_LIGHT_SPOT)
+            plan->light_skip = 1;
     if (!opts->shade_span)
         plan->shade.span_lights = 0; /* the general evaluator at every pixel */
 

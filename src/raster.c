@@ -143,6 +143,7 @@ typedef struct setup {
     int32_t x0, y0;             /* vertex 0, sub-pixel units */
     const uint8_t *rgb;
     const fx_shade_mat_t *mat;
+    unsigned lights;            /* the lights that reach the object (fx_plan_object_lights) */
     const fx_plan_t *plan;
     int fast;                   /* phong: 1 or 2 Newton steps per normal with the span evaluator, 0 none */
     int tri_col;                /* gouraud, phong: the colour as quadratics over the triangle (lc) */
@@ -1436,7 +1437,7 @@ static void span_shadowed(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
                     lights[li] = 1u << 16;
                 for (int j = 0; j < ns; j++)
                     lights[st->plan->shadow_light[j]] = lit[j];
-                c = fx_shade_point_lit(&st->plan->shade, st->mat, pos, nrm, lights);
+                c = fx_shade_point_in(&st->plan->shade, st->mat, pos, nrm, lights, st->lights);
                 fx_pixel_put(px, fmt, fx_channel8(c.r), fx_channel8(c.g), fx_channel8(c.b));
             } else {
                 uint8_t ch[3];
@@ -1555,7 +1556,7 @@ static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb
                                         attr_at(st, a, 2, r, k));
                 fx_vec3_t nrm = fx_vec3(attr_at(st, a, 3, r, k), attr_at(st, a, 4, r, k),
                                         attr_at(st, a, 5, r, k));
-                fx_rgb_t c = fx_shade_point(&st->plan->shade, st->mat, pos, nrm);
+                fx_rgb_t c = fx_shade_point_in(&st->plan->shade, st->mat, pos, nrm, NULL, st->lights);
                 fx_pixel_put(px, fmt, fx_channel8(c.r), fx_channel8(c.g), fx_channel8(c.b));
             }
         }
@@ -2054,6 +2055,7 @@ static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_ve
     (void)tri;
 #endif
     tri_setup(stp, plan, v, area2, swapped, shading, rgb, mat, shadow);
+    stp->lights = f && tri ? f->lights[tri->object] : FX_SHADE_ALL_LIGHTS;
     tri_band(stp, v, band, r0, r1, shading, id, rows);
 }
 

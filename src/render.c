@@ -21,6 +21,7 @@ void fx_render_opts_default(fx_render_opts_t *opts)
     opts->shadow_pcf = 0;
     opts->shade_span = 1;
     opts->depth_skip = 1;
+    opts->light_skip = 1;
     opts->state = NULL;
     opts->stats = NULL;
 }

@@ -221,11 +221,13 @@ static int camera_range(const fx_scene_t *sc, fx_mat4_t *vp)
  */
 _Static_assert(FX_CLIP_MAX < 32768 - 512, "FX_CLIP_MAX must leave room below 2^15");
 
-static int object_range(const fx_scene_t *sc, const fx_object_t *o, const fx_mat4_t *vp)
+/* The world box of an object: centre wc and half extents e (Q16.16 raw),
+ * from its mesh's box through the model matrix, rounded outward (+4). */
+static void object_box(const fx_scene_t *sc, const fx_object_t *o, int64_t wc[3], int64_t e[3])
 {
     const fx_mesh_t *m = &sc->meshes[o->mesh];
     int64_t lo[3] = { INT32_MAX, INT32_MAX, INT32_MAX }, hi[3] = { INT32_MIN, INT32_MIN, INT32_MIN };
-    int64_t c[3], h[3], wc[3], e[3];
+    int64_t c[3], h[3];
     fx_mat4_t model;
 
     for (uint32_t i = 0; i < m->nverts; i++) {
@@ -248,9 +250,17 @@ static int object_range(const fx_scene_t *sc, const fx_object_t *o, const fx_mat
             wc[j] += fx_asr64(mk * c[k], 16);
             e[j] += ((mk < 0 ? -mk : mk) * h[k] + 0xFFFF) >> 16;
         }
+    }
+}
+
+static int object_range(const fx_scene_t *sc, const fx_object_t *o, const fx_mat4_t *vp)
+{
+    int64_t wc[3], e[3];
+
+    object_box(sc, o, wc, e);
+    for (int j = 0; j < 3; j++)
         if (wc[j] + e[j] > WORLD_RAW || wc[j] - e[j] < -WORLD_RAW)
             return FX_RANGE_WORLD;
-    }
     for (int i = 0; i < 4; i++) {
         int64_t cc = (int64_t)vp->m[i][3] * 65536, spread = 0;
         if (i == 2)
@@ -264,6 +274,36 @@ static int object_range(const fx_scene_t *sc, const fx_object_t *o, const fx_mat
             return FX_RANGE_CLIP;
     }
     return FX_RANGE_OK;
+}
+
+/* The mesh's radius about its own origin in units of 2^-8 (coordinates in
+ * Q8 are below 2^24, squared lengths below 2^50), rounded up, times the
+ * largest |scale|, plus a little for the model matrix's rounding (its
+ * entries are within a unit of the exact ones); the origin's world
+ * position is the translation. One pass over the vertices. */
+int64_t fx_scene_object_radius(const fx_scene_t *scene, int index)
+{
+    FX_ASSERT(scene != NULL && index >= 0 && index < scene->nobjects);
+    const fx_object_t *o = &scene->objects[index];
+    const fx_mesh_t *m = &scene->meshes[o->mesh];
+    const int64_t sc[3] = { o->scale.x, o->scale.y, o->scale.z };
+    int64_t r2 = 0, s = 0;
+
+    for (uint32_t i = 0; i < m->nverts; i++) {
+        const int64_t p[3] = { m->pos[i].x, m->pos[i].y, m->pos[i].z };
+        int64_t d2 = 0;
+        for (int k = 0; k < 3; k++) {
+            int64_t d = (p[k] < 0 ? -p[k] : p[k]) / 256 + 1;
+            d2 += d * d;
+        }
+        r2 = d2 > r2 ? d2 : r2;
+    }
+    for (int k = 0; k < 3; k++) {
+        int64_t a = sc[k] < 0 ? -sc[k] : sc[k];
+        s = a > s ? a : s;
+    }
+    /* r (Q8, < 2^26) 2^8 s (Q16, < 2^31) / 2^16 in Q16 raw, plus 64 */
+    return ((int64_t)(fx_isqrt64((uint64_t)r2) + 1) * s + 255) / 256 + 64;
 }
 
 int fx_scene_camera_range(const fx_scene_t *scene)

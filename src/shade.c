@@ -967,7 +967,7 @@ static inline uint32_t scale_f(uint32_t x, uint32_t fm, int fs)
  * bit is set in `split` go to parts[j] instead (j counting those lights in
  * order, unscaled, unclamped). */
 static void shade_sum(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat, fx_vec3_t p,
-                      fx_vec3_t n, const uint32_t *lit, unsigned split, uint32_t acc[3],
+                      fx_vec3_t n, const uint32_t *lit, unsigned split, unsigned lights, uint32_t acc[3],
                       uint32_t parts[][3])
 {
     shade_v3_t m, v, nn;
@@ -1023,7 +1023,7 @@ static void shade_sum(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat, 
         int32_t sm;
         int lspec = spec && (ks->r | ks->g | ks->b);
 
-        if (!L->active || !(kd->r | kd->g | kd->b | lspec))
+        if (!L->active || !(kd->r | kd->g | kd->b | lspec) || !(lights >> li & 1u))
             continue;
         if (L->type == FX_LIGHT_DIRECTIONAL) {
             s.c[0] = L->dir30[0];
@@ -1176,13 +1176,13 @@ static void shade_sum(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat, 
 done:;
 }
 
-fx_rgb_t fx_shade_point_lit(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat, fx_vec3_t p,
-                            fx_vec3_t n, const uint32_t *lit)
+fx_rgb_t fx_shade_point_in(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat, fx_vec3_t p,
+                           fx_vec3_t n, const uint32_t *lit, unsigned lights)
 {
     uint32_t acc[3];
     fx_rgb_t out;
 
-    shade_sum(frame, mat, p, n, lit, 0, acc, NULL);
+    shade_sum(frame, mat, p, n, lit, 0, lights, acc, NULL);
     /* ambient <= 2^16 plus <= 8 lights of two terms <= 2^17 each: < 2^21 */
     out.r = acc[0] > (uint32_t)Q16_ONE ? Q16_ONE : (q16_16_t)acc[0];
     out.g = acc[1] > (uint32_t)Q16_ONE ? Q16_ONE : (q16_16_t)acc[1];
@@ -1190,14 +1190,74 @@ fx_rgb_t fx_shade_point_lit(const fx_shade_frame_t *frame, const fx_shade_mat_t 
     return out;
 }
 
+fx_rgb_t fx_shade_point_lit(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat, fx_vec3_t p,
+                            fx_vec3_t n, const uint32_t *lit)
+{
+    return fx_shade_point_in(frame, mat, p, n, lit, FX_SHADE_ALL_LIGHTS);
+}
+
 fx_rgb_t fx_shade_point(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat, fx_vec3_t p,
                         fx_vec3_t n)
 {
-    return fx_shade_point_lit(frame, mat, p, n, NULL);
+    return fx_shade_point_in(frame, mat, p, n, NULL, FX_SHADE_ALL_LIGHTS);
+}
+
+void fx_shade_point_parts_in(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat, fx_vec3_t p,
+                             fx_vec3_t n, unsigned split, unsigned lights, uint32_t rest[3],
+                             uint32_t parts[][3])
+{
+    shade_sum(frame, mat, p, n, NULL, split, lights, rest, parts);
 }
 
 void fx_shade_point_parts(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat, fx_vec3_t p,
                           fx_vec3_t n, unsigned split, uint32_t rest[3], uint32_t parts[][3])
 {
-    shade_sum(frame, mat, p, n, NULL, split, rest, parts);
+    shade_sum(frame, mat, p, n, NULL, split, FX_SHADE_ALL_LIGHTS, rest, parts);
+}
+
+/* Which lights can reach a box: see fixel/shade.h. All in Q16.16 raw
+ * world units: |w| < 2^30 (both points within FX_WORLD_MAX = 2^13), so
+ * the dot products of w with w and with a Q2.30 unit vector stay below
+ * 2^62. t and the radial distance q are rounded toward the cone (q down,
+ * t up), the box's radius up, sin(cutoff) up or down as the sign of t
+ * needs, so the test errs only toward keeping the light. The centre and
+ * radius: |centre| <= 2^29 + 2^28, radius < 2^30 (callers clamp). */
+unsigned fx_shade_lights_reaching(const fx_shade_frame_t *frame, const int64_t centre[3], int64_t radius)
+{
+    unsigned out = FX_SHADE_ALL_LIGHTS;
+#if FX_ENABLE_SPOT
+    for (int li = 0; li < frame->nlights; li++) {
+        const fx_shade_light_t *L = &frame->lights[li];
+        const int64_t cos30 = L->cos_cutoff;
+        int64_t w[3], t, d2, q2, sin_lo, sin_hi, dist, q, d;
+
+        /* a cutoff of 90 degrees or more, or an attenuation that can pass
+         * 1 (the evaluator then refines the vectors the other lights share:
+         * skipping the light would change their bits) */
+        if (L->type != FX_LIGHT_SPOT || !L->active || cos30 <= 0 || (L->attenuate && L->kc < Q16_ONE))
+            continue;
+        w[0] = centre[0] - L->pos.x;
+        w[1] = centre[1] - L->pos.y;
+        w[2] = centre[2] - L->pos.z;
+        t = fx_asr64(w[0] * L->dir30[0] + w[1] * L->dir30[1] + w[2] * L->dir30[2], 30) + 1; /* >= t */
+        d2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
+        q2 = d2 - ((t < 0 ? -t : t) + 1) * ((t < 0 ? -t : t) + 1);
+        q = q2 > 0 ? (int64_t)fx_isqrt64((uint64_t)q2) : 0;              /* <= q */
+        d = (int64_t)fx_isqrt64((uint64_t)d2);
+        sin_lo = (int64_t)fx_isqrt64((uint64_t)(((int64_t)1 << 60) - cos30 * cos30));
+        sin_hi = sin_lo + 1;
+        /* distance of the centre from the cone, a lower bound: q cos - t sin */
+        dist = fx_asr64(q * cos30 - t * (t > 0 ? sin_hi : sin_lo), 30) - 1;
+        /* margin: 1/64 of a world unit and 1/1024 of the distance, far above
+         * the evaluator's own decision (x to ~2^-27) and the positions'
+         * rounding inside the box */
+        if (dist > radius + 1024 + (d >> 10))
+            out &= ~(1u << li);
+    }
+#else
+    (void)frame;
+    (void)centre;
+    (void)radius;
+#endif
+    return out;
 }

@@ -15,17 +15,6 @@
 #include "harness.h"
 #include "testutil.h"
 
-static int load(const char *rel, fx_scene_t *s, sim_scene_mem_t *mem)
-{
-    char path[512], err[512];
-    memset(mem, 0, sizeof *mem);
-    snprintf(path, sizeof path, "%s/../scenes/%s", fx_test_dir, rel);
-    if (sim_load_scene(path, s, mem, err, sizeof err) < 0) {
-        CHECK_MSG(0, "%s", err);
-        return -1;
-    }
-    return 0;
-}
 
 /* Renders with and without the skip; returns the bands drawn without the
  * depth test (stats of the skipping render). */
@@ -57,7 +46,7 @@ FX_TEST(bin_depth_skip_same_image_bundled_scenes)
     for (size_t i = 0; i < sizeof scenes / sizeof scenes[0]; i++) {
         fx_scene_t s;
         sim_scene_mem_t mem;
-        if (load(scenes[i], &s, &mem) < 0)
+        if (tu_load_bundled(scenes[i], &s, &mem) < 0)
             continue;
         for (int mode = -1; mode <= FX_SHADE_PHONG; mode++) {
             fx_scene_t t = s;
@@ -85,7 +74,7 @@ FX_TEST(bin_depth_skip_sphere_orientations)
     sim_scene_mem_t mem;
     fx_object_t obj;
     int skipped = 0;
-    if (load("peer/sphere.scene", &s, &mem) < 0)
+    if (tu_load_bundled("peer/sphere.scene", &s, &mem) < 0)
         return;
     CHECK_EQ(s.nobjects, 1);
     CHECK(s.meshes[s.objects[0].mesh].convex);
@@ -108,7 +97,7 @@ FX_TEST(bin_depth_needed_decisions)
     fx_render_stats_t rs;
     size_t n;
     uint8_t *img;
-    if (load("peer/trio.scene", &s, &mem) < 0)
+    if (tu_load_bundled("peer/trio.scene", &s, &mem) < 0)
         return;
     n = (size_t)s.width * (size_t)s.height * 3;
     img = malloc(n);
@@ -143,7 +132,7 @@ FX_TEST(bin_mesh_convex)
     fx_scene_t s;
     sim_scene_mem_t mem;
     (void)yes;
-    if (load("demo.scene", &s, &mem) < 0)
+    if (tu_load_bundled("demo.scene", &s, &mem) < 0)
         return;
     for (int i = 0; i < s.nmeshes; i++) {
         const char *nm = s.meshes[i].name;

@@ -69,8 +69,8 @@ FX_TEST(explain_trio)
     }
     if (explain("peer/trio.scene", -1, &l) < 0)
         return;
-    /* 5 frame lines, 5 per light (1), 6 per object (3) */
-    CHECK_EQ(l.n, 5 + 5 + 3 * 6);
+    /* 5 frame lines, 5 per light (1), 7 per object (3) */
+    CHECK_EQ(l.n, 5 + 5 + 3 * 7);
     HAS(&l, "frame: shadow pass: skip (shadows none)\n");
     HAS(&l, "frame: gouraud path: run (some object is drawn gouraud)\n");
     HAS(&l, "frame: phong path: skip (no object is drawn phong)\n");
@@ -81,6 +81,7 @@ FX_TEST(explain_trio)
     HAS(&l, "object 1 (cube): back faces: skip (culled: cull back)\n");
     HAS(&l, "object 2 (grid): depth-test skip: run");
     HAS(&l, "object 0 (sphere): phong span evaluator: skip (not phong");
+    HAS(&l, "object 0 (sphere): every light: run (no spot light's cone misses it)\n");
     /* the same scene drawn phong: one point light, Blinn, attenuation <= 1 */
     if (!FX_ENABLE_PHONG || !FX_SHADE_SPAN || explain("peer/trio.scene", FX_SHADE_PHONG, &l) < 0)
         return;
@@ -106,4 +107,23 @@ FX_TEST(explain_shadow_and_override)
     HAS(&l, "object 0 (sphere): shading: flat (override)\n");
     HAS(&l, "object 2 (plane): casts: skip");
     HAS(&l, "object 1 (torus): depth-test skip: skip (not a convex mesh under cull back)\n");
+}
+
+/* The demo's spot light aims at the ground in front of the left and middle
+ * spheres: its cone misses the right sphere, the torus and the cube. */
+FX_TEST(explain_spot_misses)
+{
+    lines_t l;
+    if (!FX_ENABLE_SHADOWS || !FX_ENABLE_SPOT || !FX_ENABLE_FLAT || !FX_ENABLE_PHONG) {
+        CHECK(explain("demo.scene", -1, &l) < 0);
+        return;
+    }
+    if (explain("demo.scene", -1, &l) < 0)
+        return;
+    HAS(&l, "object 0 (sphere): every light: run (no spot light's cone misses it)\n");
+    HAS(&l, "object 1 (sphere): every light: run");
+    HAS(&l, "object 2 (sphere): every light: skip (a spot light's cone misses it: that light is skipped for it)\n");
+    HAS(&l, "object 3 (torus): every light: skip");
+    HAS(&l, "object 4 (cube): every light: skip");
+    HAS(&l, "object 5 (plane): every light: run");
 }

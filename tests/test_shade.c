@@ -779,3 +779,113 @@ FX_TEST(shade_random_large_coordinates)
     CHECK(st.maxd <= 2);
     CHECK((double)st.within1 >= 0.999 * (double)st.cases);
 }
+
+/* fx_shade_lights_reaching: a spot at the origin pointing down -y, cutoff
+ * 30 degrees. The mask drops the spot (light 1; light 0 is a directional
+ * light, always kept) exactly when the ball lies outside the cone. */
+static unsigned reach(const fx_shade_frame_t *fr, double x, double y, double z, double r)
+{
+    int64_t c[3] = {q16(x), q16(y), q16(z)};
+    return fx_shade_lights_reaching(fr, c, q16(r));
+}
+
+FX_TEST(shade_lights_reaching_cases)
+{
+    fx_scene_t sc;
+    fx_shade_frame_t fr;
+    fx_light_t *l;
+    scene_empty(&sc, v3(0, 5, 5));
+    l = light_add(&sc, FX_LIGHT_DIRECTIONAL);
+    l->dir = v3(0, -1, 0);
+    l->diffuse = grey(1);
+    l = light_add(&sc, FX_LIGHT_SPOT);
+    l->pos = v3(0, 0, 0);
+    l->dir = v3(0, -1, 0);
+    l->diffuse = grey(1);
+    l->cutoff_deg = q16(30);
+    fx_shade_frame_init(&fr, &sc);
+    if (!FX_ENABLE_SPOT) {
+        CHECK_EQ(reach(&fr, 10, 0, 0, 1), FX_SHADE_ALL_LIGHTS);
+        return;
+    }
+    CHECK_EQ(reach(&fr, 0, -5, 0, 1), FX_SHADE_ALL_LIGHTS);           /* on the axis */
+    CHECK_EQ(reach(&fr, 10, -1, 0, 1), FX_SHADE_ALL_LIGHTS & ~2u);    /* far to the side */
+    CHECK_EQ(reach(&fr, 0, 5, 0, 1), FX_SHADE_ALL_LIGHTS & ~2u);      /* behind the light */
+    CHECK_EQ(reach(&fr, 0, 5, 0, 6), FX_SHADE_ALL_LIGHTS);            /* ... but the ball holds it */
+    /* the cone's edge at depth 10 is 10 tan 30 = 5.7735 from the axis: a
+     * ball of radius 1 about a point 6.7735 + d out misses it by d cos 30 */
+    CHECK_EQ(reach(&fr, 6.7735 + 0.5, -10, 0, 1), FX_SHADE_ALL_LIGHTS & ~2u);
+    CHECK_EQ(reach(&fr, 6.7735 - 0.5, -10, 0, 1), FX_SHADE_ALL_LIGHTS);
+    CHECK_EQ(reach(&fr, 6.7735, -10, 0, 1), FX_SHADE_ALL_LIGHTS);     /* within the margin */
+    /* kept: attenuation that can pass 1 (kc < 1), a cone of 90 degrees */
+    sc.lights[1].kc = q16(0.5);
+    fx_shade_frame_init(&fr, &sc);
+    CHECK_EQ(reach(&fr, 10, -1, 0, 1), FX_SHADE_ALL_LIGHTS);
+    sc.lights[1].kc = Q16_ONE;
+    sc.lights[1].cutoff_deg = q16(90);
+    fx_shade_frame_init(&fr, &sc);
+    CHECK_EQ(reach(&fr, 0, 5, 0, 1), FX_SHADE_ALL_LIGHTS);
+}
+
+/* Whenever the mask drops a spot light for a ball, fx_shade_point gives
+ * every point of the ball the same colour without the light as with it
+ * (exactly: the light contributes nothing there), for random spots, balls,
+ * points (the ball's points nearest the cone's axis among them) and
+ * normals; and some balls are dropped at all. */
+FX_TEST(shade_lights_reaching_exact)
+{
+    uint32_t seed = 12345;
+    int dropped = 0, points = 0;
+    if (!FX_ENABLE_SPOT)
+        return;
+    for (int it = 0; it < 400; it++) {
+        fx_scene_t sc;
+        fx_shade_frame_t fr;
+        fx_shade_mat_t sm;
+        fx_material_t m = material(0.1, 0.8, 0.6, 20);
+        fx_light_t *l;
+        double u[12];
+        for (int k = 0; k < 12; k++) {
+            seed = seed * 1664525u + 1013904223u;
+            u[k] = (seed >> 8) / 16777216.0;
+        }
+        scene_empty(&sc, v3(0, 3, 12));
+        l = light_add(&sc, FX_LIGHT_SPOT);
+        l->pos = v3(8 * u[0] - 4, 8 * u[1] - 4, 8 * u[2] - 4);
+        l->dir = v3(2 * u[3] - 1, 2 * u[4] - 1 - 0.01, 2 * u[5] - 1);
+        l->diffuse = grey(1);
+        l->specular = grey(1);
+        l->cutoff_deg = q16(5 + 80 * u[6]);
+        l->exponent = q16(4 * u[7]);
+        fx_shade_frame_init(&fr, &sc);
+        fx_shade_material_init(&sm, &fr, &m);
+        double cx = 16 * u[8] - 8, cy = 16 * u[9] - 8, cz = 16 * u[10] - 8, r = 0.1 + 3 * u[11];
+        int64_t c[3] = {q16(cx), q16(cy), q16(cz)};
+        if (fx_shade_lights_reaching(&fr, c, q16(r)) & 1u)
+            continue;
+        dropped++;
+        for (int k = 0; k < 60; k++) {
+            double d[3], n[3], len = 0, nl = 0;
+            for (int j = 0; j < 3; j++) {
+                seed = seed * 1664525u + 1013904223u;
+                d[j] = (seed >> 8) / 8388608.0 - 1;
+                seed = seed * 1664525u + 1013904223u;
+                n[j] = (seed >> 8) / 8388608.0 - 1;
+                len += d[j] * d[j];
+                nl += n[j] * n[j];
+            }
+            len = sqrt(len);
+            if (len < 1e-3 || nl < 1e-3)
+                continue;
+            /* on the sphere's surface (k even) or inside it */
+            double f = (k % 2 ? 0.5 : 1.0) * r / len;
+            fx_vec3_t p = v3(cx + d[0] * f, cy + d[1] * f, cz + d[2] * f), nv = v3(n[0], n[1], n[2]);
+            fx_rgb_t a = fx_shade_point(&fr, &sm, p, nv), b = fx_shade_point_in(&fr, &sm, p, nv, NULL, 0);
+            points++;
+            CHECK_MSG(a.r == b.r && a.g == b.g && a.b == b.b, "case %d point %d: the dropped spot lights it",
+                      it, k);
+        }
+    }
+    CHECK_MSG(dropped >= 40, "only %d of 400 random balls dropped", dropped);
+    CHECK(points > 1000);
+}

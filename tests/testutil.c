@@ -1,8 +1,11 @@
 #include <errno.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "../sim/load.h"
+#include "harness.h"
 #include "testutil.h"
 
 typedef struct ctx {
@@ -127,4 +130,16 @@ void tu_scene(fx_scene_t *s, int w, int h, double dist)
     s->camera.fov_deg = tu_q16(60);
     s->camera.near_z = tu_q16(0.1);
     s->camera.far_z = tu_q16(100);
+}
+
+int tu_load_bundled(const char *rel, fx_scene_t *s, struct sim_scene_mem *mem)
+{
+    char path[512], err[512];
+    memset(mem, 0, sizeof *mem);
+    snprintf(path, sizeof path, "%s/../scenes/%s", fx_test_dir, rel);
+    if (sim_load_scene(path, s, mem, err, sizeof err) < 0) {
+        CHECK_MSG(0, "%s", err);
+        return -1;
+    }
+    return 0;
 }

@@ -46,6 +46,11 @@ static inline int tu_mode_enabled(int mode)
     return mode == FX_SHADE_FLAT ? FX_ENABLE_FLAT : mode == FX_SHADE_GOURAUD ? FX_ENABLE_GOURAUD : FX_ENABLE_PHONG;
 }
 
+/* Load scenes/REL (the bundled scenes, from the tests/ directory); a load
+ * error fails the running test. Returns 0 or -1; free with sim_scene_free. */
+struct sim_scene_mem;
+int tu_load_bundled(const char *rel, fx_scene_t *s, struct sim_scene_mem *mem);
+
 q16_16_t tu_q16(double v);
 fx_vec3_t tu_vec(double x, double y, double z);
 fx_rgb_t tu_rgb(double r, double g, double b);

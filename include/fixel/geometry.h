@@ -69,6 +69,7 @@ typedef struct fx_frame {
     fx_tri_t *tris;
     uint32_t ntris;
     fx_shade_mat_t *mats;       /* one per scene material */
+    uint8_t *lights;            /* per object: the lights that reach it (fx_plan_object_lights) */
     struct fx_raster_cache *rcache; /* set-ups kept between bands (fixel/raster.h), or NULL */
 #if FX_ENABLE_SHADOWS
     const struct fx_shadow_map *maps; /* plan->nshadow maps, in light order */

@@ -40,10 +40,19 @@ typedef struct fx_plan {
     unsigned shadow_split;                  /* bit per light index of the shadow lights */
     uint8_t shadow_light[FX_MAX_LIGHTS];    /* their indices, in order */
     uint8_t shadow_plane;                   /* 1: `shadows plane`, nshadow = 1, no maps */
+    /* Per object, the lights that can reach it (fx_plan_object_lights) are
+     * worked out when light_skip is set: some spot light could miss an
+     * object (opts->light_skip and a spot light fx_shade_lights_reaching
+     * may leave out). */
+    uint8_t light_skip;
 } fx_plan_t;
 
 /* Prepare the plan. Returns 0 or -EINVAL (bad scene or options). */
 int fx_plan_init(fx_plan_t *plan, const fx_scene_t *scene, const fx_render_opts_t *opts);
+
+/* The lights object i is lit by (mask for fx_shade_point_in): those that
+ * can reach its world box, every light without plan->light_skip. */
+unsigned fx_plan_object_lights(const fx_plan_t *plan, const fx_scene_t *scene, int i);
 
 /* The shading an object is drawn with, after the override. */
 static inline fx_shading_t fx_plan_shading(const fx_plan_t *plan, const fx_object_t *obj)

@@ -103,6 +103,8 @@ typedef struct fx_render_opts {
                              * FX_SHADE_SPAN); 0: the general evaluator at every pixel */
     int depth_skip;         /* 1 (default): no depth test (nor depth clear) in bands where no
                              * pixel can be covered twice; 0: every band takes the test */
+    int light_skip;         /* 1 (default): a spot light is skipped for an object its cone
+                             * misses (fx_shade_lights_reaching); 0: every light for every object */
     struct fx_framestate *state; /* NULL (default), or the previous frame's state
                              * (fixel/framestate.h): unchanged bands are skipped */
     fx_render_stats_t *stats; /* NULL (default), or filled with what was skipped */

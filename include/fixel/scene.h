@@ -162,6 +162,11 @@ int fx_scene_validate(const fx_scene_t *scene);
  * enum fx_range value, FX_RANGE_OK when in range. */
 int fx_scene_camera_range(const fx_scene_t *scene);
 int fx_scene_object_range(const fx_scene_t *scene, int index);
+
+/* A radius (Q16.16 raw, rounded up) about the object's origin (its
+ * translation) that every point of its mesh lies within: the mesh's radius
+ * about its own origin times its largest |scale|. */
+int64_t fx_scene_object_radius(const fx_scene_t *scene, int index);
 /* 1 when every vertex of the mesh lies behind or on (within 2^-12 of the
  * mesh's extent) the plane of every non-degenerate triangle, facing out
  * (counter-clockwise from outside): the triangles then lie on the

@@ -83,12 +83,32 @@ fx_rgb_t fx_shade_point(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat
 fx_rgb_t fx_shade_point_lit(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat,
                             fx_vec3_t p, fx_vec3_t n, const uint32_t *lit);
 
+/* The same with only the lights whose bit is set in `lights` (bit li for
+ * light li; FX_SHADE_ALL_LIGHTS: every one). A light left out contributes
+ * nothing, as a light that cannot reach p (fx_shade_lights_reaching). */
+#define FX_SHADE_ALL_LIGHTS ((1u << FX_MAX_LIGHTS) - 1u)
+fx_rgb_t fx_shade_point_in(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat, fx_vec3_t p,
+                           fx_vec3_t n, const uint32_t *lit, unsigned lights);
+
+/* The lights (a mask for fx_shade_point_in) that may light some point of
+ * the world ball of `radius` about `centre` (Q16.16 raw; the centre within
+ * the world's 2^29, the radius below 2^30): all but the spot lights whose
+ * cone the whole ball lies outside of (beyond the cutoff or behind the
+ * light) by a margin, which fx_shade_point would find contributing exactly
+ * nothing anywhere in it. Spot lights whose attenuation can exceed 1
+ * (kc < 1) and cones of 90 degrees or more are always kept. */
+unsigned fx_shade_lights_reaching(const fx_shade_frame_t *frame, const int64_t centre[3], int64_t radius);
+
 /* The sum split for shadows: rest = ambient + the terms of the lights whose
  * bit is clear in `split`; parts[j] = the terms of the j-th light whose bit
  * is set. All unclamped, Q16 (each below 2^21); the colour of a point where
  * light j is lit by a fraction f_j is clamp(rest + sum f_j parts[j]). */
 void fx_shade_point_parts(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat, fx_vec3_t p,
                           fx_vec3_t n, unsigned split, uint32_t rest[3], uint32_t parts[][3]);
+/* ... with only the lights in `lights` (fx_shade_point_in). */
+void fx_shade_point_parts_in(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat, fx_vec3_t p,
+                             fx_vec3_t n, unsigned split, unsigned lights, uint32_t rest[3],
+                             uint32_t parts[][3]);
 
 /*
  * The span evaluator: per-pixel Phong for the rasterizer, split by how fast

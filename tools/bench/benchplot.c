@@ -1271,13 +1271,15 @@ static int append_csv_section(const char *report, const char *heading, const cha
 static int write_skip_sections(const char *report, const char *skip_csv, const char *size_csv)
 {
     if (skip_csv &&
-        append_csv_section(report, "Skipping: changed bands, band-level depth test",
+        append_csv_section(report, "Skipping: changed bands, band-level depth test, lights",
                            "Host instructions of fx_render (callgrind, flush excluded), default "
                            "build. `anim`: peer/trio, the cube turning 15 degrees per frame, 8 "
                            "frames, 16-line bands, with the frame state (`state`) and with "
                            "`--full-redraw` (`full`); bands and bytes over all frames. `depth`: "
                            "one gouraud frame with the band-level depth-test skip (`skip`) and "
-                           "with `--no-depth-skip`.",
+                           "with `--no-depth-skip`. `light`: one frame, each object's own "
+                           "shading, with the spot lights left out for the objects their cones "
+                           "miss (`skip`) and with `--no-light-skip`.",
                            skip_csv) != 0)
         return -1;
     if (size_csv &&

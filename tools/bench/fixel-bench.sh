@@ -638,7 +638,10 @@ wait
 #             frames, 16-line bands: with the frame state (unchanged bands
 #             neither drawn nor flushed) and with --full-redraw;
 #   depth     one frame of each scene, gouraud, with the band-level
-#             depth-test skip and with --no-depth-skip.
+#             depth-test skip and with --no-depth-skip;
+#   light     one frame of the demo and shadow/spot, each object's own
+#             shading, with the spot lights left out for the objects their
+#             cones miss and with --no-light-skip.
 skip_rows() {
     _sim=$OUT/cfg-default/fixel-sim
     _csv=$OUT/skip.csv
@@ -677,6 +680,20 @@ skip_rows() {
                 echo "depth,$_s,$_v,$_ir,$1,,,,$3" >>"$_csv.tmp"
             else
                 note "skip rows: $_s ($_v) failed: $(grep -v '^==' "$_o.log" | head -n 1)"
+            fi
+        done
+    done
+    for _s in demo shadow/spot; do
+        for _v in skip noskip; do
+            progress "[skip] $_s, light $_v"
+            _o=$OUT/run/skip/light-${_s##*/}-$_v
+            if "$VALGRIND" --tool=callgrind --toggle-collect=fx_render --toggle-collect=flush_band \
+                --callgrind-out-file="$_o.cg" "$_sim" "$TREE/scenes/$_s.scene" -o "$_o.ppm" --band 16 -q \
+                $([ $_v = noskip ] && echo --no-light-skip) >"$_o.log" 2>&1; then
+                _ir=$(awk '$1 == "summary:" { print $2; exit }' "$_o.cg")
+                echo "light,$_s,$_v,$_ir,,,,," >>"$_csv.tmp"
+            else
+                note "skip rows: $_s (light $_v) failed: $(grep -v '^==' "$_o.log" | head -n 1)"
             fi
         done
     done
