@@ -15,6 +15,8 @@
 #define SUB_BITS FX_SUBPIXEL_BITS
 #define SUB_ONE ((int64_t)1 << SUB_BITS)
 #define SUB_HALF ((int64_t)1 << (SUB_BITS - 1))
+#define SUB_ONE32 ((int32_t)1 << SUB_BITS) /* the same in 32-bit arithmetic */
+#define SUB_HALF32 ((int32_t)1 << (SUB_BITS - 1))
 
 /* Unroll a short loop of a constant count (GCC and Clang). */
 #if defined(__GNUC__)
@@ -77,19 +79,28 @@ static int64_t floor_divmod(int64_t n, int64_t d, int64_t *rem)
 }
 
 /* Exact walk of one edge's span bound from row to row:
- * bound = floor(m / d) kept as quotient f and remainder r in [0, d). */
+ * bound = floor(m / d) kept as quotient f and remainder r in [0, d). The
+ * bound of a near-horizontal edge can lie far outside the image (64 bits);
+ * the rest fits 32: d = |A| 2^S and the step |B| 2^S are below 2^30 (edge
+ * coefficients below 2^22, S <= 8: plan.h's guard-band budget), so are r,
+ * dr in [0, d) and |dq| <= |B| (d >= 2^S). On Cortex-M0 a 64-bit addition
+ * or comparison through memory is twice a 32-bit one. */
 typedef struct edge_walk {
-    int64_t f, r, d, dq, dr;
+    int64_t f;
+    int32_t r, d, dq, dr;
 } edge_walk_t;
+_Static_assert(FX_SUBPIXEL_BITS <= 8, "edge walks: d = |A| 2^S must stay below 2^30");
 
 /* bound = off + floor(m / d); m is kept small (relative to the edge's own
  * vertex) so the division usually fits in 32 bits. */
 static void walk_init(edge_walk_t *w, int64_t off, int64_t m, int64_t d, int64_t step)
 {
-    int64_t q = floor_divmod(m, d, &w->r);
-    w->d = d;
+    int64_t r, dr, q = floor_divmod(m, d, &r);
+    w->d = (int32_t)d;
+    w->r = (int32_t)r;
     w->f = off + q;
-    w->dq = floor_divmod(step, d, &w->dr);
+    w->dq = (int32_t)floor_divmod(step, d, &dr);
+    w->dr = (int32_t)dr;
 }
 
 static inline void walk_step(edge_walk_t *w)
@@ -1799,7 +1810,7 @@ static void edges_init(const fx_vert_t *const v[3], int64_t r0, edge_walk_t walk
         } else {
             kind[k] = 0;
             walk[k].f = fx_smul64((int32_t)B[k], (int32_t)yc) + C[k] - bias; /* horizontal: inside when >= 0 */
-            walk[k].dq = B[k] * SUB_ONE;
+            walk[k].dq = (int32_t)B[k] * SUB_ONE32;
         }
     }
 }
@@ -1843,7 +1854,9 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
     (void)plan;
     edges_init(v, r0, walk, kind);
 
-    for (int64_t py = r0; py <= r1; py++) {
+    /* rows, columns and the offsets from vertex 0 in 32 bits (rows and
+     * columns below 2^11, offsets inside the guard band below 2^22) */
+    for (int32_t py = (int32_t)r0; py <= (int32_t)r1; py++) {
         int64_t xl = 0, xr = band->width - 1;
         int row_ok = 1;
         for (int k = 0; k < 3; k++) {
@@ -1858,7 +1871,8 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
             }
         }
         if (row_ok && xl <= xr) {
-            int64_t dx = xl * SUB_ONE + SUB_HALF - st.x0, dy = py * SUB_ONE + SUB_HALF - st.y0;
+            /* xl..xr inside the row: 32 bits */
+            int32_t dx = (int32_t)xl * SUB_ONE32 + SUB_HALF32 - st.x0, dy = py * SUB_ONE32 + SUB_HALF32 - st.y0;
             size_t off = (size_t)(py - band->y0) * (size_t)band->width + (size_t)xl;
             uint8_t *px = band->pixels + off * (size_t)bpp;
             fx_depth_t *zb = band->depth + off;
