@@ -232,7 +232,7 @@ printf '%s\n' 'test,scene,variant,host_ir,bands,bands_skipped,bytes,bytes_skippe
     'anim,peer/trio,state,123,120,84,1382400,967680,' 'depth,peer/sphere,skip,456,15,,,,13' >"$T/skip.csv"
 printf '%s\n' 'config,code_bytes,static_ram_bytes,frame_ram_bytes,flags' 'full,42900,0,65320,' >"$T/size.csv"
 plot skipsec "$T/good.csv" --no-svg --skip "$T/skip.csv" --size "$T/size.csv"
-if [ $status -eq 0 ] && grep -qx '## Skipping: changed bands, band-level depth test' "$T/skipsec/report.md" &&
+if [ $status -eq 0 ] && grep -qx '## Skipping: changed bands, band-level depth test, lights' "$T/skipsec/report.md" &&
     grep -qx '| anim | peer/trio | state | 123 | 120 | 84 | 1382400 | 967680 |  |' "$T/skipsec/report.md" &&
     grep -qx '| full | 42900 | 0 | 65320 |  |' "$T/skipsec/report.md"; then ok; else bad "--skip/--size sections"; fi
 printf '%s\n' 'a,b' '1' >"$T/skipbad.csv"

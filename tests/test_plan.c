@@ -21,6 +21,7 @@ FX_TEST(plan_light_skip_same_image)
 {
     static const char *const scenes[] = {"demo.scene", "shadow/spot.scene"};
     static const int bands[] = {1, 16, 37};
+    int planned = 0;
     for (size_t i = 0; i < sizeof scenes / sizeof scenes[0]; i++) {
         fx_scene_t s;
         sim_scene_mem_t mem;
@@ -35,6 +36,7 @@ FX_TEST(plan_light_skip_same_image)
             o.shading_override = mode;
             if (fx_plan_init(&p, &s, &o) < 0)
                 continue; /* a feature of the scene compiled out */
+            planned++;
             for (size_t k = 0; k < sizeof bands / sizeof bands[0]; k++) {
                 fx_format_t fmt = FX_ENABLE_RGB888 ? FX_FORMAT_RGB888 : FX_FORMAT_RGB565;
                 o.light_skip = 1;
@@ -49,6 +51,8 @@ FX_TEST(plan_light_skip_same_image)
         free(b);
         sim_scene_free(&mem);
     }
+    /* both scenes have spot lights (and the demo shadows) */
+    CHECK(planned > 0 || !FX_ENABLE_SPOT || !FX_ENABLE_SHADOWS);
 }
 
 FX_TEST(plan_light_skip_masks)

@@ -836,8 +836,13 @@ FX_TEST(shade_lights_reaching_exact)
 {
     uint32_t seed = 12345;
     int dropped = 0, points = 0;
-    if (!FX_ENABLE_SPOT)
+    if (!FX_ENABLE_SPOT) { /* compiled out: every light kept */
+        int64_t c[3] = {0, 0, 0};
+        fx_shade_frame_t fr;
+        memset(&fr, 0, sizeof fr);
+        CHECK_EQ(fx_shade_lights_reaching(&fr, c, 0), FX_SHADE_ALL_LIGHTS);
         return;
+    }
     for (int it = 0; it < 400; it++) {
         fx_scene_t sc;
         fx_shade_frame_t fr;
