@@ -45,9 +45,13 @@ void fx_quad_persp(const fx_vert_t *const v[3], const uint8_t b[3], int na, int3
     c = fx_clz32(qs);
     rq = fx_recip_norm(qs << c);
     for (int i = 1; i < 3; i++) {
-        int64_t w = (int64_t)(((uint64_t)(b[i] * qw[i]) * rq) >> (33 - c)); /* Q30, <= 2^30 */
-        for (int j = 0; j < na; j++)
-            d[j] += w * ((int64_t)v[i]->attr[j] - v[0]->attr[j]); /* < 2^30 2^32 */
+        /* b_i q_i < 2^30: 32 x 32 products (fx_smul64, fx_umul64: no 64 x 64
+         * library call on Cortex-M0) */
+        int32_t w = (int32_t)(fx_umul64(b[i] * qw[i], rq) >> (33 - c)); /* Q30, <= 2^30 */
+        for (int j = 0; j < na; j++) {
+            int64_t a = (int64_t)v[i]->attr[j] - v[0]->attr[j]; /* < 2^32: w a < 2^62 */
+            d[j] += a >= INT32_MIN && a <= INT32_MAX ? fx_smul64(w, (int32_t)a) : w * a;
+        }
     }
     /* a convex combination of int32 values: fits int32 */
     for (int j = 0; j < na; j++)

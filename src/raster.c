@@ -765,7 +765,24 @@ typedef struct row_state {
 } row_state_t;
 
 #if FX_ROW_STEP
-/* The quadratics one row down and k pixels to the side. */
+/* x m (mod 2^64) for m < 16 from shifts and additions. */
+static inline uint64_t mul_small(uint64_t x, unsigned m)
+{
+    uint64_t r = 0;
+    if (m & 1u)
+        r = x;
+    if (m & 2u)
+        r += x << 1;
+    if (m & 4u)
+        r += x << 2;
+    if (m & 8u)
+        r += x << 3;
+    return r;
+}
+
+/* The quadratics one row down and k pixels to the side (|k| <= ROW_STEP_MAX:
+ * the triangular numbers below stay below 16). */
+_Static_assert(ROW_STEP_MAX * (ROW_STEP_MAX + 1) / 2 < 16, "mul_small takes factors below 16");
 static void row_step_quads(row_state_t *rs, const int64_t (*qc)[6], int nqd, int32_t k)
 {
     for (int q = 0; q < nqd; q++) {
@@ -776,18 +793,20 @@ static void row_step_quads(row_state_t *rs, const int64_t (*qc)[6], int nqd, int
         v += ey;
         ex += c4;
         ey += (uint64_t)c[5] * 2u;
-        if (k >= 0) {
-            for (int32_t i = k; i != 0; i--) { /* right: value += dx, dx += 2 c3, dy += c4 */
-                v += ex;
-                ex += c3x2;
-                ey += c4;
-            }
-        } else {
-            for (int32_t i = k; i != 0; i++) { /* left: the same backwards */
-                ex -= c3x2;
-                v -= ex;
-                ey -= c4;
-            }
+        /* k steps at once (a loop of them would become library products):
+         * right a = k: value += a dx + a (a - 1) / 2 2 c3, dx += a 2 c3,
+         * dy += a c4; left a = -k: value -= a dx - a (a + 1) / 2 2 c3,
+         * dx -= a 2 c3, dy -= a c4 */
+        if (k > 0) {
+            const unsigned a = (unsigned)k;
+            v += mul_small(ex, a) + mul_small(c3x2, a * (a - 1) / 2);
+            ex += mul_small(c3x2, a);
+            ey += mul_small(c4, a);
+        } else if (k < 0) {
+            const unsigned a = (unsigned)-k;
+            v -= mul_small(ex, a) - mul_small(c3x2, a * (a + 1) / 2);
+            ex -= mul_small(c3x2, a);
+            ey -= mul_small(c4, a);
         }
         rs->qv[q][0] = v;
         rs->qv[q][1] = ex;
@@ -1189,8 +1208,8 @@ static uint64_t dist2q(const int32_t *a, const int32_t *b)
 {
     uint64_t s = 0;
     for (int i = 0; i < 3; i++) {
-        int64_t d = (int64_t)a[i] - b[i];
-        s += (uint64_t)(d * d);
+        int32_t d = a[i] - b[i]; /* |a_i|, |b_i| <= 2^15 + 2: no overflow */
+        s += (uint64_t)fx_smul64(d, d);
     }
     return s;
 }
