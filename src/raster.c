@@ -838,9 +838,10 @@ static FX_NOINLINE const uint64_t (*row_quads(const setup_t *st, const int64_t (
     for (int q = 0; q < nqd; q++) {
         const int64_t *c = qc[q];
         uint64_t dd;
-        fx_quad_row(c, X, Y, &rs->qv[q][0], &rs->qv[q][1], &dd);
+        fx_quad_row(c, (int32_t)X, (int32_t)Y, &rs->qv[q][0], &rs->qv[q][1], &dd);
 #if FX_ROW_STEP
-        rs->qv[q][2] = (uint64_t)c[2] + (uint64_t)c[4] * (uint64_t)X + (uint64_t)c[5] * (uint64_t)(2 * Y + 1);
+        rs->qv[q][2] = (uint64_t)c[2] + fx_mul64_32((uint64_t)c[4], (int32_t)X) +
+                       fx_mul64_32((uint64_t)c[5], (int32_t)(2 * Y + 1));
 #endif
     }
     return (const uint64_t (*)[3])rs->qv;
@@ -1224,8 +1225,8 @@ static int samples_fit(const setup_t *st, const int32_t smp[][SAMPLE_TRI], int k
         int32_t f[FX_QUAD_FIT];
         for (int i = 0; i < FX_QUAD_FIT; i++)
             f[i] = smp[i][q];
-        /* |s| <= 2^15 + 2: 32-bit arithmetic (fx_quad_at36_32), 32-bit division */
-        qc[q] = fx_quad_at36_32(f, k) / 36;
+        /* |s| <= 2^15 + 2: 32-bit arithmetic (fx_quad_at36_32), below 2^21 */
+        qc[q] = fx_quad_div36(fx_quad_at36_32(f, k));
     }
     return fx_shade_samples_close(fr, st->mat, qc, smp[k], FX_SHADE_CLOSE_TRI);
 }

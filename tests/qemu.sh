@@ -297,7 +297,7 @@ for cfg in $CPUS; do
         # shellcheck disable=SC2086
         (cd "$ar" && timeout "$TIMEOUT" "$QEMU" $QEMU_FLAGS -kernel arith.elf) >"$ar/out.txt" 2>&1
         rc=$?
-        if [ $rc -eq 0 ] && grep -q '^fx_smul64, fx_umul64: [0-9]* products each, 0 differ$' "$ar/out.txt"; then
+        if [ $rc -eq 0 ] && grep -q '^fx_smul64, fx_umul64, fx_mul64_32: [0-9]* products each, 0 differ$' "$ar/out.txt"; then
             ok "qemu       arithmetic $cfg: $(cat "$ar/out.txt")"
         else
             bad "qemu       arithmetic $cfg: FAILED (status $rc)"

@@ -163,3 +163,22 @@ FX_TEST(quad_at36_32_equals_64)
             CHECK_EQ(fx_quad_at36_32(f32, k), fx_quad_at36(f64, k));
     }
 }
+
+/* fx_quad_div36 equals C's division by 36: every n within +-2^22 (the
+ * range the span evaluator's fits give it), the ends of the int32 range
+ * and pseudo-random values between. */
+FX_TEST(quad_div36_equals_division)
+{
+    uint32_t seed = 777u;
+    int bad = 0;
+    for (int32_t n = -(1 << 22); n <= (1 << 22); n++)
+        bad += fx_quad_div36(n) != n / 36;
+    for (int32_t i = 0; i < 4096; i++)
+        bad += (fx_quad_div36(INT32_MIN + i) != (INT32_MIN + i) / 36) + (fx_quad_div36(INT32_MAX - i) != (INT32_MAX - i) / 36);
+    for (int i = 0; i < 200000; i++) {
+        seed = seed * 1664525u + 1013904223u;
+        int32_t n = (int32_t)(seed >> 1) - (int32_t)(seed & 1u ? 0x40000000 : 0);
+        bad += fx_quad_div36(n) != n / 36;
+    }
+    CHECK_EQ(bad, 0);
+}

@@ -97,6 +97,20 @@ static inline int64_t fx_smul64(int32_t a, int32_t b) { return (int64_t)a * b; }
 static inline uint64_t fx_umul64(uint32_t a, uint32_t b) { return (uint64_t)a * b; }
 #endif
 
+/* c * x mod 2^64 for an int32 x (wrapping arithmetic, as the planes and
+ * quadratics step): on ARMv6-M from one fx_umul64 and a 32-bit product
+ * (c's low and high words times |x|), elsewhere the compiler's product. */
+static inline uint64_t fx_mul64_32(uint64_t c, int32_t x)
+{
+#if defined(__ARM_ARCH_6M__)
+    const uint32_t ax = x < 0 ? 0u - (uint32_t)x : (uint32_t)x;
+    const uint64_t p = fx_umul64((uint32_t)c, ax) + ((uint64_t)((uint32_t)(c >> 32) * ax) << 32);
+    return x < 0 ? 0u - p : p;
+#else
+    return c * (uint64_t)(int64_t)x;
+#endif
+}
+
 /* a * b in Q16.16, rounded half up, saturated to the int32 range.
  * Error: <= 0.5 LSB (exact rounding of the true product) unless saturated. */
 static inline q16_16_t fx_mul(q16_16_t a, q16_16_t b)

@@ -49,6 +49,19 @@ int64_t fx_quad_at36(const int64_t f[FX_QUAD_FIT], int k);
 
 /* The same in 32-bit arithmetic for |f| < 2^24 (the result below 2^30):
  * no 64-bit product, which Cortex-M0 makes a library call. */
+/* n / 36 as C divides (toward zero) for every int32 n, by the reciprocal
+ * M = ceil(2^37 / 36) (36 M = 2^37 + 16: floor(|n| M / 2^37) =
+ * floor(|n| / 36) while |n| 16 < 2^37 / 36 * 36, i.e. |n| < 2^33): one
+ * 32 x 32 product, where
+ * Cortex-M0 has no divide instruction nor the 64-bit product a compiler
+ * turns a division by a constant into. */
+static inline int32_t fx_quad_div36(int32_t n)
+{
+    const uint32_t a = n < 0 ? 0u - (uint32_t)n : (uint32_t)n;
+    const uint32_t q = (uint32_t)(fx_umul64(a, 3817748708u) >> 37);
+    return n < 0 ? -(int32_t)q : (int32_t)q;
+}
+
 int32_t fx_quad_at36_32(const int32_t f[FX_QUAD_FIT], int k);
 
 /* c0..c5 of the quadratic through f, units value 2^-sc, for |f| < 2^24 and
@@ -59,13 +72,15 @@ void fx_quad_coeffs(const int64_t f[FX_QUAD_FIT], const fx_quad_frame_t *g, int 
 /* The value and its forward differences along a row at pixel (X, Y)
  * (wrapping arithmetic: exact wherever the value fits, i.e. inside the
  * triangle). */
-static inline void fx_quad_row(const int64_t c[6], int64_t X, int64_t Y, uint64_t *val, uint64_t *d,
+static inline void fx_quad_row(const int64_t c[6], int32_t X, int32_t Y, uint64_t *val, uint64_t *d,
                                uint64_t *dd)
 {
-    *val = (uint64_t)c[0] + (uint64_t)c[1] * (uint64_t)X + (uint64_t)c[2] * (uint64_t)Y +
-           (uint64_t)c[3] * (uint64_t)(X * X) + (uint64_t)c[4] * (uint64_t)(X * Y) +
-           (uint64_t)c[5] * (uint64_t)(Y * Y);
-    *d = (uint64_t)c[1] + (uint64_t)c[3] * (uint64_t)(2 * X + 1) + (uint64_t)c[4] * (uint64_t)Y;
+    /* |X|, |Y| < 2^15 (pixel offsets inside the guard band are below 2^13):
+     * the squares and the product fit int32 */
+    *val = (uint64_t)c[0] + fx_mul64_32((uint64_t)c[1], X) + fx_mul64_32((uint64_t)c[2], Y) +
+           fx_mul64_32((uint64_t)c[3], X * X) + fx_mul64_32((uint64_t)c[4], X * Y) +
+           fx_mul64_32((uint64_t)c[5], Y * Y);
+    *d = (uint64_t)c[1] + fx_mul64_32((uint64_t)c[3], 2 * X + 1) + fx_mul64_32((uint64_t)c[4], Y);
     *dd = (uint64_t)c[3] * 2u;
 }
 

@@ -1,10 +1,11 @@
 /*
  * fixel's Cortex-M arithmetic routines against the compiler's own
  * (tests/qemu.sh runs it on QEMU, built for each CPU): fx_smul64 and
- * fx_umul64, Thumb-1 routines on ARMv6-M, must equal the 64-bit products
+ * fx_umul64 (Thumb-1 routines on ARMv6-M) and fx_mul64_32 (built on
+ * fx_umul64 there) must equal the 64-bit products
  * that libgcc's __aeabi_lmul computes, for the extremes of every sign and
  * half-word pattern and for pseudo-random operands of every magnitude.
- * Prints "fx_smul64, fx_umul64: N products each, M differ"; exit status 0
+ * Prints "fx_smul64, fx_umul64, fx_mul64_32: N products each, M differ"; exit status 0
  * when M is 0.
  */
 #include <stdint.h>
@@ -34,7 +35,18 @@ static void check(int32_t a, int32_t b)
     int64_t want = (int64_t)va * (int64_t)vb, got = fx_smul64(a, b);
     volatile uint32_t ua = (uint32_t)a, ub = (uint32_t)b;
     uint64_t uwant = (uint64_t)ua * (uint64_t)ub, ugot = fx_umul64((uint32_t)a, (uint32_t)b);
+    /* fx_mul64_32: a 64-bit c from both operands' bits times b, mod 2^64 */
+    volatile uint64_t vc = ((uint64_t)(uint32_t)a << 32) | (uint32_t)b;
+    uint64_t mwant = vc * (uint64_t)(int64_t)vb, mgot = fx_mul64_32(vc, b);
     n++;
+    if (mgot != mwant) {
+        if (bad < 5)
+            printf("fx_mul64_32(%08lx%08lx, %ld): got %08lx%08lx, want %08lx%08lx\n",
+                   (unsigned long)(vc >> 32), (unsigned long)(uint32_t)vc, (long)b,
+                   (unsigned long)(mgot >> 32), (unsigned long)(uint32_t)mgot,
+                   (unsigned long)(mwant >> 32), (unsigned long)(uint32_t)mwant);
+        bad++;
+    }
     if (ugot != uwant) {
         if (bad < 5)
             printf("fx_umul64(%lu, %lu): got %08lx%08lx, want %08lx%08lx\n", (unsigned long)ua,
@@ -68,6 +80,6 @@ int main(void)
         /* every magnitude: shift each operand right by 0..31 (arithmetically) */
         check(fx_asr32(s32(a), k % 32), fx_asr32(s32(b), (k / 32) % 32));
     }
-    printf("fx_smul64, fx_umul64: %u products each, %u differ\n", n, bad);
+    printf("fx_smul64, fx_umul64, fx_mul64_32: %u products each, %u differ\n", n, bad);
     return bad != 0;
 }
