@@ -697,7 +697,16 @@ int main(int argc, char **argv)
         return prc;
     }
 
-    size_t work_size = fx_render_work_size_band(&scene, band);
+    /* the options of every frame (the animation adds its state and stats) */
+    fx_render_opts_t fopts;
+    fx_render_opts_default(&fopts);
+    if (shading >= 0)
+        fopts.shading_override = shading;
+    fopts.shadow_pcf = pcf;
+    fopts.shade_span = span_eval;
+    fopts.light_skip = !no_light_skip;
+    fopts.depth_skip = !no_depth_skip;
+    size_t work_size = fx_render_work_size_opts(&scene, &fopts, band);
     if (work_size == 0) {
         fprintf(stderr, "fixel-sim: %s: invalid scene (no workspace size)\n", scene_path);
         sim_scene_free(&mem);
@@ -788,15 +797,8 @@ int main(int argc, char **argv)
     long tot_bands = 0, tot_unchanged = 0;
     unsigned long long tot_flushed = 0, tot_skipped = 0;
     for (int k = 0; status == EXIT_OK && k < (frames ? frames : 1); k++) {
-        fx_render_opts_t opts;
+        fx_render_opts_t opts = fopts;
         fx_render_stats_t rs;
-        fx_render_opts_default(&opts);
-        if (shading >= 0)
-            opts.shading_override = shading;
-        opts.shadow_pcf = pcf;
-        opts.shade_span = span_eval;
-        opts.light_skip = !no_light_skip;
-        opts.depth_skip = !no_depth_skip;
         opts.state = fstate;
         opts.stats = &rs;
         fx_target_t target = {

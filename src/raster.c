@@ -3,6 +3,7 @@
  * depth band test, and one span loop per shading mode (chosen per triangle,
  * specialised at compile time: no per-pixel function pointer).
  */
+#include <stddef.h>
 #include <string.h>
 
 #include "fixel/clip.h"
@@ -2010,23 +2011,57 @@ static void tri_band(setup_t *st, const fx_vert_t *const v[3], const fx_band_t *
  * that is empty (emptied after its triangle's last band) or whose triangle
  * ended above this band (bands are drawn top to bottom: not needed again);
  * when every slot is in use it is set up again in the next band. */
+/* A slot holds as much of a setup_t as the frame's shading modes write:
+ * the quadratics (qf, lc, lq: the struct's last members) only with Phong
+ * or FX_GOURAUD_QUAD, so a Gouraud or flat frame's slots end before them
+ * (Cortex-M0: 720 bytes instead of 1,528). Set-ups are written and read
+ * member by member, never copied whole. */
+typedef struct cache_slot {
+    uint32_t tag;
+    setup_t st;
+} cache_slot_t;
+
 struct fx_raster_cache {
-    struct {
-        uint32_t tag;
-        setup_t st;
-    } slot[FX_SETUP_CACHE];
+    size_t stride;              /* bytes from one slot to the next */
+    cache_slot_t slot0;         /* the first of FX_SETUP_CACHE */
 };
 
-size_t fx_raster_cache_size(void) { return sizeof(fx_raster_cache_t); }
-
-void fx_raster_cache_init(fx_raster_cache_t *c)
+static size_t slot_stride(const fx_plan_t *plan)
 {
+    size_t n = offsetof(cache_slot_t, st) + offsetof(setup_t, qf);
+    if (!plan || (FX_ENABLE_PHONG && plan->uses[FX_SHADE_PHONG]) ||
+        (FX_GOURAUD_QUAD && plan->uses[FX_SHADE_GOURAUD]))
+        n = sizeof(cache_slot_t);
+    return (n + _Alignof(cache_slot_t) - 1) / _Alignof(cache_slot_t) * _Alignof(cache_slot_t);
+}
+
+static cache_slot_t *cache_slot(struct fx_raster_cache *c, int i)
+{
+    return (cache_slot_t *)(void *)((unsigned char *)&c->slot0 + (size_t)i * c->stride);
+}
+
+size_t fx_raster_cache_size(const fx_plan_t *plan)
+{
+    return offsetof(fx_raster_cache_t, slot0) + (size_t)FX_SETUP_CACHE * slot_stride(plan);
+}
+
+void fx_raster_cache_init(fx_raster_cache_t *c, const fx_plan_t *plan)
+{
+    c->stride = slot_stride(plan);
     for (int i = 0; i < FX_SETUP_CACHE; i++)
-        c->slot[i].tag = 0;
+        cache_slot(c, i)->tag = 0;
 }
 #else
-size_t fx_raster_cache_size(void) { return 0; }
-void fx_raster_cache_init(fx_raster_cache_t *c) { (void)c; }
+size_t fx_raster_cache_size(const fx_plan_t *plan)
+{
+    (void)plan;
+    return 0;
+}
+void fx_raster_cache_init(fx_raster_cache_t *c, const fx_plan_t *plan)
+{
+    (void)c;
+    (void)plan;
+}
 #endif
 
 /* Rasterize a triangle's rows in the band. With a recorded triangle (tri)
@@ -2064,10 +2099,11 @@ static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_ve
         if (tri->row_min < band->y0) {
             /* begun above this band: perhaps kept */
             for (int i = 0; i < FX_SETUP_CACHE; i++) {
-                if (rc->slot[i].tag == t) {
-                    tri_band(&rc->slot[i].st, v, band, r0, r1, shading, id, rows);
+                cache_slot_t *sl = cache_slot(rc, i);
+                if (sl->tag == t) {
+                    tri_band(&sl->st, v, band, r0, r1, shading, id, rows);
                     if (tri->row_max < next)
-                        rc->slot[i].tag = 0; /* its last band */
+                        sl->tag = 0; /* its last band */
                     return;
                 }
             }
@@ -2075,10 +2111,11 @@ static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_ve
         if (tri->row_max >= next) {
             /* continues below: a slot that is empty or whose triangle ended above this band */
             for (int i = 0; i < FX_SETUP_CACHE; i++) {
-                uint32_t tag = rc->slot[i].tag;
+                cache_slot_t *sl = cache_slot(rc, i);
+                uint32_t tag = sl->tag;
                 if (tag == 0 || f->tris[tag - 1].row_max < band->y0) {
-                    rc->slot[i].tag = t;
-                    stp = &rc->slot[i].st;
+                    sl->tag = t;
+                    stp = &sl->st;
                     break;
                 }
             }

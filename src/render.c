@@ -43,16 +43,17 @@ static size_t shadow_work_size(const fx_scene_t *scene, const fx_plan_t *plan, i
 #endif
 }
 
-/* The set-up cache (fixel/raster.h), at every band height: the work
- * size of the image's height bounds every shorter band's. */
-static size_t cache_work_size(void) { return align8(fx_raster_cache_size()); }
+/* The set-up cache (fixel/raster.h), for every band height; its slots as
+ * large as the plan's shading needs (cplan NULL: any plan's). */
+static size_t cache_work_size(const fx_plan_t *cplan) { return align8(fx_raster_cache_size(cplan)); }
 
 /* Workspace: plan | geometry | band heads | set-up cache | shadow maps and
  * texels, or the ground-plane shadow (caster vertices, band mask). */
-static size_t work_size(const fx_scene_t *scene, const fx_plan_t *plan, int band_lines)
+static size_t work_size(const fx_scene_t *scene, const fx_plan_t *plan, int band_lines,
+                        const fx_plan_t *cplan)
 {
     return align8(sizeof(fx_plan_t)) + align8(fx_geometry_work_size(scene, plan)) +
-           align8(fx_bins_work_size(scene->height, 1)) + cache_work_size() +
+           align8(fx_bins_work_size(scene->height, 1)) + cache_work_size(cplan) +
            shadow_work_size(scene, plan, band_lines);
 }
 
@@ -71,7 +72,17 @@ size_t fx_render_work_size_band(const fx_scene_t *scene, int band_lines)
     fx_render_opts_default(&opts);
     if (fx_plan_init(&plan, scene, &opts) < 0)
         return 0;
-    return work_size(scene, &plan, band_lines < scene->height ? band_lines : scene->height);
+    /* the set-up cache for any shading override */
+    return work_size(scene, &plan, band_lines < scene->height ? band_lines : scene->height, NULL);
+}
+
+size_t fx_render_work_size_opts(const fx_scene_t *scene, const fx_render_opts_t *opts, int band_lines)
+{
+    fx_plan_t plan;
+
+    if (!scene || !opts || band_lines < 1 || fx_plan_init(&plan, scene, opts) < 0)
+        return 0;
+    return work_size(scene, &plan, band_lines < scene->height ? band_lines : scene->height, &plan);
 }
 
 /* Mark the state unusable and pass on the error. */
@@ -214,7 +225,7 @@ int fx_render(const fx_scene_t *scene, const fx_render_opts_t *opts, void *work,
         return rc;
     if (t->band_lines < 1 || t->band_lines > scene->height)
         return -EINVAL;
-    if (work_size_ < work_size(scene, plan, t->band_lines))
+    if (work_size_ < work_size(scene, plan, t->band_lines, plan))
         return -ENOMEM;
     w += align8(sizeof(fx_plan_t));
     rc = fx_geometry_run(&frame, scene, plan, w, fx_geometry_work_size(scene, plan));
@@ -224,10 +235,10 @@ int fx_render(const fx_scene_t *scene, const fx_render_opts_t *opts, void *work,
     heads = (uint32_t *)(void *)w;
     w += align8(fx_bins_work_size(scene->height, 1));
     fx_bins_build(&bins, &frame, heads, scene->height, t->band_lines);
-    if (cache_work_size()) {
+    if (cache_work_size(plan)) {
         frame.rcache = (fx_raster_cache_t *)(void *)w;
-        fx_raster_cache_init(frame.rcache);
-        w += cache_work_size();
+        fx_raster_cache_init(frame.rcache, plan);
+        w += cache_work_size(plan);
     }
 #if FX_ENABLE_SHADOWS
     fx_pshadow_t *ps = NULL;

@@ -51,10 +51,18 @@ int tu_render(const fx_scene_t *scene, int shading_override, int band_lines, fx_
 int tu_render_opts(const fx_scene_t *scene, const fx_render_opts_t *opts, int band_lines,
                    fx_format_t format, uint8_t *rgb, tu_render_t *info)
 {
+    /* exactly the bytes these options need; for invalid ones (0) the
+     * general size, so that fx_render says what is wrong */
+    size_t ws = fx_render_work_size_opts(scene, opts, band_lines);
+    return tu_render_opts_ws(scene, opts, band_lines, format, rgb, info, ws ? ws : fx_render_work_size(scene));
+}
+
+int tu_render_opts_ws(const fx_scene_t *scene, const fx_render_opts_t *opts, int band_lines,
+                      fx_format_t format, uint8_t *rgb, tu_render_t *info, size_t ws)
+{
     tu_render_t local;
     fx_target_t t = {0};   /* fields added later stay zero */
     ctx_t c;
-    size_t ws = fx_render_work_size(scene);
     void *work = malloc(ws ? ws : 8);
     int rc;
 

@@ -20,9 +20,14 @@ typedef struct tu_render {
 int tu_render(const fx_scene_t *scene, int shading_override, int band_lines, fx_format_t format,
               uint8_t *rgb, tu_render_t *info);
 /* The same with every render option given (frame state, depth skip,
- * stats...). Only the rows of flushed bands of rgb are written. */
+ * stats...), in exactly fx_render_work_size_opts bytes of workspace. Only
+ * the rows of flushed bands of rgb are written. */
 int tu_render_opts(const fx_scene_t *scene, const fx_render_opts_t *opts, int band_lines,
                    fx_format_t format, uint8_t *rgb, tu_render_t *info);
+/* ... in a workspace of exactly ws bytes (its own allocation: the address
+ * sanitizer sees an access past it). */
+int tu_render_opts_ws(const fx_scene_t *scene, const fx_render_opts_t *opts, int band_lines,
+                      fx_format_t format, uint8_t *rgb, tu_render_t *info, size_t ws);
 
 /* Hand-built scene pieces, static storage per call site is the caller's. */
 typedef struct tu_quad_mesh {

@@ -51,9 +51,12 @@ typedef struct fx_raster_shadow {
 } fx_raster_shadow_t;
 
 /* Triangle set-ups kept from one band to the next (FX_SETUP_CACHE slots,
- * config.h): frame->rcache, in the render workspace; NULL = none. */
-size_t fx_raster_cache_size(void);
-void fx_raster_cache_init(fx_raster_cache_t *cache);
+ * config.h): frame->rcache, in the render workspace; NULL = none. The slots
+ * are as large as the plan's shading modes need (Gouraud and flat set-ups
+ * hold no quadratics); plan NULL: as large as any plan needs. Initialise
+ * with the plan of the frame. */
+size_t fx_raster_cache_size(const fx_plan_t *plan);
+void fx_raster_cache_init(fx_raster_cache_t *cache, const fx_plan_t *plan);
 
 /* Draw the part of a recorded triangle that falls in the band. */
 void fx_raster_triangle(const fx_frame_t *frame, const fx_band_t *band, const fx_tri_t *tri);

@@ -120,6 +120,12 @@ size_t fx_render_work_size(const fx_scene_t *scene);
  * has ground-plane shadows (whose mask is one bit per pixel of a band). */
 size_t fx_render_work_size_band(const fx_scene_t *scene, int band_lines);
 
+/* The bytes fx_render needs for these options (0 when the scene or the
+ * options are invalid) and bands of at most band_lines lines: at most
+ * fx_render_work_size_band's, which holds for any options; less when no
+ * object is drawn Phong (the set-up cache then keeps smaller set-ups). */
+size_t fx_render_work_size_opts(const fx_scene_t *scene, const fx_render_opts_t *opts, int band_lines);
+
 /* Render one frame. With opts->state, bands whose content equals the
  * previous frame's are neither drawn nor flushed, and the state is updated.
  * Returns 0, -EINVAL for a bad scene/target/options (or a state made for

@@ -183,7 +183,7 @@ int main(void)
 
     if (scene->width != FIXEL_SCENE_WIDTH || scene->height != FIXEL_SCENE_HEIGHT)
         return fail("scene size differs from its header's: regenerate both", 0);
-    size_t need = fx_render_work_size_band(scene, FW_BAND);
+    size_t need = fx_render_work_size_opts(scene, &opts, FW_BAND);
     if (need == 0)
         return fail("invalid scene", 0);
     if (need > sizeof fw_work) {
