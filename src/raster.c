@@ -2028,9 +2028,11 @@ struct fx_raster_cache {
 
 static size_t slot_stride(const fx_plan_t *plan)
 {
+    /* plan NULL: the largest any plan of this build needs */
     size_t n = offsetof(cache_slot_t, st) + offsetof(setup_t, qf);
-    if (!plan || (FX_ENABLE_PHONG && plan->uses[FX_SHADE_PHONG]) ||
-        (FX_GOURAUD_QUAD && plan->uses[FX_SHADE_GOURAUD]))
+    if ((FX_ENABLE_PHONG || FX_GOURAUD_QUAD) &&
+        (!plan || (FX_ENABLE_PHONG && plan->uses[FX_SHADE_PHONG]) ||
+         (FX_GOURAUD_QUAD && plan->uses[FX_SHADE_GOURAUD])))
         n = sizeof(cache_slot_t);
     return (n + _Alignof(cache_slot_t) - 1) / _Alignof(cache_slot_t) * _Alignof(cache_slot_t);
 }

@@ -381,7 +381,9 @@ FX_TEST(render_rejects_bad_arguments)
     static uint32_t idb[61 * 47];
     t.id_buf = idb;
 #endif
-    CHECK_EQ(fx_render(&s, &opts, work, ws - 8, &t), -ENOMEM);
+    /* too little for these options (fx_render_work_size: for any) */
+    CHECK(fx_render_work_size_opts(&s, &opts, 4) <= ws);
+    CHECK_EQ(fx_render(&s, &opts, work, fx_render_work_size_opts(&s, &opts, 4) - 8, &t), -ENOMEM);
     CHECK_EQ(fx_render(&s, &opts, work, ws, &t), 0);
     CHECK_EQ(fx_render(&s, &opts, (char *)work + 1, ws, &t), -EINVAL); /* misaligned */
     /* a bad scene */
@@ -750,9 +752,12 @@ FX_TEST(render_work_size_per_options)
         opts.shading_override = mode;
         size_t need = fx_render_work_size_opts(&s, &opts, 4);
         CHECK(need > 0 && need <= any && any <= sizeof work);
-        if (FX_SETUP_CACHE && mode != FX_SHADE_PHONG && !FX_GOURAUD_QUAD)
+        /* smaller for a frame without the quadratics where the build has
+         * them (Phong; Gouraud with FX_GOURAUD_QUAD), else the same */
+        const int quads = mode == FX_SHADE_PHONG || (FX_GOURAUD_QUAD && mode == FX_SHADE_GOURAUD);
+        if (FX_SETUP_CACHE && (FX_ENABLE_PHONG || FX_GOURAUD_QUAD) && !quads)
             CHECK_MSG(need < any, "mode %d: %zu bytes, no less than any options' %zu", mode, need, any);
-        if (mode == FX_SHADE_PHONG)
+        else
             CHECK_EQ(need, any);
         memset(&t, 0, sizeof t);
         t.line_buf = line;
