@@ -100,7 +100,7 @@ typedef struct rule {
       "convex mesh, cull back: bands only it reaches skip the depth test",                        \
       "not a convex mesh under cull back")                                                        \
     X(o_lights, "every light", fx_plan_object_lights(p, s, i) == FX_SHADE_ALL_LIGHTS,              \
-      "no spot light's cone misses it", "a spot light's cone misses it: that light is skipped for it") \
+      "no light is skipped for it", "a spot light's cone misses it: that light is skipped for it") \
     X(o_span, "phong span evaluator",                                                             \
       fx_plan_shading(p, OBJ(i)) == FX_SHADE_PHONG && p->shade.span_lights &&                     \
           (p->shade.specular_model == FX_SPECULAR_BLINN || rgb_zero(MAT(i)->specular)),           \

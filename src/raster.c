@@ -1849,6 +1849,7 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
     plane_rows_t prow;
     int prow_j0 = -1; /* spans start from plane_rows's values, attributes from j0; -1: from plane_at */
     prow.have = 0;
+    prow.x = prow.y = 0; /* read before `have` is (plane_rows) */
     if (shading == FX_SHADE_GOURAUD)
         prow_j0 = 0;
 #if FX_ENABLE_PHONG && FX_SHADE_SPAN
@@ -1864,6 +1865,7 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
     st.rows = rows;
 #if FX_QUAD_PATHS
     rows->have = 0;
+    rows->X = rows->Y = 0; /* read before `have` is (row_quads) */
 #endif
 #if FX_TRACK_IDS
     st.ids = band->ids;

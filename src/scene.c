@@ -276,34 +276,51 @@ static int object_range(const fx_scene_t *sc, const fx_object_t *o, const fx_mat
     return FX_RANGE_OK;
 }
 
-/* The mesh's radius about its own origin in units of 2^-8 (coordinates in
- * Q8 are below 2^24, squared lengths below 2^50), rounded up, times the
- * largest |scale|, plus a little for the model matrix's rounding (its
- * entries are within a unit of the exact ones); the origin's world
- * position is the translation. One pass over the vertices. */
+/* A ball about the object's translation that holds every vertex as the
+ * renderer transforms it (Q16.16 raw; -1 when none is worth it):
+ *   exact:   |R S p| <= s_max |p|, the mesh's radius about its origin
+ *            (in Q8, rounded up: coordinates in Q8 below 2^24, squared
+ *            lengths below 2^50) times the largest |scale|;
+ *   entries: fx_mat4_object rounds R_ij s_j from a rotation within 7 units
+ *            of Q2.30, so each is within 1/2 + 7 |s_j| 2^-30 raw units of
+ *            the exact one: a world coordinate moves by at most that times
+ *            (|x| + |y| + |z|) / 2^16, plus fx_mat4_apply's rounding (1/2);
+ *            the vector by sqrt(3) times it, taken as 2.
+ * A saturated entry (|R_ij s_j| >= 2^15 units) gives -1. */
 int64_t fx_scene_object_radius(const fx_scene_t *scene, int index)
 {
     FX_ASSERT(scene != NULL && index >= 0 && index < scene->nobjects);
     const fx_object_t *o = &scene->objects[index];
     const fx_mesh_t *m = &scene->meshes[o->mesh];
     const int64_t sc[3] = { o->scale.x, o->scale.y, o->scale.z };
-    int64_t r2 = 0, s = 0;
+    int64_t r2 = 0, l1 = 0, s = 0;
+    fx_mat4_t model;
 
+    fx_mat4_object(&model, o->scale, o->rotate_deg, o->translate);
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            if (model.m[i][j] == INT32_MAX || model.m[i][j] == INT32_MIN)
+                return -1;
     for (uint32_t i = 0; i < m->nverts; i++) {
         const int64_t p[3] = { m->pos[i].x, m->pos[i].y, m->pos[i].z };
-        int64_t d2 = 0;
+        int64_t d2 = 0, a1 = 0;
         for (int k = 0; k < 3; k++) {
-            int64_t d = (p[k] < 0 ? -p[k] : p[k]) / 256 + 1;
+            int64_t a = p[k] < 0 ? -p[k] : p[k];
+            int64_t d = a / 256 + 1;
             d2 += d * d;
+            a1 += a;
         }
         r2 = d2 > r2 ? d2 : r2;
+        l1 = a1 > l1 ? a1 : l1; /* < 3 2^31 */
     }
     for (int k = 0; k < 3; k++) {
         int64_t a = sc[k] < 0 ? -sc[k] : sc[k];
         s = a > s ? a : s;
     }
-    /* r (Q8, < 2^26) 2^8 s (Q16, < 2^31) / 2^16 in Q16 raw, plus 64 */
-    return ((int64_t)(fx_isqrt64((uint64_t)r2) + 1) * s + 255) / 256 + 64;
+    /* entry error bound in 2^-8 raw units: 128 + 7 s 2^-22 (< 2^13) */
+    const int64_t ent = 128 + ((7 * s) >> 22) + 1;
+    /* r (Q8, < 2^26) 2^8 s (Q16, < 2^31) / 2^16; 2 (ent l1 / 2^24 + 1/2) */
+    return ((int64_t)(fx_isqrt64((uint64_t)r2) + 1) * s + 255) / 256 + 2 * ((ent * l1 >> 24) + 2);
 }
 
 int fx_scene_camera_range(const fx_scene_t *scene)

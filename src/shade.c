@@ -1221,11 +1221,18 @@ void fx_shade_point_parts(const fx_shade_frame_t *frame, const fx_shade_mat_t *m
  * 2^62. t and the radial distance q are rounded toward the cone (q down,
  * t up), the box's radius up, sin(cutoff) up or down as the sign of t
  * needs, so the test errs only toward keeping the light. The centre and
- * radius: |centre| <= 2^29 + 2^28, radius < 2^30 (callers clamp). */
+ * the light within 2^29 in each coordinate (a light beyond is kept), the
+ * radius below 2^30: the caller's. */
 unsigned fx_shade_lights_reaching(const fx_shade_frame_t *frame, const int64_t centre[3], int64_t radius)
 {
     unsigned out = FX_SHADE_ALL_LIGHTS;
 #if FX_ENABLE_SPOT
+    const int64_t lim = (int64_t)1 << 29;
+    if (radius < 0 || radius >= 2 * lim)
+        return out; /* outside the precondition: every light kept */
+    for (int k = 0; k < 3; k++)
+        if (centre[k] > lim || centre[k] < -lim)
+            return out;
     for (int li = 0; li < frame->nlights; li++) {
         const fx_shade_light_t *L = &frame->lights[li];
         const int64_t cos30 = L->cos_cutoff;
@@ -1235,6 +1242,10 @@ unsigned fx_shade_lights_reaching(const fx_shade_frame_t *frame, const int64_t c
          * 1 (the evaluator then refines the vectors the other lights share:
          * skipping the light would change their bits) */
         if (L->type != FX_LIGHT_SPOT || !L->active || cos30 <= 0 || (L->attenuate && L->kc < Q16_ONE))
+            continue;
+        /* the light within 2^29 too (|w| < 2^30), else kept */
+        if (L->pos.x > (1 << 29) || L->pos.x < -(1 << 29) || L->pos.y > (1 << 29) || L->pos.y < -(1 << 29) ||
+            L->pos.z > (1 << 29) || L->pos.z < -(1 << 29))
             continue;
         w[0] = centre[0] - L->pos.x;
         w[1] = centre[1] - L->pos.y;

@@ -81,7 +81,7 @@ FX_TEST(explain_trio)
     HAS(&l, "object 1 (cube): back faces: skip (culled: cull back)\n");
     HAS(&l, "object 2 (grid): depth-test skip: run");
     HAS(&l, "object 0 (sphere): phong span evaluator: skip (not phong");
-    HAS(&l, "object 0 (sphere): every light: run (no spot light's cone misses it)\n");
+    HAS(&l, "object 0 (sphere): every light: run (no light is skipped for it)\n");
     /* the same scene drawn phong: one point light, Blinn, attenuation <= 1 */
     if (!FX_ENABLE_PHONG || !FX_SHADE_SPAN || explain("peer/trio.scene", FX_SHADE_PHONG, &l) < 0)
         return;
@@ -120,7 +120,7 @@ FX_TEST(explain_spot_misses)
     }
     if (explain("demo.scene", -1, &l) < 0)
         return;
-    HAS(&l, "object 0 (sphere): every light: run (no spot light's cone misses it)\n");
+    HAS(&l, "object 0 (sphere): every light: run (no light is skipped for it)\n");
     HAS(&l, "object 1 (sphere): every light: run");
     HAS(&l, "object 2 (sphere): every light: skip (a spot light's cone misses it: that light is skipped for it)\n");
     HAS(&l, "object 3 (torus): every light: skip");

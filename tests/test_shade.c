@@ -882,8 +882,34 @@ FX_TEST(shade_lights_reaching_exact)
             len = sqrt(len);
             if (len < 1e-3 || nl < 1e-3)
                 continue;
-            /* on the sphere's surface (k even) or inside it */
+            /* on the sphere's surface (k even) or inside it; the first
+             * point is the ball's nearest to the cone (toward the nearest
+             * point of its surface, or of its apex) */
             double f = (k % 2 ? 0.5 : 1.0) * r / len;
+            if (k == 0) {
+                double ax[3] = {2 * u[3] - 1, 2 * u[4] - 1 - 0.01, 2 * u[5] - 1}, al = 0, t = 0, qv[3], ql = 0;
+                double w[3] = {cx - (8 * u[0] - 4), cy - (8 * u[1] - 4), cz - (8 * u[2] - 4)};
+                double th = (5 + 80 * u[6]) * PI / 180, near[3];
+                for (int j = 0; j < 3; j++)
+                    al += ax[j] * ax[j];
+                for (int j = 0; j < 3; j++) {
+                    ax[j] /= sqrt(al);
+                    t += w[j] * ax[j];
+                }
+                for (int j = 0; j < 3; j++) {
+                    qv[j] = w[j] - t * ax[j];
+                    ql += qv[j] * qv[j];
+                }
+                ql = sqrt(ql);
+                double sn = ql * sin(th) + t * cos(th); /* along the cone's side */
+                for (int j = 0; j < 3; j++)
+                    near[j] = sn > 0 && ql > 0 ? sn * (cos(th) * ax[j] + sin(th) * qv[j] / ql) : 0;
+                double g[3] = {near[0] - w[0], near[1] - w[1], near[2] - w[2]};
+                double gl = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+                if (gl > 1e-9)
+                    for (int j = 0; j < 3; j++)
+                        d[j] = g[j], f = 0.999 * r / gl;
+            }
             fx_vec3_t p = v3(cx + d[0] * f, cy + d[1] * f, cz + d[2] * f), nv = v3(n[0], n[1], n[2]);
             fx_rgb_t a = fx_shade_point(&fr, &sm, p, nv), b = fx_shade_point_in(&fr, &sm, p, nv, NULL, 0);
             points++;

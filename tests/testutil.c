@@ -142,9 +142,16 @@ void tu_scene(fx_scene_t *s, int w, int h, double dist)
 
 int tu_load_bundled(const char *rel, fx_scene_t *s, struct sim_scene_mem *mem)
 {
+    char path[512];
+    snprintf(path, sizeof path, "../scenes/%s", rel);
+    return tu_load_test(path, s, mem);
+}
+
+int tu_load_test(const char *rel, fx_scene_t *s, struct sim_scene_mem *mem)
+{
     char path[512], err[512];
     memset(mem, 0, sizeof *mem);
-    snprintf(path, sizeof path, "%s/../scenes/%s", fx_test_dir, rel);
+    snprintf(path, sizeof path, "%s/%s", fx_test_dir, rel);
     if (sim_load_scene(path, s, mem, err, sizeof err) < 0) {
         CHECK_MSG(0, "%s", err);
         return -1;

@@ -55,6 +55,8 @@ static inline int tu_mode_enabled(int mode)
  * error fails the running test. Returns 0 or -1; free with sim_scene_free. */
 struct sim_scene_mem;
 int tu_load_bundled(const char *rel, fx_scene_t *s, struct sim_scene_mem *mem);
+/* The same for a path relative to the tests/ directory (data/...). */
+int tu_load_test(const char *rel, fx_scene_t *s, struct sim_scene_mem *mem);
 
 q16_16_t tu_q16(double v);
 fx_vec3_t tu_vec(double x, double y, double z);

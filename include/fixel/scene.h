@@ -164,8 +164,10 @@ int fx_scene_camera_range(const fx_scene_t *scene);
 int fx_scene_object_range(const fx_scene_t *scene, int index);
 
 /* A radius (Q16.16 raw, rounded up) about the object's origin (its
- * translation) that every point of its mesh lies within: the mesh's radius
- * about its own origin times its largest |scale|. */
+ * translation) that every vertex of its mesh lies within as the renderer
+ * transforms it: the mesh's radius about its own origin times its largest
+ * |scale|, plus the model matrix's rounding; -1 when a matrix entry
+ * saturates. */
 int64_t fx_scene_object_radius(const fx_scene_t *scene, int index);
 /* 1 when every vertex of the mesh lies behind or on (within 2^-12 of the
  * mesh's extent) the plane of every non-degenerate triangle, facing out

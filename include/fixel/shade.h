@@ -91,8 +91,9 @@ fx_rgb_t fx_shade_point_in(const fx_shade_frame_t *frame, const fx_shade_mat_t *
                            fx_vec3_t n, const uint32_t *lit, unsigned lights);
 
 /* The lights (a mask for fx_shade_point_in) that may light some point of
- * the world ball of `radius` about `centre` (Q16.16 raw; the centre within
- * the world's 2^29, the radius below 2^30): all but the spot lights whose
+ * the world ball of `radius` about `centre` (Q16.16 raw; a centre beyond
+ * the world's 2^29 or a radius of 2^30 or more: every light): all but the
+ * spot lights (themselves within 2^29) whose
  * cone the whole ball lies outside of (beyond the cutoff or behind the
  * light) by a margin, which fx_shade_point would find contributing exactly
  * nothing anywhere in it. Spot lights whose attenuation can exceed 1

@@ -187,7 +187,7 @@ int main(void)
     if (need == 0)
         return fail("invalid scene", 0);
     if (need > sizeof fw_work) {
-        text_str(&t, "fixel: workspace too small: fx_render_work_size is ");
+        text_str(&t, "fixel: workspace too small: fx_render_work_size_opts is ");
         text_u64(&t, need);
         text_str(&t, ", reserved ");
         text_u64(&t, sizeof fw_work);
