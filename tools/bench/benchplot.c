@@ -1131,7 +1131,7 @@ static int write_report(const table_t *t, const scene_set_t *sc, int nsc, const 
                "mps2-an385 with `-icount shift=0`, SysTick around `fx_render`, flush "
                "excluded; exact to 40 instructions.\n"
                "- **RAM B** (`ram_bytes`): line buffer + depth band + workspace "
-               "(`fx_render_work_size`) for the row's band height, RGB888, as "
+               "(`fx_render_work_size_opts`) for the row's band height and shading, RGB888, as "
                "`fixel-sim --stats` allocates them on the host (64-bit pointers); "
                "**M0 RAM B** (`m0_ram_bytes`): the same buffers with the workspace the "
                "Cortex-M0 firmware reports it needs.\n"

@@ -13,7 +13,7 @@
 #   m0_insn, m3_insn   the port/cortex-m firmware (-O2) on QEMU mps2-an385
 #                with -icount shift=0: "fixel: frame instructions N";
 #   ram_bytes    fixel-sim --stats: line buffer + depth band + workspace, for
-#                the row's band height; m0_ram_bytes the same with the
+#                the row's band height and shading mode; m0_ram_bytes the same with the
 #                workspace the M0 firmware reports it needs;
 #   code_bytes   text + data of the Cortex-M0 -Os firmware minus the scene's
 #                data; fixel_code_bytes only the sections from libfixel.a in
@@ -497,7 +497,7 @@ measure_row() {
 
     if [ -f "$ST/host-$h.ok" ]; then
         # shellcheck disable=SC2086
-        ram=$("$sim" "$scene" --stats --band "$band" $simargs 2>"$R/stats.err" |
+        ram=$("$sim" "$scene" --stats --band "$band" --shading "$sh" $simargs 2>"$R/stats.err" |
             sed -n 's/^fixel-sim: ram .* total=\([0-9][0-9]*\).*$/\1/p')
         [ -n "$ram" ] || rnote "fixel-sim --stats failed: $(head -n 1 "$R/stats.err")"
         rm -f "$R/test.ppm"
