@@ -2016,7 +2016,7 @@ static void tri_band(setup_t *st, const fx_vert_t *const v[3], const fx_band_t *
 /* A slot holds as much of a setup_t as the frame's shading modes write:
  * the quadratics (qf, lc, lq: the struct's last members) only with Phong
  * or FX_GOURAUD_QUAD, so a Gouraud or flat frame's slots end before them
- * (Cortex-M0: 720 bytes instead of 1,528). Set-ups are written and read
+ * (Cortex-M0: 656 bytes instead of 1,528). Set-ups are written and read
  * member by member, never copied whole. */
 typedef struct cache_slot {
     uint32_t tag;

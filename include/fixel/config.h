@@ -111,26 +111,29 @@
 /* Triangle set-ups kept from band to band: a triangle that spans several
  * bands is set up (its planes, and for Phong the span evaluator's samples
  * and quadratics) once instead of once per band. Slots of one set-up each
- * (1,520 bytes on Cortex-M0, 1,544 on a 64-bit host): the render workspace
- * (fx_render_work_size) grows by FX_SETUP_CACHE times that; a triangle that
- * finds every slot taken is set up again in its next band. 0 = no cache.
- * On the peer sphere (16-line bands; make bench, configurations default,
- * cache8, cache0 at 177856a; host / Cortex-M0 instructions per frame):
- * Phong 13.67 M / 33.6 M with 16 slots, 16.12 M / 40.3 M with 8, 19.35 M /
- * 49.7 M with none; Gouraud 3.45 M / 9.13 M against 3.58 M / 10.06 M
- * without; flat 1.45 M / 3.83 M against 1.46 M / 4.00 M. Images are the
- * same. */
+ * (in a frame with Phong 1,528 bytes on Cortex-M0, 1,552 on a 64-bit host;
+ * without, 656 / 680): the render workspace grows by FX_SETUP_CACHE times
+ * that; a triangle that finds every slot taken is set up again in its next
+ * band. 0 = no cache. On the peer sphere (16-line bands; make bench,
+ * configurations default, cache8, cache0 at ec73570; host / Cortex-M0
+ * instructions per frame): Phong 13.43 M / 30.1 M with 16 slots, 15.89 M /
+ * 36.1 M with 8, 19.14 M / 44.5 M with none; Gouraud 3.28 M / 6.98 M
+ * against 3.45 M / 7.73 M without; flat 1.42 M / 3.24 M against 1.44 M /
+ * 3.33 M. Images are the same. */
 #ifndef FX_SETUP_CACHE
 #define FX_SETUP_CACHE 16
 #endif
 
-/* Quadratics (the span evaluator's samples, colours) at each span's first
- * pixel stepped from the row above by forward differences instead of
- * evaluated with six 64-bit products: 1 pays where those products are
- * library calls (Cortex-M0: ~50 instructions each), 0 where they are one
- * instruction. Same bits either way. Default: 1 where pointers are 32 bits.
- * Phong on the peer sphere, Cortex-M0: 33.6 M instructions against 36.7 M
- * (make bench, configuration rowstep0, at 177856a). */
+/* The arithmetic for targets whose 64-bit products are library calls
+ * (Cortex-M0: ~50 instructions each): the quadratics (the span evaluator's
+ * samples, colours) and the planes (Z, 1/w and the attributes of Gouraud
+ * and of the Phong triangle path) at each span's first pixel stepped from
+ * the row above by additions instead of evaluated with 64-bit products, and
+ * a span's length times a step from 32-bit halves; 0 where the products
+ * are one instruction. Same bits either way. Default: 1 where pointers are
+ * 32 bits. On the peer sphere, Cortex-M0: Phong 30.1 M instructions against
+ * 33.1 M, Gouraud 6.98 M against 7.53 M (make bench, configuration
+ * rowstep0, at ec73570). */
 #ifndef FX_ROW_STEP
 #if defined(__SIZEOF_POINTER__) && __SIZEOF_POINTER__ <= 4
 #define FX_ROW_STEP 1
