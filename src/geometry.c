@@ -181,7 +181,7 @@ static void transform_object(fx_frame_t *f, const fx_object_t *obj, const fx_mat
         fx_vert_t *v = &out[i];
         fx_vec4_t w4 = fx_mat4_apply(model, mesh->pos[i]);
         fx_vec3_t p = fx_vec3(w4.x, w4.y, w4.z);
-        fx_vec4_t c = fx_mat4_apply(&f->plan->viewproj, p);
+        fx_vec4_t c = fx_mat4_apply_world(&f->plan->viewproj, p); /* p is in the world */
 
         v->cx = c.x;
         v->cy = c.y;

@@ -124,7 +124,7 @@ static fx_vec3_t project(const fx_pshadow_t *ps, fx_vec3_t x, q16_16_t s)
 /* Clip space, outcode and (in front) screen position of a projected point. */
 static void to_screen(const fx_plan_t *plan, fx_vec3_t p, fx_vert_t *v)
 {
-    fx_vec4_t c = fx_mat4_apply(&plan->viewproj, p);
+    fx_vec4_t c = fx_mat4_apply_world(&plan->viewproj, p); /* fx_mat4_apply beyond the world */
     v->cx = c.x;
     v->cy = c.y;
     v->cw = c.w;

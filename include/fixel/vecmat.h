@@ -82,6 +82,10 @@ int fx_mat4_perspective(fx_mat4_t *out, q16_16_t fovy_deg, int width, int height
 
 /* M p with p = (x, y, z, 1); exact sums, one rounding, saturated. */
 fx_vec4_t fx_mat4_apply(const fx_mat4_t *m, fx_vec3_t p);
+/* The same bits, faster for a point within the world (|x|, |y|, |z| <=
+ * 2^29 raw: one int64 sum instead of fx_mat4_apply's exact accumulation;
+ * other points take fx_mat4_apply). */
+fx_vec4_t fx_mat4_apply_world(const fx_mat4_t *m, fx_vec3_t p);
 /* Upper 3x3 times v (directions, normals); same rounding. */
 fx_vec3_t fx_mat4_apply_dir(const fx_mat4_t *m, fx_vec3_t v);
 
