@@ -109,71 +109,45 @@ static FX_INLINE int clz32(uint32_t x)
 }
 
 #if defined(__ARM_ARCH_6M__)
-/* fx_smul64 in Thumb-1 (fixel/fixed.h). With a = ah 2^16 + al and
- * b = bh 2^16 + bl (al, bl the unsigned low halves, ah, bh the signed high
- * ones): a b = ah bh 2^32 + (ah bl + al bh) 2^16 + al bl, where al bl is
- * below 2^32 and each cross product fits int32 (|ah| <= 2^15, bl < 2^16);
- * each cross product c is added as (c mod 2^16) 2^16 to the low word and
- * floor(c / 2^16) plus the carry to the high word. AAPCS: a in r0, b in
- * r1, the result in r0 (low) and r1 (high); r4 saved. */
+/* fx_smul64 and fx_umul64 in Thumb-1 (fixel/fixed.h). With a = ah 2^16 +
+ * al and b = bh 2^16 + bl (al, bl the unsigned low halves; ah, bh the high
+ * ones, signed for fx_smul64): a b = ah bh 2^32 + (ah bl + al bh) 2^16 +
+ * al bl, where al bl is below 2^32 and each cross product c fits 32 bits
+ * (signed: |ah| <= 2^15, bl < 2^16; unsigned: below 2^32); c is added as
+ * (c mod 2^16) 2^16 to the low word and c / 2^16 (rounded down) plus the
+ * carry to the high word. FX_MUL64_ASM(NAME, SH): SH the shift that takes
+ * a high half, asrs or lsrs. AAPCS: a in r0, b in r1, the result in r0
+ * (low) and r1 (high); r4 saved. */
+#define FX_MUL64_ASM(name, sh)                                                  \
+    ".balign 2\n"                                                               \
+    ".global " name "\n"                                                        \
+    ".type " name ", %function\n"                                               \
+    ".thumb_func\n" name ":\n"                                                  \
+    "    push {r4}\n"                                                           \
+    "    uxth r2, r0\n"                  /* al */                               \
+    "    " sh " r0, r0, #16\n"           /* ah */                               \
+    "    uxth r3, r1\n"                  /* bl */                               \
+    "    " sh " r1, r1, #16\n"           /* bh */                               \
+    "    movs r4, r2\n"                                                         \
+    "    muls r4, r3, r4\n"              /* al bl: the low word */              \
+    "    muls r2, r1, r2\n"              /* al bh */                            \
+    "    muls r3, r0, r3\n"              /* ah bl */                            \
+    "    muls r1, r0, r1\n"              /* ah bh: the high word; r0 free */    \
+    "    lsls r0, r3, #16\n"                                                    \
+    "    " sh " r3, r3, #16\n"                                                  \
+    "    adds r4, r4, r0\n"                                                     \
+    "    adcs r1, r1, r3\n"                                                     \
+    "    lsls r0, r2, #16\n"                                                    \
+    "    " sh " r2, r2, #16\n"                                                  \
+    "    adds r0, r4, r0\n"                                                     \
+    "    adcs r1, r1, r2\n"                                                     \
+    "    pop {r4}\n"                                                            \
+    "    bx lr\n"                                                               \
+    ".size " name ", . - " name "\n"
+
 __asm__(".pushsection .text\n"
         ".syntax unified\n"
-        ".code 16\n"
-        ".balign 2\n"
-        ".global fx_smul64\n"
-        ".type fx_smul64, %function\n"
-        ".thumb_func\n"
-        "fx_smul64:\n"
-        "    push {r4}\n"
-        "    uxth r2, r0\n"          /* al */
-        "    asrs r0, r0, #16\n"     /* ah */
-        "    uxth r3, r1\n"          /* bl */
-        "    asrs r1, r1, #16\n"     /* bh */
-        "    movs r4, r2\n"
-        "    muls r4, r3, r4\n"      /* al bl: the low word */
-        "    muls r2, r1, r2\n"      /* al bh */
-        "    muls r3, r0, r3\n"      /* ah bl */
-        "    muls r1, r0, r1\n"      /* ah bh: the high word; r0 free */
-        "    lsls r0, r3, #16\n"
-        "    asrs r3, r3, #16\n"
-        "    adds r4, r4, r0\n"
-        "    adcs r1, r1, r3\n"
-        "    lsls r0, r2, #16\n"
-        "    asrs r2, r2, #16\n"
-        "    adds r0, r4, r0\n"
-        "    adcs r1, r1, r2\n"
-        "    pop {r4}\n"
-        "    bx lr\n"
-        ".size fx_smul64, . - fx_smul64\n"
-        /* fx_umul64: the same with unsigned halves (the cross products
-         * below 2^32 each, added as (c mod 2^16) 2^16 and c / 2^16) */
-        ".balign 2\n"
-        ".global fx_umul64\n"
-        ".type fx_umul64, %function\n"
-        ".thumb_func\n"
-        "fx_umul64:\n"
-        "    push {r4}\n"
-        "    uxth r2, r0\n"          /* al */
-        "    lsrs r0, r0, #16\n"     /* ah */
-        "    uxth r3, r1\n"          /* bl */
-        "    lsrs r1, r1, #16\n"     /* bh */
-        "    movs r4, r2\n"
-        "    muls r4, r3, r4\n"      /* al bl: the low word */
-        "    muls r2, r1, r2\n"      /* al bh */
-        "    muls r3, r0, r3\n"      /* ah bl */
-        "    muls r1, r0, r1\n"      /* ah bh: the high word; r0 free */
-        "    lsls r0, r3, #16\n"
-        "    lsrs r3, r3, #16\n"
-        "    adds r4, r4, r0\n"
-        "    adcs r1, r1, r3\n"
-        "    lsls r0, r2, #16\n"
-        "    lsrs r2, r2, #16\n"
-        "    adds r0, r4, r0\n"
-        "    adcs r1, r1, r2\n"
-        "    pop {r4}\n"
-        "    bx lr\n"
-        ".size fx_umul64, . - fx_umul64\n"
-        ".popsection\n");
+        ".code 16\n" FX_MUL64_ASM("fx_smul64", "asrs") FX_MUL64_ASM("fx_umul64", "lsrs") ".popsection\n");
 #endif
 
 int fx_clz32(uint32_t x)

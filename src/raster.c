@@ -290,8 +290,24 @@ static inline int64_t plane_at(const plane_t *pl, int64_t dx, int64_t dy)
  * the row loop's frame, one per triangle and band. pv[0] is Z, pv[1] P,
  * pv[2 + i] attribute j0 + i.
  */
+/* x m (mod 2^64) for m < 16 from shifts and additions (a loop of m
+ * additions would become a library product). */
+static inline uint64_t mul_small(uint64_t x, unsigned m)
+{
+    uint64_t r = 0;
+    if (m & 1u)
+        r = x;
+    if (m & 2u)
+        r += x << 1;
+    if (m & 4u)
+        r += x << 2;
+    if (m & 8u)
+        r += x << 3;
+    return r;
+}
+
 #define PLANE_ROWS_N (Q_A + 3)
-#define PLANE_STEP_MAX 7 /* |k| in three bits (plane_rows) */
+#define PLANE_STEP_MAX 7 /* |k| below 16 (mul_small) */
 #define PLANE_ROW(j, j0) ((j) < Q_A ? (j) : (j) + (j0)) /* plane of pv[j] */
 
 typedef struct plane_rows {
@@ -315,16 +331,7 @@ static FX_NOINLINE const uint64_t *plane_rows(plane_rows_t *pr, const plane_t *p
         } else {
             const unsigned ak = (unsigned)(k < 0 ? -k : k);
             for (int j = 0; j < PLANE_ROWS_N; j++) {
-                /* |k| sx from shifts and additions (a loop of additions
-                 * would become the library product again) */
-                const uint64_t sx = pr->sx[j];
-                uint64_t m = 0;
-                if (ak & 1u)
-                    m = sx;
-                if (ak & 2u)
-                    m += sx << 1;
-                if (ak & 4u)
-                    m += sx << 2;
+                const uint64_t m = mul_small(pr->sx[j], ak);
                 pr->v[j] += pr->sy[j] + (k < 0 ? 0u - m : m);
             }
         }
@@ -766,21 +773,6 @@ typedef struct row_state {
 } row_state_t;
 
 #if FX_ROW_STEP
-/* x m (mod 2^64) for m < 16 from shifts and additions. */
-static inline uint64_t mul_small(uint64_t x, unsigned m)
-{
-    uint64_t r = 0;
-    if (m & 1u)
-        r = x;
-    if (m & 2u)
-        r += x << 1;
-    if (m & 4u)
-        r += x << 2;
-    if (m & 8u)
-        r += x << 3;
-    return r;
-}
-
 /* The quadratics one row down and k pixels to the side (|k| <= ROW_STEP_MAX:
  * the triangular numbers below stay below 16). */
 _Static_assert(ROW_STEP_MAX * (ROW_STEP_MAX + 1) / 2 < 16, "mul_small takes factors below 16");

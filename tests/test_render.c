@@ -723,9 +723,9 @@ FX_TEST(render_compiled_out_features_refused)
 
 /* fx_render_work_size_opts: the workspace for the given options. A frame
  * drawn without Phong keeps smaller set-ups in its cache, so it needs less
- * than fx_render_work_size (which holds for any options); it renders with
- * exactly that much, the same image as with the larger workspace, and
- * fails with -ENOMEM with 8 bytes less. */
+ * than fx_render_work_size (which holds for any options); it renders in
+ * exactly that much (its own allocation) the same image as in the larger
+ * workspace, and fails with -ENOMEM in 8 bytes less. */
 FX_TEST(render_work_size_per_options)
 {
     fx_scene_t s;
@@ -733,9 +733,7 @@ FX_TEST(render_work_size_per_options)
     fx_material_t m;
     fx_object_t o[4];
     fx_render_opts_t opts;
-    static uint8_t line[61 * 47 * 3], a[61 * 47 * 3], b[61 * 47 * 3];
-    static fx_depth_t z[61 * 47];
-    static uint64_t work[8192];
+    static uint8_t a[61 * 47 * 3], b[61 * 47 * 3];
     busy_scene(&s, &q, &m, o);
     const size_t any = fx_render_work_size_band(&s, 4);
     fx_render_opts_default(&opts);
@@ -745,13 +743,12 @@ FX_TEST(render_work_size_per_options)
     opts.shading_override = 7;
     CHECK_EQ(fx_render_work_size_opts(&s, &opts, 4), 0);
     for (int mode = FX_SHADE_FLAT; mode <= FX_SHADE_PHONG; mode++) {
-        fx_target_t t;
         if (!tu_mode_enabled(mode))
             continue;
         fx_render_opts_default(&opts);
         opts.shading_override = mode;
         size_t need = fx_render_work_size_opts(&s, &opts, 4);
-        CHECK(need > 0 && need <= any && any <= sizeof work);
+        CHECK(need > 0 && need <= any);
         /* smaller for a frame without the quadratics where the build has
          * them (Phong; Gouraud with FX_GOURAUD_QUAD), else the same */
         const int quads = mode == FX_SHADE_PHONG || (FX_GOURAUD_QUAD && mode == FX_SHADE_GOURAUD);
@@ -759,20 +756,10 @@ FX_TEST(render_work_size_per_options)
             CHECK_MSG(need < any, "mode %d: %zu bytes, no less than any options' %zu", mode, need, any);
         else
             CHECK_EQ(need, any);
-        memset(&t, 0, sizeof t);
-        t.line_buf = line;
-        t.depth_buf = z;
-        t.format = FX_ENABLE_RGB888 ? FX_FORMAT_RGB888 : FX_FORMAT_RGB565;
-        t.band_lines = 4;
-        t.flush = flush_nothing;
-#if FX_TRACK_IDS
-        static uint32_t idb[61 * 47];
-        t.id_buf = idb;
-#endif
-        CHECK_EQ(fx_render(&s, &opts, work, need - 8, &t), -ENOMEM);
-        CHECK_EQ(fx_render(&s, &opts, work, need, &t), 0);
-        CHECK_EQ(tu_render_opts_ws(&s, &opts, 4, t.format, a, NULL, fx_render_work_size(&s)), 0);
-        CHECK_EQ(tu_render_opts_ws(&s, &opts, 4, t.format, b, NULL, need), 0);
+        const fx_format_t fmt = FX_ENABLE_RGB888 ? FX_FORMAT_RGB888 : FX_FORMAT_RGB565;
+        CHECK_EQ(tu_render_opts_ws(&s, &opts, 4, fmt, b, NULL, need - 8), -ENOMEM);
+        CHECK_EQ(tu_render_opts_ws(&s, &opts, 4, fmt, a, NULL, fx_render_work_size(&s)), 0);
+        CHECK_EQ(tu_render_opts_ws(&s, &opts, 4, fmt, b, NULL, need), 0);
         CHECK_MSG(memcmp(a, b, sizeof a) == 0, "mode %d: the image differs in the smaller workspace", mode);
     }
 }
