@@ -23,7 +23,8 @@
  * --header OUT.h writes `extern const fx_scene_t IDENT;` and the scene's
  * compile-time facts, for sizing static buffers (IDENT upper-cased):
  *   IDENT_WIDTH, IDENT_HEIGHT, IDENT_NLIGHTS, IDENT_VERTS, IDENT_TRIS,
- *   IDENT_WORK_BYTES (fx_render_work_size on this host, see below).
+ *   IDENT_WORK_BYTES (fx_render_work_size on this host, see below), and
+ *   IDENT_WORK_BYTES_FOR(S) for a shading override S (-1: the objects' own). 
  * --depfile OUT.d writes a make rule: OUT.c [OUT.h]: SCENE MESH.obj ...
  *
  * Every output is written to PATH.tmp and renamed into place once all of
@@ -474,7 +475,25 @@ static void emit_header(out_t *o, const fx_scene_t *s, const char *ident, const 
             " * heads; only the plan contains a pointer, so a 32-bit target needs the\n"
             " * same or a little less. Check fx_render_work_size() at run time. */\n",
          (unsigned)(sizeof(void *) * 8));
-    emit(o, "#define %s_WORK_BYTES %lluu\n\n", up, (unsigned long long)work);
+    emit(o, "#define %s_WORK_BYTES %lluu\n", up, (unsigned long long)work);
+    /* per shading override (-1: each object's own): fx_render_work_size_opts,
+     * the same or less (no Phong: smaller set-up cache slots) */
+    size_t per[4];
+    for (int sh = -1; sh <= FX_SHADE_PHONG; sh++) {
+        fx_render_opts_t opts;
+        fx_render_opts_default(&opts);
+        opts.shading_override = sh;
+        per[sh + 1] = fx_render_work_size_opts(s, &opts, s->height);
+        if (per[sh + 1] == 0) /* a mode compiled out: the any-options size */
+            per[sh + 1] = work;
+    }
+    emit(o, "/* The same for one shading override S (-1: each object's own; an\n"
+            " * fx_shading_t), from fx_render_work_size_opts: less when no object is\n"
+            " * drawn Phong. */\n");
+    emit(o, "#define %s_WORK_BYTES_FOR(S) ((S) == FX_SHADE_FLAT ? %lluu : (S) == FX_SHADE_GOURAUD ? %lluu : \\\n"
+            "    (S) == FX_SHADE_PHONG ? %lluu : %lluu)\n\n",
+         up, (unsigned long long)per[1], (unsigned long long)per[2], (unsigned long long)per[3],
+         (unsigned long long)per[0]);
     emit(o, "#endif\n");
 }
 

@@ -88,7 +88,7 @@
  * printed) at run time. */
 #ifndef FX_FW_WORK_BYTES
 #define FX_FW_WORK_BYTES                                                                  \
-    (FIXEL_SCENE_WORK_BYTES +                                                             \
+    (FIXEL_SCENE_WORK_BYTES_FOR(FX_FW_SHADING) +                                          \
      (size_t)FX_MAX_SHADOW_LIGHTS * 2u * (size_t)FX_FW_SHADOW_SIZE * (size_t)FX_FW_SHADOW_SIZE)
 #endif
 

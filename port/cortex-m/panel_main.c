@@ -42,7 +42,7 @@
 #define FX_FW_DMA 1
 #endif
 #ifndef FX_FW_WORK_BYTES
-#define FX_FW_WORK_BYTES FIXEL_SCENE_WORK_BYTES
+#define FX_FW_WORK_BYTES FIXEL_SCENE_WORK_BYTES_FOR(-1) /* each object's own shading */
 #endif
 #if FX_FW_ROTATION < 0 || FX_FW_ROTATION > 3
 #error "FX_FW_ROTATION must be 0..3"
@@ -82,7 +82,8 @@ int main(void)
     fw_text_t t = {.n = 0};
     int rc;
 
-    if (fx_render_work_size(scene) > sizeof fw_work)
+    fx_render_opts_default(&opts);
+    if (fx_render_work_size_opts(scene, &opts, FW_BAND) > sizeof fw_work)
         return fail("workspace too small: build with a larger -DFX_FW_WORK_BYTES", 0);
     rc = fx_board_init();
     if (rc < 0)
@@ -96,7 +97,6 @@ int main(void)
     if (rc < 0)
         return fail("panel", rc);
 
-    fx_render_opts_default(&opts);
     fx_panel_target(&panel, &target, fw_line_buf[0], FX_FW_DMA ? fw_line_buf[FX_FW_DMA] : NULL,
                     fw_depth_buf, FW_BAND);
     fw_counter_start();
