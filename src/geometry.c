@@ -141,6 +141,12 @@ static q16_16_t centroid1(q16_16_t a, q16_16_t b, q16_16_t c)
     return (q16_16_t)(a + div_round(d, 3));
 }
 
+/* The lights that reach the object (fx_plan_object_lights, per frame). */
+static unsigned obj_lights(const fx_frame_t *f, const fx_object_t *obj)
+{
+    return f->lights[obj - f->scene->objects];
+}
+
 static fx_vec3_t centroid3(const fx_vec3_t w[3])
 {
     return fx_vec3(centroid1(w[0].x, w[1].x, w[2].x), centroid1(w[0].y, w[1].y, w[2].y),
@@ -152,7 +158,7 @@ void fx_geometry_flat_parts(const fx_frame_t *f, const fx_object_t *obj, const f
 {
     fx_shade_point_parts_in(&f->plan->shade, &f->mats[obj->material], centroid3(w),
                             fx_geometry_face_normal(w[0], w[1], w[2]), f->plan->shadow_split,
-                            f->lights[obj - f->scene->objects], rest, parts);
+                            obj_lights(f, obj), rest, parts);
 }
 
 static void flat_colour(const fx_frame_t *f, const fx_object_t *obj, const fx_vec3_t w[3],
@@ -164,7 +170,7 @@ static void flat_colour(const fx_frame_t *f, const fx_object_t *obj, const fx_ve
     centroid = centroid3(w);
     n = fx_geometry_face_normal(w[0], w[1], w[2]);
     c = fx_shade_point_in(&f->plan->shade, &f->mats[obj->material], centroid, n, NULL,
-                          f->lights[obj - f->scene->objects]);
+                          obj_lights(f, obj));
     rgb[0] = fx_channel8(c.r);
     rgb[1] = fx_channel8(c.g);
     rgb[2] = fx_channel8(c.b);
@@ -224,7 +230,7 @@ static void light_vertex(fx_frame_t *f, const fx_object_t *obj, const fx_mat4_t 
     if (f->plan->nshadow) {
         uint32_t rest[3], parts[FX_MAX_SHADOW_LIGHTS][3];
         fx_shade_point_parts_in(&f->plan->shade, &f->mats[obj->material], p, n, f->plan->shadow_split,
-                                f->lights[obj - f->scene->objects], rest, parts);
+                                obj_lights(f, obj), rest, parts);
         v->attr[3] = p.x;
         v->attr[4] = p.y;
         v->attr[5] = p.z;
@@ -237,7 +243,7 @@ static void light_vertex(fx_frame_t *f, const fx_object_t *obj, const fx_mat4_t 
     }
 #endif
     col = fx_shade_point_in(&f->plan->shade, &f->mats[obj->material], p, n, NULL,
-                            f->lights[obj - f->scene->objects]);
+                            obj_lights(f, obj));
     v->attr[0] = col.r;
     v->attr[1] = col.g;
     v->attr[2] = col.b;

@@ -11,24 +11,17 @@ unsigned fx_plan_object_lights(const fx_plan_t *plan, const fx_scene_t *scene, i
 {
     const fx_object_t *o = &scene->objects[i];
     const int64_t origin[3] = { o->translate.x, o->translate.y, o->translate.z };
-    int64_t r;
 
     if (!plan->light_skip)
         return FX_SHADE_ALL_LIGHTS;
     /* the ball about the object's origin that holds its mesh (one pass
-     * over the vertices; meshes are modelled about their origin).
-     * fx_shade_lights_reaching wants the centre within 2^29 and the radius
-     * below 2^30 (the translation is not range-checked on its own: only
-     * the object's box is) */
-    for (int k = 0; k < 3; k++)
-        if (origin[k] > ((int64_t)1 << 29) || origin[k] < -((int64_t)1 << 29))
-            return FX_SHADE_ALL_LIGHTS;
+     * over the vertices; meshes are modelled about their origin), taken
+     * only when some cone misses the origin itself; an origin beyond the
+     * world or a radius of -1 or 2^30 and more keeps every light
+     * (fx_shade_lights_reaching) */
     if (fx_shade_lights_reaching(&plan->shade, origin, 0) == FX_SHADE_ALL_LIGHTS)
-        return FX_SHADE_ALL_LIGHTS; /* every cone holds the origin: no need for the radius */
-    r = fx_scene_object_radius(scene, i);
-    if (r < 0 || r >= ((int64_t)1 << 30))
         return FX_SHADE_ALL_LIGHTS;
-    return fx_shade_lights_reaching(&plan->shade, origin, r);
+    return fx_shade_lights_reaching(&plan->shade, origin, fx_scene_object_radius(scene, i));
 }
 
 int fx_plan_init(fx_plan_t *plan, const fx_scene_t *scene, const fx_render_opts_t *opts)

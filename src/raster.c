@@ -43,22 +43,10 @@
 #define FX_NOINLINE
 #endif
 
-/* floor(n / d), d > 0. A 64-bit division is a long library loop on
- * Cortex-M0 (and M3), so operands that fit in 32 bits take the 32-bit one. */
-static int64_t floor_div(int64_t n, int64_t d)
-{
-    if (n >= INT32_MIN && n <= INT32_MAX && d <= INT32_MAX) {
-        int32_t n32 = (int32_t)n, d32 = (int32_t)d, q32 = n32 / d32;
-        return q32 - (n32 % d32 != 0 && n32 < 0);
-    }
-    int64_t q = n / d;
-    if (n % d != 0 && n < 0)
-        q--;
-    return q;
-}
-
 /* floor(n / d) for d > 0, and the remainder n - q d in [0, d) (without
- * the product: a library call on Cortex-M0). */
+ * the product: a library call on Cortex-M0). A 64-bit division is a long
+ * library loop on Cortex-M0 (and M3), so operands that fit in 32 bits take
+ * the 32-bit one. */
 static int64_t floor_divmod(int64_t n, int64_t d, int64_t *rem)
 {
     if (n >= INT32_MIN && n <= INT32_MAX && d <= INT32_MAX) {
@@ -77,6 +65,13 @@ static int64_t floor_divmod(int64_t n, int64_t d, int64_t *rem)
     }
     *rem = r;
     return q;
+}
+
+/* floor(n / d), d > 0. */
+static int64_t floor_div(int64_t n, int64_t d)
+{
+    int64_t r;
+    return floor_divmod(n, d, &r);
 }
 
 /* Exact walk of one edge's span bound from row to row:
@@ -278,18 +273,6 @@ static inline int64_t plane_at(const plane_t *pl, int64_t dx, int64_t dy)
 }
 
 #if FX_ROW_STEP
-/*
- * The planes a span starts from (Z, P and three attributes from j0: the
- * Gouraud colours, or the Phong normals of the span evaluator's triangle
- * path) at its first pixel,
- * stepped from the previous span's first pixel when that is the row above
- * and at most ROW_STEP_MAX pixels to the side (a pixel is 2^S sub-pixel
- * units: the value moves by g 2^S, a 64-bit addition) instead of two
- * 64-bit products per plane (library calls on Cortex-M0). The arithmetic
- * wraps like plane_at's, so both give the same bits. The state lives in
- * the row loop's frame, one per triangle and band. pv[0] is Z, pv[1] P,
- * pv[2 + i] attribute j0 + i.
- */
 /* x m (mod 2^64) for m < 16 from shifts and additions (a loop of m
  * additions would become a library product). */
 static inline uint64_t mul_small(uint64_t x, unsigned m)
@@ -306,6 +289,18 @@ static inline uint64_t mul_small(uint64_t x, unsigned m)
     return r;
 }
 
+/*
+ * The planes a span starts from (Z, P and three attributes from j0: the
+ * Gouraud colours, or the Phong normals of the span evaluator's triangle
+ * path) at its first pixel,
+ * stepped from the previous span's first pixel when that is the row above
+ * and at most ROW_STEP_MAX pixels to the side (a pixel is 2^S sub-pixel
+ * units: the value moves by g 2^S, a 64-bit addition) instead of two
+ * 64-bit products per plane (library calls on Cortex-M0). The arithmetic
+ * wraps like plane_at's, so both give the same bits. The state lives in
+ * the row loop's frame, one per triangle and band. pv[0] is Z, pv[1] P,
+ * pv[2 + i] attribute j0 + i.
+ */
 #define PLANE_ROWS_N (Q_A + 3)
 #define PLANE_STEP_MAX 7 /* |k| below 16 (mul_small) */
 #define PLANE_ROW(j, j0) ((j) < Q_A ? (j) : (j) + (j0)) /* plane of pv[j] */
@@ -378,19 +373,13 @@ static inline fx_depth_t depth_of(uint32_t z)
 static inline uint8_t channel_r(int32_t v)
 {
     int32_t c = fx_asr32(v, 16);
-    if ((uint32_t)c > 255u)
-        c = c < 0 ? 0 : 255;
-    return (uint8_t)c;
-}
-
-static inline uint8_t channel(int32_t v16)
-{
-    /* v16: 255 c in Q16, off [0, 255 * 2^16] by rounding only */
-    int32_t c = fx_asr32(v16 + 32768, 16);
     if ((uint32_t)c > 255u) /* one test in the common case (Cortex-M0: ~4 instructions less) */
         c = c < 0 ? 0 : 255;
     return (uint8_t)c;
 }
+
+/* v16: 255 c in Q16, off [0, 255 * 2^16] by rounding only */
+static inline uint8_t channel(int32_t v16) { return channel_r(v16 + 32768); }
 
 /* One Newton step of r ~ 2^60 / p: r (2 - p r / 2^60). */
 static inline int64_t newton(int64_t r, int64_t p)
@@ -1781,8 +1770,6 @@ static void tri_setup(setup_t *st_, const fx_plan_t *plan, const fx_vert_t *cons
 #undef st
 }
 
-/* Draw the band's rows of a triangle set up by tri_setup (st: its
- * band-dependent fields are set here). */
 /* The triangle's three edges as walks from row r0 (their span bounds per
  * row); kind[k]: 1 lower bound, -1 upper bound, 0 horizontal. */
 static void edges_init(const fx_vert_t *const v[3], int64_t r0, edge_walk_t walk[3], int kind[3])
@@ -1828,8 +1815,9 @@ static void edges_init(const fx_vert_t *const v[3], int64_t r0, edge_walk_t walk
     }
 }
 
-/* One copy per shading mode (tri_band below): each mode's row loop gets
- * its own registers (Cortex-M0 has eight low ones; the flat loop's code
+/* Draw the band's rows of a triangle set up by tri_setup (st: its
+ * band-dependent fields are set here). One copy per shading mode (tri_band
+ * below): each mode's row loop gets its own registers (Cortex-M0 has eight low ones; the flat loop's code
  * reacted to the Gouraud loop's state when they shared a function). */
 static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const v[3], const fx_band_t *band,
                                            int64_t r0, int64_t r1, const fx_shading_t shading, uint32_t id,
@@ -1842,8 +1830,8 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
     int prow_j0 = -1; /* spans start from plane_rows's values, attributes from j0; -1: from plane_at */
     prow.have = 0;
     prow.x = prow.y = 0; /* read before `have` is (plane_rows) */
-    if (shading == FX_SHADE_GOURAUD)
-        prow_j0 = 0;
+    if (shading == FX_SHADE_GOURAUD && !st.tri_col)
+        prow_j0 = 0; /* the perspective-correct span's planes (the colour quadratic takes none) */
 #if FX_ENABLE_PHONG && FX_SHADE_SPAN
     if (shading == FX_SHADE_PHONG && !st.tri_col && st.fast && st.tri_lit)
         prow_j0 = 3; /* span_phong_tri: the normals */
@@ -1902,13 +1890,13 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
                 goto next_row;
             }
 #endif
-            /* One specialised span loop per shading mode and pixel format
-             * compiled in (FX_ENABLE_RGB888, FX_ENABLE_RGB565). */
             const uint64_t *pv = NULL;
 #if FX_ROW_STEP
             if (prow_j0 >= 0)
                 pv = plane_rows(&prow, st.pl, prow_j0, xl, py, dx, dy);
 #endif
+            /* One specialised span loop per shading mode (this copy's) and
+             * pixel format compiled in (FX_ENABLE_RGB888, FX_ENABLE_RGB565). */
 #if FX_ENABLE_RGB888 && FX_ENABLE_RGB565
 #define SPAN(mode)                                                                             \
     (band->format == FX_FORMAT_RGB565 ? span(&st, px, zb, n, FX_FORMAT_RGB565, dx, dy, mode, pv) \
@@ -1917,25 +1905,7 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
 #define SPAN(mode) \
     span(&st, px, zb, n, FX_ENABLE_RGB565 ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888, dx, dy, mode, pv)
 #endif
-            switch (shading) {
-#if FX_ENABLE_FLAT
-            case FX_SHADE_FLAT:
-                SPAN(FX_SHADE_FLAT);
-                break;
-#endif
-#if FX_ENABLE_GOURAUD
-            case FX_SHADE_GOURAUD:
-                SPAN(FX_SHADE_GOURAUD);
-                break;
-#endif
-#if FX_ENABLE_PHONG
-            case FX_SHADE_PHONG:
-                SPAN(FX_SHADE_PHONG);
-                break;
-#endif
-            default:
-                break;
-            }
+            SPAN(shading);
 #undef SPAN
         }
 #if FX_ENABLE_SHADOWS
@@ -2004,8 +1974,8 @@ static void tri_band(setup_t *st, const fx_vert_t *const v[3], const fx_band_t *
  * tag - 1 (0: empty). A triangle that continues below its band takes a slot
  * that is empty (emptied after its triangle's last band) or whose triangle
  * ended above this band (bands are drawn top to bottom: not needed again);
- * when every slot is in use it is set up again in the next band. */
-/* A slot holds as much of a setup_t as the frame's shading modes write:
+ * when every slot is in use it is set up again in the next band.
+ * A slot holds as much of a setup_t as the frame's shading modes write:
  * the quadratics (qf, lc, lq: the struct's last members) only with Phong
  * or FX_GOURAUD_QUAD, so a Gouraud or flat frame's slots end before them
  * (Cortex-M0: 656 bytes instead of 1,528). Set-ups are written and read

@@ -62,27 +62,27 @@ size_t fx_render_work_size(const fx_scene_t *scene)
     return scene ? fx_render_work_size_band(scene, scene->height) : 0;
 }
 
-size_t fx_render_work_size_band(const fx_scene_t *scene, int band_lines)
-{
-    fx_plan_t plan;
-    fx_render_opts_t opts;
-
-    if (!scene || band_lines < 1)
-        return 0;
-    fx_render_opts_default(&opts);
-    if (fx_plan_init(&plan, scene, &opts) < 0)
-        return 0;
-    /* the set-up cache for any shading override */
-    return work_size(scene, &plan, band_lines < scene->height ? band_lines : scene->height, NULL);
-}
-
-size_t fx_render_work_size_opts(const fx_scene_t *scene, const fx_render_opts_t *opts, int band_lines)
+/* The workspace for opts; any: its set-up cache for any shading override. */
+static size_t opts_work_size(const fx_scene_t *scene, const fx_render_opts_t *opts, int band_lines, int any)
 {
     fx_plan_t plan;
 
     if (!scene || !opts || band_lines < 1 || fx_plan_init(&plan, scene, opts) < 0)
         return 0;
-    return work_size(scene, &plan, band_lines < scene->height ? band_lines : scene->height, &plan);
+    return work_size(scene, &plan, band_lines < scene->height ? band_lines : scene->height, any ? NULL : &plan);
+}
+
+size_t fx_render_work_size_band(const fx_scene_t *scene, int band_lines)
+{
+    fx_render_opts_t opts;
+
+    fx_render_opts_default(&opts);
+    return opts_work_size(scene, &opts, band_lines, 1);
+}
+
+size_t fx_render_work_size_opts(const fx_scene_t *scene, const fx_render_opts_t *opts, int band_lines)
+{
+    return opts_work_size(scene, opts, band_lines, 0);
 }
 
 /* Mark the state unusable and pass on the error. */

@@ -1215,24 +1215,27 @@ void fx_shade_point_parts(const fx_shade_frame_t *frame, const fx_shade_mat_t *m
     shade_sum(frame, mat, p, n, NULL, split, FX_SHADE_ALL_LIGHTS, rest, parts);
 }
 
-/* Which lights can reach a box: see fixel/shade.h. All in Q16.16 raw
- * world units: |w| < 2^30 (both points within FX_WORLD_MAX = 2^13), so
- * the dot products of w with w and with a Q2.30 unit vector stay below
- * 2^62. t and the radial distance q are rounded toward the cone (q down,
- * t up), the box's radius up, sin(cutoff) up or down as the sign of t
- * needs, so the test errs only toward keeping the light. The centre and
- * the light within 2^29 in each coordinate (a light beyond is kept), the
- * radius below 2^30: the caller's. */
+/* Which lights can reach a ball: see fixel/shade.h. All in Q16.16 raw
+ * world units, the centre and each light tested within 2^29 (the world's
+ * FX_WORLD_MAX = 2^13) in each coordinate: |w| < 2^30, so the dot products
+ * of w with w and with a Q2.30 unit vector stay below 2^62. t and the
+ * radial distance q are rounded toward the cone (q down, t up),
+ * sin(cutoff) up or down as the sign of t needs, so the test errs only
+ * toward keeping the light. */
+#if FX_ENABLE_SPOT
+static int in_world(int64_t x, int64_t y, int64_t z)
+{
+    const int64_t lim = (int64_t)1 << 29;
+    return x <= lim && x >= -lim && y <= lim && y >= -lim && z <= lim && z >= -lim;
+}
+#endif
+
 unsigned fx_shade_lights_reaching(const fx_shade_frame_t *frame, const int64_t centre[3], int64_t radius)
 {
     unsigned out = FX_SHADE_ALL_LIGHTS;
 #if FX_ENABLE_SPOT
-    const int64_t lim = (int64_t)1 << 29;
-    if (radius < 0 || radius >= 2 * lim)
+    if (radius < 0 || radius >= ((int64_t)1 << 30) || !in_world(centre[0], centre[1], centre[2]))
         return out; /* outside the precondition: every light kept */
-    for (int k = 0; k < 3; k++)
-        if (centre[k] > lim || centre[k] < -lim)
-            return out;
     for (int li = 0; li < frame->nlights; li++) {
         const fx_shade_light_t *L = &frame->lights[li];
         const int64_t cos30 = L->cos_cutoff;
@@ -1243,10 +1246,8 @@ unsigned fx_shade_lights_reaching(const fx_shade_frame_t *frame, const int64_t c
          * skipping the light would change their bits) */
         if (L->type != FX_LIGHT_SPOT || !L->active || cos30 <= 0 || (L->attenuate && L->kc < Q16_ONE))
             continue;
-        /* the light within 2^29 too (|w| < 2^30), else kept */
-        if (L->pos.x > (1 << 29) || L->pos.x < -(1 << 29) || L->pos.y > (1 << 29) || L->pos.y < -(1 << 29) ||
-            L->pos.z > (1 << 29) || L->pos.z < -(1 << 29))
-            continue;
+        if (!in_world(L->pos.x, L->pos.y, L->pos.z))
+            continue; /* |w| could pass 2^30: kept */
         w[0] = centre[0] - L->pos.x;
         w[1] = centre[1] - L->pos.y;
         w[2] = centre[2] - L->pos.z;

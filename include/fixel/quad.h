@@ -49,20 +49,19 @@ int64_t fx_quad_at36(const int64_t f[FX_QUAD_FIT], int k);
 
 /* The same in 32-bit arithmetic for |f| < 2^24 (the result below 2^30):
  * no 64-bit product, which Cortex-M0 makes a library call. */
+int32_t fx_quad_at36_32(const int32_t f[FX_QUAD_FIT], int k);
+
 /* n / 36 as C divides (toward zero) for every int32 n, by the reciprocal
  * M = ceil(2^37 / 36) (36 M = 2^37 + 16: floor(|n| M / 2^37) =
  * floor(|n| / 36) while |n| 16 < 2^37 / 36 * 36, i.e. |n| < 2^33): one
- * 32 x 32 product, where
- * Cortex-M0 has no divide instruction nor the 64-bit product a compiler
- * turns a division by a constant into. */
+ * 32 x 32 product, where Cortex-M0 has no divide instruction nor the 64-bit
+ * product a compiler turns a division by a constant into. */
 static inline int32_t fx_quad_div36(int32_t n)
 {
     const uint32_t a = n < 0 ? 0u - (uint32_t)n : (uint32_t)n;
     const uint32_t q = (uint32_t)(fx_umul64(a, 3817748708u) >> 37);
     return n < 0 ? -(int32_t)q : (int32_t)q;
 }
-
-int32_t fx_quad_at36_32(const int32_t f[FX_QUAD_FIT], int k);
 
 /* c0..c5 of the quadratic through f, units value 2^-sc, for |f| < 2^24 and
  * |f| 2^sc < 2^56 (colours: 255 c in Q16 with sc = 24; samples: Q1.15 with
