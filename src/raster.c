@@ -347,6 +347,10 @@ static FX_NOINLINE const uint64_t *plane_rows(plane_rows_t *pr, const plane_t *p
     pr->y = y;
     return pr->v;
 }
+#else
+typedef struct plane_rows {
+    int have; /* unused: spans evaluate their planes (plane_at) */
+} plane_rows_t;
 #endif
 
 /* Depth band value of Z. Z >= 2^15 inside every triangle (vertex values
@@ -1772,46 +1776,108 @@ static void tri_setup(setup_t *st_, const fx_plan_t *plan, const fx_vert_t *cons
 
 /* The triangle's three edges as walks from row r0 (their span bounds per
  * row); kind[k]: 1 lower bound, -1 upper bound, 0 horizontal. */
-static void edges_init(const fx_vert_t *const v[3], int64_t r0, edge_walk_t walk[3], int kind[3])
+static void edge_init(const fx_vert_t *const v[3], int k, int64_t r0, edge_walk_t *walk, int *kind)
 {
-    int64_t A[3], B[3], C[3];
-
     /* Edge k is opposite vertex k, from v[k+1] to v[k+2]:
      * E(P) = A Px + B Py + C, positive inside, E(v[k]) = area2. */
+    const fx_vert_t *a = v[(k + 1) % 3], *b = v[(k + 2) % 3];
+    int64_t yc = r0 * SUB_ONE + SUB_HALF;
+    int64_t A, B, C, bias, K, xa, qx, rx;
+    /* |A|, |B| < 2^22 and the coordinates < 2^21 (guard band; rows
+     * and row centres alike): every product below is int32 x int32 */
+    A = (int64_t)a->sy - b->sy;
+    B = (int64_t)b->sx - a->sx;
+    C = -(fx_smul64((int32_t)A, a->sx) + fx_smul64((int32_t)B, a->sy));
+    /* Top-left rule: samples on a top or left edge are inside. */
+    bias = (A > 0 || (A == 0 && B > 0)) ? 0 : 1;
+    /* Inside when A Xc + K >= 0 with K = B yc + C - bias, i.e. with
+     * Xc = px 2^S + h and xa - h = qx 2^S + rx (0 <= rx < 2^S):
+     *   A 2^S (px - qx) >= A rx - B (yc - ya) + bias =: N,
+     * whose terms are bounded by the triangle's own extent. */
+    xa = (int64_t)a->sx - SUB_HALF;
+    qx = fx_asr64(xa, FX_SUBPIXEL_BITS);
+    rx = xa - qx * SUB_ONE;
+    K = fx_smul64((int32_t)A, (int32_t)rx) - fx_smul64((int32_t)B, (int32_t)(yc - a->sy)) + bias;
+    if (A > 0) {
+        /* px >= qx + ceil(N / (A 2^S)) */
+        int64_t d = A * SUB_ONE;
+        *kind = 1;
+        walk_init(walk, qx, K + d - 1, d, -B * SUB_ONE);
+    } else if (A < 0) {
+        /* px <= qx + floor(-N / (-A 2^S)) */
+        int64_t d = -A * SUB_ONE;
+        *kind = -1;
+        walk_init(walk, qx, -K, d, B * SUB_ONE);
+    } else {
+        *kind = 0;
+        walk->f = fx_smul64((int32_t)B, (int32_t)yc) + C - bias; /* horizontal: inside when >= 0 */
+        walk->dq = (int32_t)B * SUB_ONE32;
+    }
+}
+
+/* The three edges' walks at row r0 (rows on which all three bound the span). */
+static void edges_init(const fx_vert_t *const v[3], int64_t r0, edge_walk_t walk[3], int kind[3])
+{
+    for (int k = 0; k < 3; k++)
+        edge_init(v, k, r0, &walk[k], &kind[k]);
+}
+
+/* An edge's walk in 32 bits, for rows within its own vertical extent: there
+ * its bound lies between its end points (|x| < 2^13 pixels, guard band). */
+typedef struct walk32 {
+    int32_t f, r, d, dq, dr;
+} walk32_t;
+
+static FX_NOINLINE int walk32_init(const fx_vert_t *const v[3], int k, int64_t row, walk32_t *w)
+{
+    edge_walk_t e;
+    int kind;
+    edge_init(v, k, row, &e, &kind);
+    FX_ASSERT(kind != 0 && e.f > -((int64_t)1 << 30) && e.f < ((int64_t)1 << 30));
+    w->f = (int32_t)e.f;
+    w->r = e.r;
+    w->d = e.d;
+    w->dq = e.dq;
+    w->dr = e.dr;
+    return kind;
+}
+
+/* The span bounds of row r from all three edges (64-bit walks): the row
+ * through the middle vertex (a sample on it), and any row of a triangle
+ * whose edges the 32-bit walks do not cover. Returns 0 when the row is empty. */
+static FX_NOINLINE int row_bounds3(const fx_vert_t *const v[3], int64_t r, int32_t width, int32_t *xl_,
+                                   int32_t *xr_)
+{
+    edge_walk_t walk[3];
+    int kind[3];
+    int64_t xl = 0, xr = width - 1;
+
+    edges_init(v, r, walk, kind);
     for (int k = 0; k < 3; k++) {
-        const fx_vert_t *a = v[(k + 1) % 3], *b = v[(k + 2) % 3];
-        int64_t yc = r0 * SUB_ONE + SUB_HALF;
-        int64_t bias, K, xa, qx, rx;
-        /* |A|, |B| < 2^22 and the coordinates < 2^21 (guard band; rows
-         * and row centres alike): every product below is int32 x int32 */
-        A[k] = (int64_t)a->sy - b->sy;
-        B[k] = (int64_t)b->sx - a->sx;
-        C[k] = -(fx_smul64((int32_t)A[k], a->sx) + fx_smul64((int32_t)B[k], a->sy));
-        /* Top-left rule: samples on a top or left edge are inside. */
-        bias = (A[k] > 0 || (A[k] == 0 && B[k] > 0)) ? 0 : 1;
-        /* Inside when A Xc + K >= 0 with K = B yc + C - bias, i.e. with
-         * Xc = px 2^S + h and xa - h = qx 2^S + rx (0 <= rx < 2^S):
-         *   A 2^S (px - qx) >= A rx - B (yc - ya) + bias =: N,
-         * whose terms are bounded by the triangle's own extent. */
-        xa = (int64_t)a->sx - SUB_HALF;
-        qx = fx_asr64(xa, FX_SUBPIXEL_BITS);
-        rx = xa - qx * SUB_ONE;
-        K = fx_smul64((int32_t)A[k], (int32_t)rx) - fx_smul64((int32_t)B[k], (int32_t)(yc - a->sy)) + bias;
-        if (A[k] > 0) {
-            /* px >= qx + ceil(N / (A 2^S)) */
-            int64_t d = A[k] * SUB_ONE;
-            kind[k] = 1;
-            walk_init(&walk[k], qx, K + d - 1, d, -B[k] * SUB_ONE);
-        } else if (A[k] < 0) {
-            /* px <= qx + floor(-N / (-A 2^S)) */
-            int64_t d = -A[k] * SUB_ONE;
-            kind[k] = -1;
-            walk_init(&walk[k], qx, -K, d, B[k] * SUB_ONE);
-        } else {
-            kind[k] = 0;
-            walk[k].f = fx_smul64((int32_t)B[k], (int32_t)yc) + C[k] - bias; /* horizontal: inside when >= 0 */
-            walk[k].dq = (int32_t)B[k] * SUB_ONE32;
+        if (kind[k] > 0) {
+            if (walk[k].f > xl)
+                xl = walk[k].f;
+        } else if (kind[k] < 0) {
+            if (walk[k].f < xr)
+                xr = walk[k].f;
+        } else if (walk[k].f < 0) {
+            return 0;
         }
+    }
+    if (xl > xr)
+        return 0;
+    *xl_ = (int32_t)xl;
+    *xr_ = (int32_t)xr;
+    return 1;
+}
+
+static FX_ALWAYS_INLINE void walk32_step(walk32_t *w)
+{
+    w->f += w->dq;
+    w->r += w->dr;
+    if (w->r >= w->d) {
+        w->f++;
+        w->r -= w->d;
     }
 }
 
@@ -1819,15 +1885,60 @@ static void edges_init(const fx_vert_t *const v[3], int64_t r0, edge_walk_t walk
  * band-dependent fields are set here). One copy per shading mode (tri_band
  * below): each mode's row loop gets its own registers (Cortex-M0 has eight low ones; the flat loop's code
  * reacted to the Gouraud loop's state when they shared a function). */
+/* One row's span of a triangle, xl..xr inside the row. */
+static FX_ALWAYS_INLINE void band_row(setup_t *stp, const fx_band_t *band, const fx_shading_t shading,
+                                      int32_t py, int32_t xl, int32_t xr, const int bpp,
+                                      plane_rows_t *prow, const int prow_j0)
+{
+#define st (*stp)
+    const fx_plan_t *plan = stp->plan;
+    (void)plan;
+    (void)prow;
+    (void)prow_j0;
+    /* xl..xr inside the row: 32 bits */
+    int32_t dx = xl * SUB_ONE32 + SUB_HALF32 - st.x0, dy = py * SUB_ONE32 + SUB_HALF32 - st.y0;
+    size_t off = (size_t)(py - band->y0) * (size_t)band->width + (size_t)xl;
+    uint8_t *px = band->pixels + off * (size_t)bpp;
+    fx_depth_t *zb = band->depth + off;
+    int n = (int)(xr - xl + 1);
+
+#if FX_ENABLE_SHADOWS
+    if (SHADOWED(&st)) {
+        if (shading == FX_SHADE_FLAT && plan->shadow_plane)
+            span_plane_flat(&st, px, zb, n, band->format, dx, dy);
+        else
+            span_shadowed(&st, px, zb, n, band->format, dx, dy, shading);
+        return;
+    }
+#endif
+    const uint64_t *pv = NULL;
+#if FX_ROW_STEP
+    if (prow_j0 >= 0)
+        pv = plane_rows(prow, st.pl, prow_j0, xl, py, dx, dy);
+#endif
+    /* One specialised span loop per shading mode (this copy's) and
+     * pixel format compiled in (FX_ENABLE_RGB888, FX_ENABLE_RGB565). */
+#if FX_ENABLE_RGB888 && FX_ENABLE_RGB565
+#define SPAN(mode)                                                                             \
+    (band->format == FX_FORMAT_RGB565 ? span(&st, px, zb, n, FX_FORMAT_RGB565, dx, dy, mode, pv) \
+                                      : span(&st, px, zb, n, FX_FORMAT_RGB888, dx, dy, mode, pv))
+#else
+#define SPAN(mode) \
+    span(&st, px, zb, n, FX_ENABLE_RGB565 ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888, dx, dy, mode, pv)
+#endif
+    SPAN(shading);
+#undef SPAN
+#undef st
+}
+
 static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const v[3], const fx_band_t *band,
                                            int64_t r0, int64_t r1, const fx_shading_t shading, uint32_t id,
                                            struct row_state *rows)
 {
 #define st (*stp)
-    const fx_plan_t *plan = stp->plan;
-#if FX_ROW_STEP
     plane_rows_t prow;
     int prow_j0 = -1; /* spans start from plane_rows's values, attributes from j0; -1: from plane_at */
+#if FX_ROW_STEP
     prow.have = 0;
     prow.x = prow.y = 0; /* read before `have` is (plane_rows) */
     if (shading == FX_SHADE_GOURAUD && !st.tri_col)
@@ -1837,9 +1948,8 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
         prow_j0 = 3; /* span_phong_tri: the normals */
 #endif
 #endif
-    edge_walk_t walk[3];
-    int kind[3]; /* 1 lower bound, -1 upper bound, 0 horizontal */
-    int bpp = fx_format_bpp(band->format);
+    const int bpp = fx_format_bpp(band->format);
+    const int32_t wmax = band->width - 1;
 
     st.ztest = band->ztest;
     st.rows = rows;
@@ -1854,68 +1964,61 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
 #else
     (void)id;
 #endif
-    (void)plan;
-    edges_init(v, r0, walk, kind);
 
-    /* rows, columns and the offsets from vertex 0 in 32 bits (rows and
-     * columns below 2^11, offsets inside the guard band below 2^22) */
-    for (int32_t py = (int32_t)r0; py <= (int32_t)r1; py++) {
-        int64_t xl = 0, xr = band->width - 1;
-        int row_ok = 1;
-        for (int k = 0; k < 3; k++) {
-            if (kind[k] > 0) {
-                if (walk[k].f > xl)
-                    xl = walk[k].f;
-            } else if (kind[k] < 0) {
-                if (walk[k].f < xr)
-                    xr = walk[k].f;
-            } else if (walk[k].f < 0) {
-                row_ok = 0;
-            }
-        }
-        if (row_ok && xl <= xr) {
-            /* xl..xr inside the row: 32 bits */
-            int32_t dx = (int32_t)xl * SUB_ONE32 + SUB_HALF32 - st.x0, dy = py * SUB_ONE32 + SUB_HALF32 - st.y0;
-            size_t off = (size_t)(py - band->y0) * (size_t)band->width + (size_t)xl;
-            uint8_t *px = band->pixels + off * (size_t)bpp;
-            fx_depth_t *zb = band->depth + off;
-            int n = (int)(xr - xl + 1);
+    /* Rows above the middle vertex are bounded by the two edges from the top
+     * vertex, rows below it by the two to the bottom vertex: the long edge
+     * (opposite the middle vertex) and one short edge, walked in 32 bits
+     * within their own vertical extent (walk32_t). A row whose centre passes
+     * through the middle vertex takes all three (row_bounds3). Rows and
+     * columns below 2^11, offsets inside the guard band below 2^22: 32 bits. */
+    int t = 0, bt = 0;
+    for (int k = 1; k < 3; k++) {
+        if (v[k]->sy < v[t]->sy)
+            t = k;
+        if (v[k]->sy >= v[bt]->sy)
+            bt = k;
+    }
+    const int m = 3 - t - bt;
+    const int32_t ymid = v[m]->sy;
+    const int32_t rm = (int32_t)-floor_div(-((int64_t)ymid - SUB_HALF), SUB_ONE); /* first row at or below */
+    const int exact = (((uint32_t)ymid - (uint32_t)SUB_HALF32) & (uint32_t)(SUB_ONE32 - 1)) == 0;
+    walk32_t L, S;
+    int32_t py = (int32_t)r0;
+    int sk = -1; /* S's edge: bt above the middle vertex, t below, -1 none (row_bounds3) */
+    const int kl = walk32_init(v, m, py, &L);
 
-#if FX_ENABLE_SHADOWS
-            if (SHADOWED(&st)) {
-                if (shading == FX_SHADE_FLAT && plan->shadow_plane)
-                    span_plane_flat(&st, px, zb, n, band->format, dx, dy);
-                else
-                    span_shadowed(&st, px, zb, n, band->format, dx, dy, shading);
-                goto next_row;
-            }
-#endif
-            const uint64_t *pv = NULL;
-#if FX_ROW_STEP
-            if (prow_j0 >= 0)
-                pv = plane_rows(&prow, st.pl, prow_j0, xl, py, dx, dy);
-#endif
-            /* One specialised span loop per shading mode (this copy's) and
-             * pixel format compiled in (FX_ENABLE_RGB888, FX_ENABLE_RGB565). */
-#if FX_ENABLE_RGB888 && FX_ENABLE_RGB565
-#define SPAN(mode)                                                                             \
-    (band->format == FX_FORMAT_RGB565 ? span(&st, px, zb, n, FX_FORMAT_RGB565, dx, dy, mode, pv) \
-                                      : span(&st, px, zb, n, FX_FORMAT_RGB888, dx, dy, mode, pv))
-#else
-#define SPAN(mode) \
-    span(&st, px, zb, n, FX_ENABLE_RGB565 ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888, dx, dy, mode, pv)
-#endif
-            SPAN(shading);
-#undef SPAN
+    if (py < rm) {
+        walk32_init(v, bt, py, &S);
+        sk = bt;
+    } else if (py > rm || !exact) {
+        walk32_init(v, t, py, &S);
+        sk = t;
+    }
+    for (;;) {
+        int32_t xl, xr;
+        if (sk >= 0) {
+            xl = kl > 0 ? L.f : S.f;
+            xr = kl > 0 ? S.f : L.f;
+            if (xl < 0)
+                xl = 0;
+            if (xr > wmax)
+                xr = wmax;
+            if (xl <= xr)
+                band_row(stp, band, shading, py, xl, xr, bpp, &prow, prow_j0);
+        } else if (row_bounds3(v, py, band->width, &xl, &xr)) {
+            band_row(stp, band, shading, py, xl, xr, bpp, &prow, prow_j0);
         }
-#if FX_ENABLE_SHADOWS
-    next_row:
-#endif
-        for (int k = 0; k < 3; k++) {
-            if (kind[k])
-                walk_step(&walk[k]);
-            else
-                walk[k].f += walk[k].dq;
+        if (py >= (int32_t)r1)
+            break;
+        py++;
+        walk32_step(&L);
+        if (sk == t || (sk >= 0 && py < rm)) {
+            walk32_step(&S);
+        } else if (py > rm || !exact) {
+            walk32_init(v, t, py, &S);
+            sk = t;
+        } else {
+            sk = -1;
         }
     }
     st.rows = NULL; /* the caller's; a kept set-up gets its next band's */
