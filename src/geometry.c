@@ -31,7 +31,7 @@ static int64_t div_round(int64_t n, int64_t d)
  * (vertices that far out belong to triangles the clipper re-projects). */
 static int64_t ndc_q30(int32_t x, uint32_t rm, int c)
 {
-    int64_t t = fx_asr64((int64_t)x * rm, (unsigned)(33 - c)); /* |x rm| < 2^63 */
+    int64_t t = fx_asr64(fx_smul64_u(x, rm), (unsigned)(33 - c)); /* |x rm| < 2^63 */
     const int64_t lim = (int64_t)1 << 40;
     return t > lim ? lim : t < -lim ? -lim : t;
 }
@@ -51,11 +51,12 @@ void fx_geometry_project(const fx_plan_t *plan, fx_vert_t *v)
     FX_ASSERT(v->cw >= plan->near_z && v->cw > 0);
     c = fx_clz32(w);
     rm = fx_recip_norm(w << c); /* ~ 2^63 / (w 2^c) */
-    v->sx = (int32_t)(hw + fx_rshift_round64(ndc_q30(v->cx, rm, c) * hw, 30));
-    v->sy = (int32_t)(hh - fx_rshift_round64(ndc_q30(v->cy, rm, c) * hh, 30));
+    /* |ndc| <= 2^40, hw, hh < 2^19: the products fit int64 */
+    v->sx = (int32_t)(hw + fx_rshift_round64(fx_mul64x32(ndc_q30(v->cx, rm, c), (int32_t)hw), 30));
+    v->sy = (int32_t)(hh - fx_rshift_round64(fx_mul64x32(ndc_q30(v->cy, rm, c), (int32_t)hh), 30));
     /* q = near 2^30 / w = near rm 2^(c - 33) rounded (within 1 of the exact
      * quotient), at most 2^30 since w >= near */
-    q = ((uint64_t)(uint32_t)plan->near_z * rm + ((uint64_t)1 << (32 - c))) >> (33 - c);
+    q = (fx_umul64((uint32_t)plan->near_z, rm) + ((uint64_t)1 << (32 - c))) >> (33 - c);
     v->q = (uint32_t)(q > ((uint64_t)1 << 30) ? (uint64_t)1 << 30 : q);
 }
 

@@ -248,8 +248,8 @@ static void plane_init(plane_t *pl, const fx_vert_t *const v[3], const inv_area_
 
     /* |d| < 2^33, |x|, |y| < 2^23: each product < 2^56. */
     pl->v0 = (uint64_t)f0 << PLANE_F;
-    pl->gx = grad(d1 * y2 - d2 * y1, area2);
-    pl->gy = grad(d2 * x1 - d1 * x2, area2);
+    pl->gx = grad(fx_mul64x32(d1, (int32_t)y2) - fx_mul64x32(d2, (int32_t)y1), area2);
+    pl->gy = grad(fx_mul64x32(d2, (int32_t)x1) - fx_mul64x32(d1, (int32_t)x2), area2);
     g = pl->gx > lim ? lim : pl->gx < -lim ? -lim : pl->gx;
     pl->step = fx_sat32(fx_rshift_round64(g * ((int64_t)1 << FX_SUBPIXEL_BITS), PLANE_F));
 }
@@ -1510,16 +1510,18 @@ static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb
                                   const uint64_t *pv)
 {
     const int bpp = fx_format_bpp(fmt);
-    uint32_t z = (uint32_t)(pv ? plane_round(pv[Q_Z]) : plane_at(&st->pl[Q_Z], dx, dy));
+#define SPAN_Z() ((uint32_t)(pv ? plane_round(pv[Q_Z]) : plane_at(&st->pl[Q_Z], dx, dy)))
     const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
 
     if (mode == FX_SHADE_FLAT) {
         if (st->ztest)
-            flat_loop(st, px, zb, n, fmt, z, dz, 1);
+            flat_loop(st, px, zb, n, fmt, SPAN_Z(), dz, 1);
         else
-            flat_loop(st, px, zb, n, fmt, z, dz, 0);
+            flat_loop(st, px, zb, n, fmt, 0, 0, 0); /* no depth: Z unused */
         return;
     }
+    uint32_t z = SPAN_Z();
+#undef SPAN_Z
 
 #if FX_QUAD_PATHS
     if ((mode == FX_SHADE_PHONG || FX_GOURAUD_QUAD) && st->tri_col) {
@@ -1633,7 +1635,9 @@ static void setup_group(setup_t *st, const fx_vert_t *const v[3], const int64_t 
  * v[2] exchanged). */
 static int64_t tri_order(const fx_vert_t *v[3], int *swapped)
 {
-    int64_t area2 = fx_geometry_area2(v[0], v[1], v[2]);
+    /* fx_geometry_area2 from 32-bit differences (guard band: below 2^22) */
+    int64_t area2 = fx_smul64(v[1]->sx - v[0]->sx, v[2]->sy - v[0]->sy) -
+                    fx_smul64(v[2]->sx - v[0]->sx, v[1]->sy - v[0]->sy);
     *swapped = 0;
     if (area2 < 0) {
         const fx_vert_t *t = v[1];

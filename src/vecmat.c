@@ -122,7 +122,7 @@ fx_vec3_t fx_vec3_cross(fx_vec3_t a, fx_vec3_t b)
 static inline uint64_t sq64(int32_t v)
 {
     uint32_t u = v < 0 ? 0u - (uint32_t)v : (uint32_t)v;
-    return (uint64_t)u * u;
+    return fx_umul64(u, u);
 }
 
 /* Sum of squares of three int32: <= 3 * 2^62 < 2^64. */
@@ -150,7 +150,7 @@ static void unit_vec(const int32_t v[3], unsigned frac, int32_t out[3])
     uint32_t r = fx_rsqrt_norm((uint32_t)((S << (2 * j)) >> 32));
     unsigned sh = 63u - j - frac; /* frac 16: 16..47, frac 30: 2..33 */
     for (int i = 0; i < 3; i++)
-        out[i] = (int32_t)round_shift((int64_t)v[i] * (int64_t)r, sh);
+        out[i] = (int32_t)round_shift(fx_smul64_u(v[i], r), sh);
 }
 
 fx_vec3_t fx_vec3_normalize(fx_vec3_t a)

@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fixel/pixel.h"
 #include "fixel/plan.h"
 #include "fixel/render.h"
 #include "harness.h"
@@ -762,4 +763,32 @@ FX_TEST(render_work_size_per_options)
         CHECK_EQ(tu_render_opts_ws(&s, &opts, 4, fmt, b, NULL, need), 0);
         CHECK_MSG(memcmp(a, b, sizeof a) == 0, "mode %d: the image differs in the smaller workspace", mode);
     }
+}
+
+/* fx_pixel_fill (a pixel, then doubling copies) writes
+ * exactly what fx_pixel_put pixel by pixel would, at every start offset
+ * and length, and nothing outside the run. */
+FX_TEST(pixel_fill_equals_put)
+{
+    static const fx_format_t fmts[2] = {FX_FORMAT_RGB888, FX_FORMAT_RGB565};
+    const uint8_t rgb[3] = {0xC5, 0x3A, 0x96};
+    uint8_t got[160], want[160];
+    int bad = 0, runs = 0;
+
+    for (int f = 0; f < 2; f++) {
+        const int bpp = fx_format_bpp(fmts[f]);
+        for (int off = 0; off < 8; off++) {
+            for (uint32_t n = 0; n <= 40; n++) {
+                memset(got, 0x5A, sizeof got);
+                memset(want, 0x5A, sizeof want);
+                for (uint32_t i = 0; i < n; i++)
+                    fx_pixel_put(want + 8 + off + i * (uint32_t)bpp, fmts[f], rgb[0], rgb[1], rgb[2]);
+                fx_pixel_fill(got + 8 + off, fmts[f], n, rgb);
+                bad += memcmp(got, want, sizeof got) != 0;
+                runs++;
+            }
+        }
+    }
+    CHECK_EQ(runs, 2 * 8 * 41);
+    CHECK_EQ(bad, 0);
 }

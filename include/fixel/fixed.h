@@ -111,6 +111,31 @@ static inline uint64_t fx_mul64_32(uint64_t c, int32_t x)
 #endif
 }
 
+/* a * b exactly for an int32 a and a uint32 b (|a b| < 2^63): on ARMv6-M
+ * one fx_umul64 of |a| and b. */
+static inline int64_t fx_smul64_u(int32_t a, uint32_t b)
+{
+#if defined(__ARM_ARCH_6M__)
+    const uint32_t ua = a < 0 ? 0u - (uint32_t)a : (uint32_t)a;
+    const uint64_t p = fx_umul64(ua, b);
+    return a < 0 ? -(int64_t)p : (int64_t)p;
+#else
+    return (int64_t)a * (int64_t)b;
+#endif
+}
+
+/* a * b for an int64 a and an int32 b whose product fits int64: on ARMv6-M
+ * from fx_mul64_32 (one fx_umul64 and a 32-bit product) instead of the
+ * library's 64 x 64 product. */
+static inline int64_t fx_mul64x32(int64_t a, int32_t b)
+{
+#if defined(__ARM_ARCH_6M__)
+    return (int64_t)fx_mul64_32((uint64_t)a, b);
+#else
+    return a * (int64_t)b;
+#endif
+}
+
 /* a * b in Q16.16, rounded half up, saturated to the int32 range.
  * Error: <= 0.5 LSB (exact rounding of the true product) unless saturated. */
 static inline q16_16_t fx_mul(q16_16_t a, q16_16_t b)
