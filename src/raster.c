@@ -1001,7 +1001,15 @@ static FX_ALWAYS_INLINE void span_phong_tri_loop(const setup_t *st, uint8_t *px,
     uint32_t z = (uint32_t)(pv ? plane_round(pv[Q_Z]) : plane_at(&st->pl[Q_Z], dx, dy));
     const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
     int32_t *a = sp->a;
-    uint64_t val[SAMPLE_TRI], d[SAMPLE_TRI], dd[SAMPLE_TRI];
+    /* The samples' quadratics stepped in 32 bits (wrapping, like the 64-bit
+     * values they come from): FX_SHADE_SAMPLE_FRAC32 = 15 fraction bits
+     * below Q1.15, |value| <= (2^15 + 2) 2^15 < 2^31. Value, step and second
+     * step are each floored from the 64-bit ones (off by < 1 unit): after n
+     * pixels the value is off by < 1 + n + n^2 / 2 units, below 0.9 of a
+     * Q1.15 unit for n <= 240, against two 64-bit additions per sample and
+     * pixel on a 32-bit machine. */
+    uint32_t val[SAMPLE_TRI], d[SAMPLE_TRI], dd[SAMPLE_TRI];
+    const unsigned sh32 = FX_SHADE_SAMPLE_FRAC - FX_SHADE_SAMPLE_FRAC32;
     int64_t p = sp->p, r = 0;
     int32_t p32 = 0, r32 = 0;
     const int steps = persp_steps(sp);
@@ -1017,9 +1025,9 @@ static FX_ALWAYS_INLINE void span_phong_tri_loop(const setup_t *st, uint8_t *px,
     const uint64_t (*w)[3] = row_quads(st, (const int64_t (*)[6])st->lq, ns, dx, dy);
 
     for (int q = 0; q < ns; q++) {
-        val[q] = w[q][0];
-        d[q] = w[q][1];
-        dd[q] = (uint64_t)st->lq[q][3] * 2u;
+        val[q] = (uint32_t)fx_asr64((int64_t)w[q][0], sh32);
+        d[q] = (uint32_t)fx_asr64((int64_t)w[q][1], sh32);
+        dd[q] = (uint32_t)fx_asr64((int64_t)((uint64_t)st->lq[q][3] * 2u), sh32);
     }
     for (;;) {
         if (depth_pass_zt(zt, st, zb, z)) {
@@ -1029,7 +1037,7 @@ static FX_ALWAYS_INLINE void span_phong_tri_loop(const setup_t *st, uint8_t *px,
                 span_normal32(a, r32, s32, m, fast);
             else
                 span_normal(st, a, r, shn, m);
-            c = fx_shade_span_pixel(st->mat, nl, m, (const int64_t *)val);
+            c = fx_shade_span_pixel2(st->mat, nl, m, NULL, (const int32_t *)val);
             fx_pixel_put(px, fmt, fx_channel8(c.r), fx_channel8(c.g), fx_channel8(c.b));
         }
         if (--n == 0)

@@ -176,20 +176,35 @@ int fx_shade_unit15(const int32_t a[3], int32_t u[3]);
 #if defined(__GNUC__)
 __attribute__((always_inline))
 #endif
-static inline void fx_shade_span_sum(const fx_shade_mat_t *mat, int nl, const int32_t m[3],
-                                     const int64_t *sample, uint32_t acc[3])
+/* Sample value i in Q1.15: from the 64-bit interpolants (FX_SHADE_SAMPLE_FRAC
+ * more fraction bits) or, when s32 is not NULL, from 32-bit ones with
+ * FX_SHADE_SAMPLE_FRAC32 more. */
+#define FX_SHADE_SAMPLE_FRAC32 15
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline int32_t fx_shade_sample_q15(const int64_t *s64, const int32_t *s32, int i)
+{
+    return s32 ? fx_asr32(s32[i], FX_SHADE_SAMPLE_FRAC32) : (int32_t)fx_asr64(s64[i], FX_SHADE_SAMPLE_FRAC);
+}
+
+/* The sum of fx_shade_span_pixel from 64-bit samples (s64) or 32-bit ones (s32, not NULL). */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline void fx_shade_span_sum2(const fx_shade_mat_t *mat, int nl, const int32_t m[3],
+                                      const int64_t *s64, const int32_t *s32, uint32_t acc[3])
 {
     acc[0] = (uint32_t)mat->ambient.r;
     acc[1] = (uint32_t)mat->ambient.g;
     acc[2] = (uint32_t)mat->ambient.b;
-    for (int li = 0; li < nl; li++, sample += FX_SHADE_SAMPLE_N) {
+    for (int li = 0, o = 0; li < nl; li++, o += FX_SHADE_SAMPLE_N) {
         const fx_rgb_t *kd = &mat->diffuse[li], *ks = &mat->specular[li];
         /* |m|, |s| <= 1 + 2^-12: the dot and its partial sums < 2^30.01 */
-        const int f = FX_SHADE_SAMPLE_FRAC;
-        int32_t ndl = fx_asr32(m[0] * (int32_t)fx_asr64(sample[0], f) + m[1] * (int32_t)fx_asr64(sample[1], f) +
-                                   m[2] * (int32_t)fx_asr64(sample[2], f), 15);
-        int64_t att64 = fx_asr64(sample[6], f); /* interpolated: clamp to [0, 2^15] */
-        uint32_t att = att64 < 0 ? 0u : att64 > 32768 ? 32768u : (uint32_t)att64, sd;
+        int32_t ndl = fx_asr32(m[0] * fx_shade_sample_q15(s64, s32, o) + m[1] * fx_shade_sample_q15(s64, s32, o + 1) +
+                                   m[2] * fx_shade_sample_q15(s64, s32, o + 2), 15);
+        int32_t att32 = fx_shade_sample_q15(s64, s32, o + 6); /* interpolated: clamp to [0, 2^15] */
+        uint32_t att = att32 < 0 ? 0u : att32 > 32768 ? 32768u : (uint32_t)att32, sd;
 
         if (ndl <= 0)
             continue;
@@ -200,8 +215,8 @@ static inline void fx_shade_span_sum(const fx_shade_mat_t *mat, int nl, const in
         acc[2] += ((uint32_t)kd->b * sd) >> 15;
         if (ks->r | ks->g | ks->b) {
             /* u = 1 - h.m = |m - h|^2 / 2 (first-order blind to the lengths) */
-            int32_t d0 = m[0] - (int32_t)fx_asr64(sample[3], f), d1 = m[1] - (int32_t)fx_asr64(sample[4], f);
-            int32_t d2 = m[2] - (int32_t)fx_asr64(sample[5], f);
+            int32_t d0 = m[0] - fx_shade_sample_q15(s64, s32, o + 3), d1 = m[1] - fx_shade_sample_q15(s64, s32, o + 4);
+            int32_t d2 = m[2] - fx_shade_sample_q15(s64, s32, o + 5);
             uint32_t u20, x, ss;
             int32_t t0, t1;
             unsigned i;
@@ -230,21 +245,37 @@ static inline void fx_shade_span_sum(const fx_shade_mat_t *mat, int nl, const in
     }
 }
 
+static inline void fx_shade_span_sum(const fx_shade_mat_t *mat, int nl, const int32_t m[3],
+                                     const int64_t *sample, uint32_t acc[3])
+{
+    fx_shade_span_sum2(mat, nl, m, sample, NULL, acc);
+}
+
 /* fx_shade_span_sum clamped: channels in [0, Q16_ONE]. */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline fx_rgb_t fx_shade_span_pixel2(const fx_shade_mat_t *mat, int nl, const int32_t m[3],
+                                            const int64_t *s64, const int32_t *s32)
+{
+    uint32_t acc[3];
+    fx_rgb_t out;
+    fx_shade_span_sum2(mat, nl, m, s64, s32, acc);
+    /* ambient <= 2^16 plus <= 8 lights of two terms <= 2^16 + 2^5 each */
+    out.r = acc[0] > (uint32_t)Q16_ONE ? Q16_ONE : (q16_16_t)acc[0];
+    out.g = acc[1] > (uint32_t)Q16_ONE ? Q16_ONE : (q16_16_t)acc[1];
+    out.b = acc[2] > (uint32_t)Q16_ONE ? Q16_ONE : (q16_16_t)acc[2];
+    return out;
+}
+
+/* ... from 64-bit samples. */
 #if defined(__GNUC__)
 __attribute__((always_inline))
 #endif
 static inline fx_rgb_t fx_shade_span_pixel(const fx_shade_mat_t *mat, int nl, const int32_t m[3],
                                            const int64_t *sample)
 {
-    uint32_t acc[3];
-    fx_rgb_t out;
-    fx_shade_span_sum(mat, nl, m, sample, acc);
-    /* ambient <= 2^16 plus <= 8 lights of two terms <= 2^16 + 2^5 each */
-    out.r = acc[0] > (uint32_t)Q16_ONE ? Q16_ONE : (q16_16_t)acc[0];
-    out.g = acc[1] > (uint32_t)Q16_ONE ? Q16_ONE : (q16_16_t)acc[1];
-    out.b = acc[2] > (uint32_t)Q16_ONE ? Q16_ONE : (q16_16_t)acc[2];
-    return out;
+    return fx_shade_span_pixel2(mat, nl, m, sample, NULL);
 }
 
 /* An 8-bit channel from a Q16 intensity in [0, Q16_ONE]: round(255 c). */
