@@ -77,11 +77,18 @@ int64_t fx_quad_at36(const int64_t f[FX_QUAD_FIT], int k)
  *   Q = s0 + a1 u + a2 v + b11 u^2 + b12 u v + b22 v^2 in u = l1, v = l2 with
  *   a1 = 4 m01 - 3 s0 - s1, a2 = 4 m02 - 3 s0 - s2,
  *   b11 = 2 s0 + 2 s1 - 4 m01, b22 = 2 s0 + 2 s2 - 4 m02, b12 = 4 (s0 - m01 + m12 - m02),
- * and u = u0 + ux X + uy Y (likewise v). |f| < 2^24: |a| < 2^27, |b| < 2^29;
+ * and u = u0 + ux X + uy Y (likewise v). |f| < 2^24: |a|, |b11|, |b22| < 2^27, |b12| < 2^28;
  * the barycentric terms Q28 (<= 2^28) and their 16-bit copies: each
  * second-order product below 2^61 and each first-order one below 2^55, and
  * with |f| 2^sc < 2^56 the results fit.
  */
+/* v 2^s for a product that fits int64: a shift, not a 64-bit library
+ * product by a variable power of two (Cortex-M0). */
+static int64_t shl64(int64_t v, unsigned s)
+{
+    return (int64_t)((uint64_t)v << s);
+}
+
 void fx_quad_coeffs(const int64_t f[FX_QUAD_FIT], const fx_quad_frame_t *g, int sc, int64_t c[6])
 {
     const int64_t a1 = 4 * f[3] - 3 * f[0] - f[1], a2 = 4 * f[5] - 3 * f[0] - f[2];
@@ -105,21 +112,37 @@ void fx_quad_coeffs(const int64_t f[FX_QUAD_FIT], const fx_quad_frame_t *g, int 
     const int q2 = 56 - 2 * r; /* the second-order parts' format */
     int64_t t1[3], t2[6];
 
-    /* first-order parts (Q28) and second-order parts (Q(56 - 2r)) */
-    t1[0] = a1 * g->u0 + a2 * g->v0;
-    t1[1] = a1 * g->ux + a2 * g->vx;
-    t1[2] = a1 * g->uy + a2 * g->vy;
-    t2[0] = b11 * u0s * u0s + b12 * u0s * v0s + b22 * v0s * v0s;
-    t2[1] = 2 * b11 * u0s * uxs + b12 * (u0s * vxs + v0s * uxs) + 2 * b22 * v0s * vxs;
-    t2[2] = 2 * b11 * u0s * uys + b12 * (u0s * vys + v0s * uys) + 2 * b22 * v0s * vys;
-    t2[3] = b11 * uxs * uxs + b12 * uxs * vxs + b22 * vxs * vxs;
-    t2[4] = 2 * b11 * uxs * uys + b12 * (uxs * vys + uys * vxs) + 2 * b22 * vxs * vys;
-    t2[5] = b11 * uys * uys + b12 * uys * vys + b22 * vys * vys;
+    /* first-order parts (Q28) and second-order parts (Q(56 - 2r)); with
+     * w_i = (u_i, v_i) for i = 0, x, y and the symmetric form
+     * B(p, q) = b11 p_u q_u + h (p_u q_v + p_v q_u) + b22 p_v q_v, h = b12 / 2
+     * (b12 is a multiple of 4): t2 = B(0,0), 2B(0,x), 2B(0,y), B(x,x),
+     * 2B(x,y), B(y,y), the same integers as the expanded sums. Products as
+     * 32 x 32 and 64 x 32 ones (|a| < 2^27 and the frame's terms <= 2^28
+     * fit int32; |b| < 2^27 and |w| < 2^16: |M w| < 2^44). */
+    const int32_t h = (int32_t)(b12 / 2);
+    const int32_t wu[3] = {(int32_t)u0s, (int32_t)uxs, (int32_t)uys};
+    const int32_t wv[3] = {(int32_t)v0s, (int32_t)vxs, (int32_t)vys};
+    int64_t mu[3], mv[3]; /* M w_i */
+    for (int i = 0; i < 3; i++) {
+        mu[i] = fx_smul64((int32_t)b11, wu[i]) + fx_smul64(h, wv[i]);
+        mv[i] = fx_smul64(h, wu[i]) + fx_smul64((int32_t)b22, wv[i]);
+    }
+#define QB(i, j) (fx_mul64x32(mu[j], wu[i]) + fx_mul64x32(mv[j], wv[i]))
+    t1[0] = fx_smul64((int32_t)a1, (int32_t)g->u0) + fx_smul64((int32_t)a2, (int32_t)g->v0);
+    t1[1] = fx_smul64((int32_t)a1, (int32_t)g->ux) + fx_smul64((int32_t)a2, (int32_t)g->vx);
+    t1[2] = fx_smul64((int32_t)a1, (int32_t)g->uy) + fx_smul64((int32_t)a2, (int32_t)g->vy);
+    t2[0] = QB(0, 0);
+    t2[1] = 2 * QB(0, 1);
+    t2[2] = 2 * QB(0, 2);
+    t2[3] = QB(1, 1);
+    t2[4] = 2 * QB(1, 2);
+    t2[5] = QB(2, 2);
+#undef QB
     for (int k = 0; k < 6; k++) {
-        int64_t v = sc >= q2 ? t2[k] * ((int64_t)1 << (sc - q2)) : fx_asr64(t2[k], (unsigned)(q2 - sc));
+        int64_t v = sc >= q2 ? shl64(t2[k], (unsigned)(sc - q2)) : fx_asr64(t2[k], (unsigned)(q2 - sc));
         if (k < 3)
-            v += sc >= 28 ? t1[k] * ((int64_t)1 << (sc - 28)) : fx_asr64(t1[k], (unsigned)(28 - sc));
+            v += sc >= 28 ? shl64(t1[k], (unsigned)(sc - 28)) : fx_asr64(t1[k], (unsigned)(28 - sc));
         c[k] = v;
     }
-    c[0] += f[0] * ((int64_t)1 << sc);
+    c[0] += shl64(f[0], (unsigned)sc);
 }
