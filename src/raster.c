@@ -838,6 +838,7 @@ static FX_NOINLINE const uint64_t (*row_quads(const setup_t *st, const int64_t (
  * per pixel (255 c in units of 2^-40). The channels are clamped to
  * [0, 255] unless the set-up found every node at least one LSB inside
  * (st->col_inside; the fit's error is far below one LSB). */
+#define COL_FRAC32 22
 static FX_ALWAYS_INLINE void span_quad_col_loop(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
                                                 const fx_format_t fmt, int64_t dx, int64_t dy,
                                                 const int clamp)
@@ -845,20 +846,26 @@ static FX_ALWAYS_INLINE void span_quad_col_loop(const setup_t *st, uint8_t *px, 
     const int bpp = fx_format_bpp(fmt);
     uint32_t z = (uint32_t)plane_at(&st->pl[Q_Z], dx, dy);
     const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
-    uint64_t val[3], d[3], dd[3];
+    /* Stepped in 32 bits (wrapping): 255 c in units of 2^-22 (the
+     * quadratics' 2^-40 floored; |value| < 512 LSB, well beyond any
+     * overshoot of a fit within [0, 255]); value, step and second step off
+     * by < 1 unit each, the value after n pixels by < 1 + n + n^2 / 2 units:
+     * below 0.01 LSB for n <= 240. */
+    const unsigned sh32 = 40 - COL_FRAC32;
+    uint32_t val[3], d[3], dd[3];
     const uint64_t (*w)[3] = row_quads(st, (const int64_t (*)[6])st->lc, 3, dx, dy);
 
     for (int c = 0; c < 3; c++) {
-        val[c] = w[c][0] + ((uint64_t)1 << 39); /* rounding */
-        d[c] = w[c][1];
-        dd[c] = (uint64_t)st->lc[c][3] * 2u;
+        val[c] = (uint32_t)fx_asr64((int64_t)w[c][0], sh32) + ((uint32_t)1 << (COL_FRAC32 - 1)); /* rounding */
+        d[c] = (uint32_t)fx_asr64((int64_t)w[c][1], sh32);
+        dd[c] = (uint32_t)fx_asr64((int64_t)((uint64_t)st->lc[c][3] * 2u), sh32);
     }
     for (;;) {
         if (depth_pass(st, zb, z)) {
             uint8_t ch[3];
             FX_UNROLL
             for (int c = 0; c < 3; c++) {
-                int64_t v = fx_asr64((int64_t)val[c], 40);
+                int32_t v = fx_asr32((int32_t)val[c], COL_FRAC32);
                 ch[c] = (uint8_t)(clamp ? (v < 0 ? 0 : v > 255 ? 255 : v) : v);
             }
             fx_pixel_put(px, fmt, ch[0], ch[1], ch[2]);
@@ -1263,10 +1270,11 @@ static int col_no_highlight(const setup_t *st, const int32_t nrm[][3], const int
                 h2 = d > h2 ? d : h2;
             }
         spread_h = fx_isqrt64(h2);
-        /* a wide lobe: sqrt(A) (spread_m + spread_h) / 2^15 <= 1 (A as 2^16 A,
-         * spreads Q1.15, each <= 2^16 + 4) */
+        /* a wide lobe: sqrt(A) (spread_m + spread_h) / 2^15 <= FX_PHONG_COL_LOBE / 4
+         * (A as 2^16 A, spreads Q1.15, each <= 2^16 + 4: sp^2 2^16 A < 2^60) */
         sp = (uint64_t)spread_m + spread_h;
-        if (sp * sp * (uint32_t)st->mat->shininess <= ((uint64_t)1 << 46))
+        if (sp * sp * (uint32_t)st->mat->shininess <=
+            (uint64_t)FX_PHONG_COL_LOBE * FX_PHONG_COL_LOBE * ((uint64_t)1 << 42))
             continue;
         for (int k = 0; k < 3; k++) {
             uint64_t d = dist2q(nrm[k], smp[k] + o);

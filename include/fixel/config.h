@@ -142,6 +142,18 @@
 #endif
 #endif
 
+/* Phong triangles whose colour may be one quadratic (the span evaluator's
+ * tri_col path, ~5x cheaper per pixel than the per-pixel sum): besides the
+ * fit holding within 1/4 LSB at seven check nodes, a specular lobe must be
+ * wide against the triangle: sqrt(shininess) times the spread of its normals
+ * and half vectors (radians) at most FX_PHONG_COL_LOBE / 4, or its peak far
+ * from the triangle. 4 = a lobe at least as wide as the triangle; the
+ * default 11 (2.75) lets the check nodes judge lobes down to about a third
+ * of it, measured by the benchmark (configuration lobe4). 1..64. */
+#ifndef FX_PHONG_COL_LOBE
+#define FX_PHONG_COL_LOBE 11
+#endif
+
 /* Longest run of pixels between two sample points of the span evaluator:
  * 1..64, a power of two. Longer = fewer sample points where the light and
  * half vectors turn slowly (the adaptive test splits a run that turns
@@ -240,6 +252,9 @@
 #endif
 #if FX_SETUP_CACHE < 0 || FX_SETUP_CACHE > 1024
 #error "FX_SETUP_CACHE must be in 0..1024 (slots; 0 = no cache)"
+#endif
+#if FX_PHONG_COL_LOBE < 1 || FX_PHONG_COL_LOBE > 64
+#error "FX_PHONG_COL_LOBE must be 1..64 (quarters of sqrt(shininess) x the triangle's angular spread)"
 #endif
 #if FX_SHADE_SPAN_RUN < 1 || FX_SHADE_SPAN_RUN > 64 || (FX_SHADE_SPAN_RUN & (FX_SHADE_SPAN_RUN - 1))
 #error "FX_SHADE_SPAN_RUN must be a power of two in 1..64"
