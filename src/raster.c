@@ -263,7 +263,9 @@ static inline int64_t plane_round(uint64_t v)
 /* Raw value of a plane at sub-pixel position (x, y) from vertex 0. */
 static inline uint64_t plane_raw(const plane_t *pl, int64_t dx, int64_t dy)
 {
-    return pl->v0 + (uint64_t)pl->gx * (uint64_t)dx + (uint64_t)pl->gy * (uint64_t)dy;
+    /* offsets inside the guard band fit 32 bits (below 2^22): 64 x 32 products */
+    FX_ASSERT(dx == (int32_t)dx && dy == (int32_t)dy);
+    return pl->v0 + fx_mul64_32((uint64_t)pl->gx, (int32_t)dx) + fx_mul64_32((uint64_t)pl->gy, (int32_t)dy);
 }
 
 /* Value of a plane at sub-pixel position (x, y), rounded to an integer. */
