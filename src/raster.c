@@ -1247,7 +1247,8 @@ static int samples_fit(const setup_t *st, const int32_t smp[][SAMPLE_TRI], int k
  * specular term stays below 1/512 of its full value (0.5 LSB) everywhere.
  * Distances are compared squared; one root per spread.
  */
-static int col_no_highlight(const setup_t *st, const int32_t nrm[][3], const int32_t smp[][SAMPLE_TRI])
+static int col_no_highlight(const setup_t *st, const int32_t nrm[][3], const int32_t smp[][SAMPLE_TRI],
+                            unsigned unlit)
 {
     const fx_shade_frame_t *fr = &st->plan->shade;
     uint64_t m2 = 0;
@@ -1264,7 +1265,7 @@ static int col_no_highlight(const setup_t *st, const int32_t nrm[][3], const int
         const int o = FX_SHADE_SAMPLE_N * li + 3; /* the half vector */
         uint64_t h2 = 0, k2 = UINT64_MAX, sp;
         uint32_t spread_h, need;
-        if (!(ks->r | ks->g | ks->b))
+        if (!(ks->r | ks->g | ks->b) || (unlit >> li & 1u))
             continue;
         for (int i = 0; i < FX_QUAD_NODES; i++)
             for (int j = i + 1; j < FX_QUAD_NODES; j++) {
@@ -1314,11 +1315,16 @@ static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
     int32_t smp[FX_QUAD_NODES][SAMPLE_TRI], nrm[FX_QUAD_NODES][3];
     int64_t col[FX_QUAD_NODES][3], f[FX_QUAD_FIT];
     int ok = 1;
-    int32_t ndl_min = INT32_MAX;
+    int32_t sm_min[FX_SPAN_TRI_LIGHTS], sm_max[FX_SPAN_TRI_LIGHTS];
+    unsigned unlit = 0; /* lights that light no node (s.m <= -COL_SM_MIN at each) */
 
     st->tri_lit = st->tri_col = 0;
     if (nl < 1 || nl > FX_SPAN_TRI_LIGHTS || !quad_frame_setup(st, v, ia))
         return;
+    for (int li = 0; li < nl; li++) {
+        sm_min[li] = INT32_MAX;
+        sm_max[li] = INT32_MIN;
+    }
     for (int k = 0; k < FX_QUAD_NODES; k++) {
         int32_t pn[6];
         int64_t s64[SAMPLE_TRI];
@@ -1335,8 +1341,10 @@ static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
             /* s.m at the node (Q1.15), for the colour fit's terminator test */
             const int32_t *sl = smp[k] + FX_SHADE_SAMPLE_N * li;
             int32_t sm = fx_asr32(nrm[k][0] * sl[0] + nrm[k][1] * sl[1] + nrm[k][2] * sl[2], 15);
-            if (sl[6] && sm < ndl_min)
-                ndl_min = sm;
+            if (sl[6]) {
+                sm_min[li] = sm < sm_min[li] ? sm : sm_min[li];
+                sm_max[li] = sm > sm_max[li] ? sm : sm_max[li];
+            }
         }
         if (k >= FX_QUAD_CENTRE && ok)
             ok = col_fits(col, k, COL_TOL);
@@ -1345,9 +1353,18 @@ static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
     }
     /* the colour as quadratics: the checks hold, no node near a terminator
      * (where s.m crosses 0 the colour has a kink and the specular term a
-     * step), no channel bent more than COL_BEND, none near saturation, and
-     * no highlight the nodes might miss (col_no_highlight) */
-    ok = ok && ndl_min >= COL_SM_MIN && col_gentle(col, COL_BEND) && col_no_highlight(st, nrm, smp);
+     * step: each light lights every node by s.m >= COL_SM_MIN or none, by
+     * s.m <= -COL_SM_MIN, the evaluator then leaving it out everywhere, its
+     * highlight included; s.m is nearly linear over a triangle, whose
+     * corners are nodes), no channel bent more than COL_BEND, none near
+     * saturation, and no highlight the nodes might miss (col_no_highlight) */
+    for (int li = 0; li < nl && ok; li++) {
+        if (sm_min[li] <= sm_max[li] && sm_max[li] <= -COL_SM_MIN)
+            unlit |= 1u << li;
+        else if (sm_min[li] < COL_SM_MIN)
+            ok = 0;
+    }
+    ok = ok && col_gentle(col, COL_BEND) && col_no_highlight(st, nrm, smp, unlit);
     for (int k = 0; k < FX_QUAD_NODES && ok; k++)
         for (int c = 0; c < 3; c++)
             ok = ok && col[k][c] <= COL_MAX;
