@@ -2042,11 +2042,12 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
                 xl = 0;
             if (xr > wmax)
                 xr = wmax;
-            if (xl <= xr)
-                band_row(stp, band, shading, py, xl, xr, bpp, &prow, prow_j0);
-        } else if (row_bounds3(v, py, band->width, &xl, &xr)) {
-            band_row(stp, band, shading, py, xl, xr, bpp, &prow, prow_j0);
+        } else if (!row_bounds3(v, py, band->width, &xl, &xr)) {
+            xl = 1; /* empty */
+            xr = 0;
         }
+        if (xl <= xr) /* one call: the span loops are inlined here */
+            band_row(stp, band, shading, py, xl, xr, bpp, &prow, prow_j0);
         if (py >= (int32_t)r1)
             break;
         py++;

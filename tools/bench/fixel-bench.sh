@@ -53,7 +53,7 @@ set -u
 ME=fixel-bench
 ALL_SCENES="peer/sphere peer/trio demo dense shadow/spot shadow/point shadow/grazing shadow/plane"
 SHADOW_CONFIGS="n16 n32 n64 n128 n16-pcf n32-pcf n64-pcf n128-pcf"
-ALL_CONFIGS="default sub4 affine depth32 sub4-depth32 band1 bandfull general run4 run16 pow6 pow10 gquad cache0 cache8 rowstep0 noshadow $SHADOW_CONFIGS"
+ALL_CONFIGS="default sub4 affine depth32 sub4-depth32 band1 bandfull general run4 run16 pow6 pow10 lobe4 gquad cache0 cache8 rowstep0 noshadow $SHADOW_CONFIGS"
 SHADINGS="flat gouraud phong"
 QUICK_SCENES="peer/sphere"
 QUICK_CONFIGS="default"
@@ -74,6 +74,7 @@ cfg_flags() {
     run16) echo "-DFX_SHADE_SPAN_RUN=16" ;;
     pow6) echo "-DFX_POW_TABLE_BITS=6" ;;
     pow10) echo "-DFX_POW_TABLE_BITS=10" ;;
+    lobe4) echo "-DFX_PHONG_COL_LOBE=4" ;;
     gquad) echo "-DFX_GOURAUD_QUAD=1" ;;
     cache0) echo "-DFX_SETUP_CACHE=0" ;;
     cache8) echo "-DFX_SETUP_CACHE=8" ;;
@@ -136,6 +137,7 @@ cfg_what() {
     run16) echo "span evaluator runs of at most 16 pixels" ;;
     pow6) echo "specular power table of 65 entries" ;;
     pow10) echo "specular power table of 1025 entries" ;;
+    lobe4) echo "Phong colour quadratics only for lobes as wide as the triangle (FX_PHONG_COL_LOBE=4)" ;;
     gquad) echo "Gouraud colours as quadratics over triangles (FX_GOURAUD_QUAD=1)" ;;
     cache0) echo "every triangle set up again in each band (FX_SETUP_CACHE=0)" ;;
     cache8) echo "8 triangle set-ups kept between bands (FX_SETUP_CACHE=8)" ;;
