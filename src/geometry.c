@@ -186,9 +186,9 @@ static void transform_object(fx_frame_t *f, const fx_object_t *obj, const fx_mat
 
     for (uint32_t i = 0; i < mesh->nverts; i++) {
         fx_vert_t *v = &out[i];
-        fx_vec4_t w4 = fx_mat4_apply(model, mesh->pos[i]);
+        fx_vec4_t w4 = fx_mat4_apply_rows(model, mesh->pos[i], 7u); /* fx_mat4_apply's x, y, z */
         fx_vec3_t p = fx_vec3(w4.x, w4.y, w4.z);
-        fx_vec4_t c = fx_mat4_apply_world(&f->plan->viewproj, p); /* p is in the world */
+        fx_vec4_t c = fx_mat4_apply_rows(&f->plan->viewproj, p, 11u); /* x, y, w: z is not kept */
 
         v->cx = c.x;
         v->cy = c.y;

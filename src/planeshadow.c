@@ -124,7 +124,7 @@ static fx_vec3_t project(const fx_pshadow_t *ps, fx_vec3_t x, q16_16_t s)
 /* Clip space, outcode and (in front) screen position of a projected point. */
 static void to_screen(const fx_plan_t *plan, fx_vec3_t p, fx_vert_t *v)
 {
-    fx_vec4_t c = fx_mat4_apply_world(&plan->viewproj, p); /* fx_mat4_apply beyond the world */
+    fx_vec4_t c = fx_mat4_apply_rows(&plan->viewproj, p, 11u); /* x, y, w; fx_mat4_apply beyond the world */
     v->cx = c.x;
     v->cy = c.y;
     v->cw = c.w;
@@ -278,7 +278,7 @@ int fx_pshadow_build(fx_pshadow_t *ps, const fx_scene_t *scene, const fx_plan_t 
         fx_mat4_object(&model, obj->scale, obj->rotate_deg, obj->translate);
         for (uint32_t i = 0; i < mesh->nverts; i++) {
             fx_pshadow_vert_t *pv = &ps->verts[nv++];
-            fx_vec4_t w4 = fx_mat4_apply(&model, mesh->pos[i]);
+            fx_vec4_t w4 = fx_mat4_apply_rows(&model, mesh->pos[i], 7u);
             pv->w = fx_vec3(w4.x, w4.y, w4.z);
             pv->s = dist(ps->n, ps->d, pv->w);
             pv->on_plane = pv->s >= -FX_PSHADOW_PLANE_TOL && pv->s <= FX_PSHADOW_PLANE_TOL;

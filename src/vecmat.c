@@ -384,22 +384,33 @@ fx_vec4_t fx_mat4_apply(const fx_mat4_t *m, fx_vec3_t p)
     return v;
 }
 
-fx_vec4_t fx_mat4_apply_world(const fx_mat4_t *m, fx_vec3_t p)
+fx_vec4_t fx_mat4_apply_rows(const fx_mat4_t *m, fx_vec3_t p, unsigned rows)
 {
     const int32_t lim = (int32_t)1 << 29;
-    int32_t r[4];
-    if (p.x > lim || p.x < -lim || p.y > lim || p.y < -lim || p.z > lim || p.z < -lim)
-        return fx_mat4_apply(m, p);
+    int32_t r[4] = {0, 0, 0, 0};
+    if (p.x > lim || p.x < -lim || p.y > lim || p.y < -lim || p.z > lim || p.z < -lim) {
+        fx_vec4_t all = fx_mat4_apply(m, p);
+        fx_vec4_t out = {rows & 1u ? all.x : 0, rows & 2u ? all.y : 0, rows & 4u ? all.z : 0,
+                         rows & 8u ? all.w : 0};
+        return out;
+    }
     /* |m_ij| <= 2^31, |p_j| <= 2^29: each product below 2^60, the sum with
      * the translation (below 2^47) below 2^62: one int64 sum, exact, then
      * fx_mat4_apply's rounding (half up, saturated) */
     for (int i = 0; i < 4; i++) {
+        if (!(rows >> i & 1u))
+            continue;
         int64_t sum = fx_smul64(m->m[i][0], p.x) + fx_smul64(m->m[i][1], p.y) + fx_smul64(m->m[i][2], p.z) +
                       (int64_t)m->m[i][3] * Q16_ONE;
         r[i] = fx_sat32(fx_asr64(sum + (1 << 15), 16));
     }
     fx_vec4_t v = {r[0], r[1], r[2], r[3]};
     return v;
+}
+
+fx_vec4_t fx_mat4_apply_world(const fx_mat4_t *m, fx_vec3_t p)
+{
+    return fx_mat4_apply_rows(m, p, 0xFu);
 }
 
 fx_vec3_t fx_mat4_apply_dir(const fx_mat4_t *m, fx_vec3_t v)

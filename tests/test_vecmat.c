@@ -781,3 +781,28 @@ FX_TEST(vecmat_apply_world_equals_apply)
     }
     CHECK_EQ(bad, 0);
 }
+
+/* fx_mat4_apply_rows gives fx_mat4_apply's bits on the rows it is asked
+ * for and 0 on the others, inside and beyond the world. */
+FX_TEST(vecmat_apply_rows_equals_apply)
+{
+    const int32_t lim = (int32_t)1 << 29;
+    int bad = 0;
+    for (int it = 0; it < 100000; it++) {
+        fx_mat4_t m;
+        for (int i = 0; i < 4; i++)
+            for (int j = 0; j < 4; j++)
+                m.m[i][j] = rng_i32();
+        int32_t c[3];
+        for (int k = 0; k < 3; k++) {
+            int32_t v = rng_i32();
+            c[k] = it % 4 == 3 ? v : it % 4 == 2 ? (rng32() & 1 ? lim : -lim) : v % (lim + 1);
+        }
+        const unsigned rows = (unsigned)it & 15u;
+        fx_vec3_t p = fx_vec3(c[0], c[1], c[2]);
+        fx_vec4_t a = fx_mat4_apply(&m, p), b = fx_mat4_apply_rows(&m, p, rows);
+        bad += b.x != (rows & 1u ? a.x : 0) || b.y != (rows & 2u ? a.y : 0) || b.z != (rows & 4u ? a.z : 0) ||
+               b.w != (rows & 8u ? a.w : 0);
+    }
+    CHECK_EQ(bad, 0);
+}

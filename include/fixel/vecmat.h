@@ -86,6 +86,9 @@ fx_vec4_t fx_mat4_apply(const fx_mat4_t *m, fx_vec3_t p);
  * 2^29 raw: one int64 sum instead of fx_mat4_apply's exact accumulation;
  * other points take fx_mat4_apply). */
 fx_vec4_t fx_mat4_apply_world(const fx_mat4_t *m, fx_vec3_t p);
+/* ... only the rows whose bit is set in `rows` (bit i: row i; the others
+ * 0): a model matrix's xyz (7), the clip coordinates x, y, w (11). */
+fx_vec4_t fx_mat4_apply_rows(const fx_mat4_t *m, fx_vec3_t p, unsigned rows);
 /* Upper 3x3 times v (directions, normals); same rounding. */
 fx_vec3_t fx_mat4_apply_dir(const fx_mat4_t *m, fx_vec3_t v);
 
