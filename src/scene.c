@@ -132,6 +132,18 @@ static int normal_ok(fx_vec3_t n)
 
     if (n.x < -lim || n.x > lim || n.y < -lim || n.y > lim || n.z < -lim || n.z > lim)
         return 0;
+    {
+        /* most normals are far from the bounds: the squares of n >> 2 in
+         * 32 bits (|n >> 2| <= 2^15, the sum below 3 2^30) are within
+         * 3 (2 2^15 + 1) < 2^18 of len2 / 16, the bounds 2^22 from 2^28 */
+        const int32_t ax = fx_asr32(n.x, 2), ay = fx_asr32(n.y, 2), az = fx_asr32(n.z, 2);
+        const uint32_t q = (uint32_t)(ax * ax) + (uint32_t)(ay * ay) + (uint32_t)(az * az);
+        const uint32_t c = (uint32_t)1 << 28, tol = (uint32_t)1 << 22, slack = (uint32_t)1 << 18;
+        if (q >= c - tol + slack && q + slack <= c + tol)
+            return 1;
+        if (q + slack < c - tol || q > c + tol + slack)
+            return 0;
+    }
     len2 = fx_smul64(n.x, n.x) + fx_smul64(n.y, n.y) + fx_smul64(n.z, n.z);
     return len2 >= ((int64_t)1 << 32) - ((int64_t)1 << 26) &&
            len2 <= ((int64_t)1 << 32) + ((int64_t)1 << 26);
@@ -226,7 +238,7 @@ _Static_assert(FX_CLIP_MAX < 32768 - 512, "FX_CLIP_MAX must leave room below 2^1
 static void object_box(const fx_scene_t *sc, const fx_object_t *o, int64_t wc[3], int64_t e[3])
 {
     const fx_mesh_t *m = &sc->meshes[o->mesh];
-    int64_t lo[3] = { INT32_MAX, INT32_MAX, INT32_MAX }, hi[3] = { INT32_MIN, INT32_MIN, INT32_MIN };
+    int32_t lo[3] = { INT32_MAX, INT32_MAX, INT32_MAX }, hi[3] = { INT32_MIN, INT32_MIN, INT32_MIN };
     int64_t c[3], h[3];
     fx_mat4_t model;
 
@@ -238,8 +250,8 @@ static void object_box(const fx_scene_t *sc, const fx_object_t *o, int64_t wc[3]
         }
     }
     for (int k = 0; k < 3; k++) {
-        c[k] = fx_asr64(lo[k] + hi[k], 1);
-        h[k] = (hi[k] - lo[k] + 1) / 2;
+        c[k] = fx_asr64((int64_t)lo[k] + hi[k], 1);
+        h[k] = ((int64_t)hi[k] - lo[k] + 1) / 2;
     }
     fx_mat4_object(&model, o->scale, o->rotate_deg, o->translate);
     for (int j = 0; j < 3; j++) {

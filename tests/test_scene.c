@@ -3,6 +3,8 @@
  * on scenes built by hand (every range, every index).
  */
 #include <errno.h>
+#include <math.h>
+#include <stdint.h>
 #include <string.h>
 
 #include "fixel/scene.h"
@@ -234,4 +236,43 @@ FX_TEST(scene_range_codes)
     CHECK_EQ(fx_scene_object_range(&s, 0), FX_RANGE_CLIP);
     objs[0].translate = v3i(0, 50, 0);
     CHECK_EQ(fx_scene_object_range(&s, 0), FX_RANGE_OK);
+}
+
+/* A mesh normal is accepted exactly when |n|^2 (Q32) is within 2^26 of
+ * 2^32 and no component exceeds 2: the 32-bit shortcut of the check gives
+ * the exact answer next to the bounds as well as far from them. */
+FX_TEST(scene_validate_normal_length_exact)
+{
+    uint64_t st = 0x9E3779B97F4A7C15u;
+    int bad = 0, near = 0;
+    for (int it = 0; it < 20000; it++) {
+        st = st * 6364136223846793005u + 1442695040888963407u;
+        const uint32_t r1 = (uint32_t)(st >> 32);
+        st = st * 6364136223846793005u + 1442695040888963407u;
+        const uint32_t r2 = (uint32_t)(st >> 32);
+        /* a length near one of the bounds (or anywhere, one case in 8) */
+        const double bound = (r1 & 1u) ? 4294967296.0 + 67108864.0 : 4294967296.0 - 67108864.0;
+        const double t = (r1 & 14u) == 0 ? (double)(r2 % 9000000u) * 1000.0 : bound + (double)(int32_t)(r2 % 4000001u) - 2e6;
+        const double a = (r2 >> 8) * (6.283185307179586 / 16777216.0), b = ((r1 >> 4) % 1000u) / 1000.0 * 3.14159;
+        const double len = sqrt(t > 0 ? t : 0);
+        fx_vec3_t n = v3i(0, 0, 0);
+        n.x = (int32_t)lround(len * sin(b) * cos(a));
+        n.y = (int32_t)lround(len * sin(b) * sin(a));
+        n.z = (int32_t)lround(len * cos(b)) + (int32_t)(r1 >> 28) - 8;
+        const int64_t l2 = (int64_t)n.x * n.x + (int64_t)n.y * n.y + (int64_t)n.z * n.z;
+        const int64_t lim = 2 * Q16_ONE;
+        const int want = n.x >= -lim && n.x <= lim && n.y >= -lim && n.y <= lim && n.z >= -lim && n.z <= lim &&
+                         l2 >= ((int64_t)1 << 32) - ((int64_t)1 << 26) && l2 <= ((int64_t)1 << 32) + ((int64_t)1 << 26);
+        fx_scene_t s;
+        good_scene(&s);
+        nrm[1] = n;
+        const int got = fx_scene_validate(&s) == 0;
+        bad += got != want;
+        near += (l2 - (((int64_t)1 << 32) - ((int64_t)1 << 26)) < (1 << 20) &&
+                 l2 - (((int64_t)1 << 32) - ((int64_t)1 << 26)) > -(1 << 20)) ||
+                (l2 - (((int64_t)1 << 32) + ((int64_t)1 << 26)) < (1 << 20) &&
+                 l2 - (((int64_t)1 << 32) + ((int64_t)1 << 26)) > -(1 << 20));
+    }
+    CHECK_EQ(bad, 0);
+    CHECK(near > 1000); /* the cases reach the bounds */
 }
