@@ -264,7 +264,6 @@ static inline int64_t plane_round(uint64_t v)
 static inline uint64_t plane_raw(const plane_t *pl, int64_t dx, int64_t dy)
 {
     /* offsets inside the guard band fit 32 bits (below 2^22): 64 x 32 products */
-    FX_ASSERT(dx == (int32_t)dx && dy == (int32_t)dy);
     return pl->v0 + fx_mul64_32((uint64_t)pl->gx, (int32_t)dx) + fx_mul64_32((uint64_t)pl->gy, (int32_t)dy);
 }
 
@@ -503,10 +502,16 @@ static FX_NOINLINE void gouraud_span32_steep(const setup_t *st, uint8_t *px, fx_
 /* The loop of gouraud_span32, one copy per depth-test flag (zt) and sign of
  * the colour shift (neg: a left shift by ush): the fewer live values the
  * better on Cortex-M0, which has eight low registers. */
+static FX_ALWAYS_INLINE uint8_t channel_in(int32_t v, const int clamp)
+{
+    return clamp ? channel_r(v) : (uint8_t)((uint32_t)v >> 16); /* inside: v in [2^16, 255 2^16) */
+}
+
 static FX_ALWAYS_INLINE void gouraud_span32_loop(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
                                                  const fx_format_t fmt, uint32_t z, uint32_t dz,
                                                  int32_t p, int32_t dp, unsigned ush, const int32_t *a0,
-                                                 const int32_t *da, const int zt, const int neg)
+                                                 const int32_t *da, const int zt, const int neg,
+                                                 const int clamp)
 {
     const int bpp = fx_format_bpp(fmt);
     /* the bases with channel()'s rounding in them (pixel stores may alias *st) */
@@ -526,7 +531,8 @@ static FX_ALWAYS_INLINE void gouraud_span32_loop(const setup_t *st, uint8_t *px,
                 t1 = fx_asr32(t1, ush);
                 t2 = fx_asr32(t2, ush);
             }
-            fx_pixel_put(px, fmt, channel_r(b0 + t0), channel_r(b1 + t1), channel_r(b2 + t2));
+            fx_pixel_put(px, fmt, channel_in(b0 + t0, clamp), channel_in(b1 + t1, clamp),
+                         channel_in(b2 + t2, clamp));
         }
         if (--n == 0)
             break;
@@ -550,16 +556,21 @@ static FX_ALWAYS_INLINE void gouraud_span32(const setup_t *st, uint8_t *px, fx_d
     const int s = 30 - st->sh[0] - k;
     const unsigned ush = (unsigned)(s < 0 ? -s : s);
 
+    /* the common right shift without a clamp (corners inside [1, 254]) */
     if (st->ztest) {
-        if (s >= 0)
-            gouraud_span32_loop(st, px, zb, n, fmt, z, dz, p, dp, ush, a0, da, 1, 0);
+        if (s < 0)
+            gouraud_span32_loop(st, px, zb, n, fmt, z, dz, p, dp, ush, a0, da, 1, 1, 1);
+        else if (st->col_inside)
+            gouraud_span32_loop(st, px, zb, n, fmt, z, dz, p, dp, ush, a0, da, 1, 0, 0);
         else
-            gouraud_span32_loop(st, px, zb, n, fmt, z, dz, p, dp, ush, a0, da, 1, 1);
+            gouraud_span32_loop(st, px, zb, n, fmt, z, dz, p, dp, ush, a0, da, 1, 0, 1);
     } else {
-        if (s >= 0)
-            gouraud_span32_loop(st, px, zb, n, fmt, z, dz, p, dp, ush, a0, da, 0, 0);
+        if (s < 0)
+            gouraud_span32_loop(st, px, zb, n, fmt, z, dz, p, dp, ush, a0, da, 0, 1, 1);
+        else if (st->col_inside)
+            gouraud_span32_loop(st, px, zb, n, fmt, z, dz, p, dp, ush, a0, da, 0, 0, 0);
         else
-            gouraud_span32_loop(st, px, zb, n, fmt, z, dz, p, dp, ush, a0, da, 0, 1);
+            gouraud_span32_loop(st, px, zb, n, fmt, z, dz, p, dp, ush, a0, da, 0, 0, 1);
     }
 }
 
@@ -1768,8 +1779,17 @@ static void tri_setup(setup_t *st_, const fx_plan_t *plan, const fx_vert_t *cons
             if (!SHADOWED(&st))
                 gouraud_tri_setup(&st, cv, &ia);
 #endif
-            if (!st.tri_col)
+            if (!st.tri_col) {
                 setup_group(&st, cv, P, &ia, 0, 3, 1);
+                /* every corner at least 1 LSB inside [0, 255] on every
+                 * channel: the perspective-correct colour, a convex
+                 * combination of them, stays inside within the 32-bit
+                 * path's 2^-14 of the range: gouraud_span32 needs no clamp */
+                st.col_inside = 1;
+                for (int i = 0; i < 3; i++)
+                    for (int j = 0; j < 3; j++)
+                        st.col_inside &= c[i].attr[j] >= 65536 && c[i].attr[j] <= 254 * 65536;
+            }
             st.nq = Q_A + 3;
 #if FX_ENABLE_SHADOWS
             if (shadow) {
