@@ -166,14 +166,13 @@ typedef struct setup {
     uint32_t *ids, id;          /* id band and this triangle's id */
     const fx_depth_t *zbase;    /* depth band start: pixel index = zb - zbase */
 #endif
-    struct row_state *rows;     /* the quadratics at the last span's start (row_quads) */
     int sh[FX_MAX_ATTR];        /* per attribute: its group's bit length (A = v P 2^-sh) */
     int32_t base[FX_MAX_ATTR];  /* phong: vertex 0's attribute (positions are deltas) */
     plane_t pl[NQ];
     fx_quad_frame_t qf;         /* the quadratics' pixel frame */
-    int64_t lc[3][6];           /* 255 c in units of 2^-40 */
+    int32_t lc[3][6];           /* 255 c: quad32 coefficients, units of 2^-COL_FRAC32 */
 #if FX_ENABLE_PHONG && FX_SHADE_SPAN
-    int64_t lq[FX_SHADE_SAMPLE_N * FX_SPAN_TRI_LIGHTS][6]; /* fixel/quad.h coefficients */
+    int32_t lq[FX_SHADE_SAMPLE_N * FX_SPAN_TRI_LIGHTS][6]; /* samples: quad32 coefficients, 2^-30 */
 #endif
 } setup_t;
 
@@ -706,20 +705,68 @@ static int col_gentle(const int64_t col[][3], int64_t lim)
     return 1;
 }
 
+/*
+ * The quadratics in 32 bits: fx_quad_coeffs's coefficients (in the pixel
+ * offsets X, Y from the frame's reference pixel) rounded to units of 2^-sh
+ * of theirs (quad32), a polynomial with integer coefficients that every
+ * target evaluates and steps exactly, mod 2^32 (its values inside the
+ * triangle are below 2^31), the same at any pixel whatever the band or the
+ * path to it. Rounding moves a value by at most (1 + |X| + |Y| + X^2 + |X Y|
+ * + Y^2) / 2 units: within QUAD32_EXTENT = 256 pixels of the reference,
+ * below 98,560 units, i.e. 3 units of Q1.15 for the samples (2^-30 units)
+ * and 0.024 LSB for the colours (2^-22 LSB units); larger triangles take
+ * neither quadratic path (quad32_fits).
+ */
+#define QUAD32_EXTENT 256
+#define COL_FRAC32 22
+#define SAMPLE_SH32 (FX_SHADE_SAMPLE_FRAC - FX_SHADE_SAMPLE_FRAC32) /* Q1.55 -> Q1.30 */
+#define COL_SH32 (40 - COL_FRAC32)                                  /* 2^-40 -> 2^-22 LSB */
+
+/* c (fx_quad_coeffs, int64) rounded to 2^-sh of its units; 0 when a
+ * coefficient does not fit int32 (the path is then not taken). */
+static int quad32(const int64_t c[6], unsigned sh, int32_t out[6])
+{
+    for (int i = 0; i < 6; i++) {
+        int64_t v = fx_asr64(c[i] + ((int64_t)1 << (sh - 1)), sh);
+        if (v < INT32_MIN || v > INT32_MAX)
+            return 0;
+        out[i] = (int32_t)v;
+    }
+    return 1;
+}
+
+/* Every pixel of the triangle within QUAD32_EXTENT of the frame's
+ * reference pixel (the vertices' pixels bound them). */
+static int quad32_fits(const setup_t *st, const fx_vert_t *const v[3])
+{
+    for (int i = 0; i < 3; i++) {
+        const int32_t x = (int32_t)fx_asr64(v[i]->sx, FX_SUBPIXEL_BITS) - st->qf.qx;
+        const int32_t y = (int32_t)fx_asr64(v[i]->sy, FX_SUBPIXEL_BITS) - st->qf.qy;
+        if (x < -(QUAD32_EXTENT - 1) || x > QUAD32_EXTENT - 1 || y < -(QUAD32_EXTENT - 1) ||
+            y > QUAD32_EXTENT - 1)
+            return 0;
+    }
+    return 1;
+}
+
 /* The colour as quadratics (st->lc, st->tri_col) through the fit nodes'
  * colours col (255 c in Q16, < 2^24: coefficients in units of 2^-24, so the
- * channel is val / 2^40), and st->col_inside. */
-static void col_quads(setup_t *st, const int64_t col[][3])
+ * channel is val / 2^40, quad32: 2^-22), and st->col_inside; 0 when the
+ * coefficients do not fit quad32. */
+static int col_quads(setup_t *st, const int64_t col[][3])
 {
-    int64_t f[FX_QUAD_FIT];
+    int64_t f[FX_QUAD_FIT], c64[6];
     st->col_inside = 1;
     for (int c = 0; c < 3; c++) {
         for (int i = 0; i < FX_QUAD_FIT; i++)
             f[i] = col[i][c];
         st->col_inside &= col_inside(f);
-        fx_quad_coeffs(f, &st->qf, 24, st->lc[c]);
+        fx_quad_coeffs(f, &st->qf, 24, c64);
+        if (!quad32(c64, COL_SH32, st->lc[c]))
+            return 0;
     }
     st->tri_col = 1;
+    return 1;
 }
 
 #endif
@@ -742,7 +789,7 @@ static void gouraud_tri_setup(setup_t *st, const fx_vert_t *const c[3], const in
     int64_t col[FX_QUAD_NODES][3];
 
     st->tri_col = 0;
-    if (!quad_frame_setup(st, c, ia))
+    if (!quad_frame_setup(st, c, ia) || !quad32_fits(st, c))
         return;
     for (int k = 0; k < FX_QUAD_NODES; k++) {
         int32_t v[3];
@@ -753,97 +800,27 @@ static void gouraud_tri_setup(setup_t *st, const fx_vert_t *const c[3], const in
     for (int k = FX_QUAD_CENTRE; k < FX_QUAD_NODES; k++)
         if (!col_fits(col, k, GOURAUD_TOL))
             return;
-    col_quads(st, col);
+    (void)col_quads(st, col); /* else the per-pixel path */
 }
 #endif
 
 #if FX_QUAD_PATHS
-/*
- * The quadratics' value and x-difference at a span's first pixel (the span
- * evaluator's samples, the colour quadratic), evaluated from their
- * coefficients on targets with a fast 64-bit product; with FX_ROW_STEP
- * (default where pointers are 32 bits: on Cortex-M0 each 64-bit product is
- * a library call of ~50 instructions) stepped from the previous span's
- * first pixel when that is the row above and at most ROW_STEP_MAX pixels
- * to the side, by forward differences (value, x- and y-difference: a few
- * 64-bit additions). The arithmetic wraps, so both ways give the same bits.
- * The state lives in raster_tri's frame, one per triangle and band.
- */
-#define ROW_STEP_MAX 4
-#define ROW_QUADS (FX_SHADE_SAMPLE_N * FX_SPAN_TRI_LIGHTS > 3 ? FX_SHADE_SAMPLE_N * FX_SPAN_TRI_LIGHTS : 3)
-
-typedef struct row_state {
-    int have;                   /* values held for pixel (X, Y) */
-    int32_t X, Y;
-    uint64_t qv[ROW_QUADS][3];  /* value, x-difference, y-difference */
-} row_state_t;
-
-#if FX_ROW_STEP
-/* The quadratics one row down and k pixels to the side (|k| <= ROW_STEP_MAX:
- * the triangular numbers below stay below 16). */
-_Static_assert(ROW_STEP_MAX * (ROW_STEP_MAX + 1) / 2 < 16, "mul_small takes factors below 16");
-static void row_step_quads(row_state_t *rs, const int64_t (*qc)[6], int nqd, int32_t k)
+/* The nqd quadratics' value, x-difference and second x-difference at the
+ * span's first pixel, (dx, dy) in sub-pixel units from vertex 0, mod 2^32:
+ * Q = c0 + c1 X + c2 Y + c3 X^2 + c4 X Y + c5 Y^2. */
+static FX_NOINLINE void quads_at(const setup_t *st, const int32_t (*qc)[6], int nqd, int64_t dx, int64_t dy,
+                                 uint32_t val[], uint32_t d[], uint32_t dd[])
 {
+    const uint32_t x = (uint32_t)(fx_asr64(dx + st->x0 - SUB_HALF, FX_SUBPIXEL_BITS) - st->qf.qx);
+    const uint32_t y = (uint32_t)(fx_asr64(dy + st->y0 - SUB_HALF, FX_SUBPIXEL_BITS) - st->qf.qy);
+    const uint32_t xx = x * x, xy = x * y, yy = y * y, x21 = 2u * x + 1u;
     for (int q = 0; q < nqd; q++) {
-        const int64_t *c = qc[q];
-        const uint64_t c3x2 = (uint64_t)c[3] * 2u, c4 = (uint64_t)c[4];
-        uint64_t v = rs->qv[q][0], ex = rs->qv[q][1], ey = rs->qv[q][2];
-        /* down a row: value += dy, dx += c4, dy += 2 c5 */
-        v += ey;
-        ex += c4;
-        ey += (uint64_t)c[5] * 2u;
-        /* k steps at once (a loop of them would become library products):
-         * right a = k: value += a dx + a (a - 1) / 2 2 c3, dx += a 2 c3,
-         * dy += a c4; left a = -k: value -= a dx - a (a + 1) / 2 2 c3,
-         * dx -= a 2 c3, dy -= a c4 */
-        if (k > 0) {
-            const unsigned a = (unsigned)k;
-            v += mul_small(ex, a) + mul_small(c3x2, a * (a - 1) / 2);
-            ex += mul_small(c3x2, a);
-            ey += mul_small(c4, a);
-        } else if (k < 0) {
-            const unsigned a = (unsigned)-k;
-            v -= mul_small(ex, a) - mul_small(c3x2, a * (a + 1) / 2);
-            ex -= mul_small(c3x2, a);
-            ey -= mul_small(c4, a);
-        }
-        rs->qv[q][0] = v;
-        rs->qv[q][1] = ex;
-        rs->qv[q][2] = ey;
+        const int32_t *c = qc[q];
+        val[q] = (uint32_t)c[0] + (uint32_t)c[1] * x + (uint32_t)c[2] * y + (uint32_t)c[3] * xx +
+                 (uint32_t)c[4] * xy + (uint32_t)c[5] * yy;
+        d[q] = (uint32_t)c[1] + (uint32_t)c[3] * x21 + (uint32_t)c[4] * y;
+        dd[q] = (uint32_t)c[3] * 2u;
     }
-}
-#endif
-
-/* The nqd quadratics qc at the span's first pixel, (dx, dy) in sub-pixel
- * units from vertex 0 (X, Y below: pixel offsets from the reference pixel,
- * inside the band and the guard band, so they fit 32 bits). */
-static FX_NOINLINE const uint64_t (*row_quads(const setup_t *st, const int64_t (*qc)[6], int nqd, int64_t dx,
-                                              int64_t dy))[3]
-{
-    row_state_t *rs = st->rows;
-    const int64_t X = fx_asr64(dx + st->x0 - SUB_HALF, FX_SUBPIXEL_BITS) - st->qf.qx;
-    const int64_t Y = fx_asr64(dy + st->y0 - SUB_HALF, FX_SUBPIXEL_BITS) - st->qf.qy;
-#if FX_ROW_STEP
-    const int32_t x = (int32_t)X, y = (int32_t)Y, k = x - rs->X;
-    const int step = rs->have && y == rs->Y + 1 && k >= -ROW_STEP_MAX && k <= ROW_STEP_MAX;
-    rs->X = x;
-    rs->Y = y;
-    rs->have = 1;
-    if (step) {
-        row_step_quads(rs, qc, nqd, k);
-        return (const uint64_t (*)[3])rs->qv;
-    }
-#endif
-    for (int q = 0; q < nqd; q++) {
-        const int64_t *c = qc[q];
-        uint64_t dd;
-        fx_quad_row(c, (int32_t)X, (int32_t)Y, &rs->qv[q][0], &rs->qv[q][1], &dd);
-#if FX_ROW_STEP
-        rs->qv[q][2] = (uint64_t)c[2] + fx_mul64_32((uint64_t)c[4], (int32_t)X) +
-                       fx_mul64_32((uint64_t)c[5], (int32_t)(2 * Y + 1));
-#endif
-    }
-    return (const uint64_t (*)[3])rs->qv;
 }
 
 /* Gouraud or Phong where the colour itself is a quadratic over the
@@ -851,7 +828,6 @@ static FX_NOINLINE const uint64_t (*row_quads(const setup_t *st, const int64_t (
  * per pixel (255 c in units of 2^-40). The channels are clamped to
  * [0, 255] unless the set-up found every node at least one LSB inside
  * (st->col_inside; the fit's error is far below one LSB). */
-#define COL_FRAC32 22
 static FX_ALWAYS_INLINE void span_quad_col_loop(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
                                                 const fx_format_t fmt, int64_t dx, int64_t dy,
                                                 const int clamp)
@@ -859,20 +835,11 @@ static FX_ALWAYS_INLINE void span_quad_col_loop(const setup_t *st, uint8_t *px, 
     const int bpp = fx_format_bpp(fmt);
     uint32_t z = (uint32_t)plane_at(&st->pl[Q_Z], dx, dy);
     const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
-    /* Stepped in 32 bits (wrapping): 255 c in units of 2^-22 (the
-     * quadratics' 2^-40 floored; |value| < 512 LSB, well beyond any
-     * overshoot of a fit within [0, 255]); value, step and second step off
-     * by < 1 unit each, the value after n pixels by < 1 + n + n^2 / 2 units:
-     * below 0.01 LSB for n <= 240. */
-    const unsigned sh32 = 40 - COL_FRAC32;
+    /* quad32: exact steps mod 2^32 (the rounding added to the value) */
     uint32_t val[3], d[3], dd[3];
-    const uint64_t (*w)[3] = row_quads(st, (const int64_t (*)[6])st->lc, 3, dx, dy);
-
-    for (int c = 0; c < 3; c++) {
-        val[c] = (uint32_t)fx_asr64((int64_t)w[c][0], sh32) + ((uint32_t)1 << (COL_FRAC32 - 1)); /* rounding */
-        d[c] = (uint32_t)fx_asr64((int64_t)w[c][1], sh32);
-        dd[c] = (uint32_t)fx_asr64((int64_t)((uint64_t)st->lc[c][3] * 2u), sh32);
-    }
+    quads_at(st, (const int32_t (*)[6])st->lc, 3, dx, dy, val, d, dd);
+    for (int c = 0; c < 3; c++)
+        val[c] += (uint32_t)1 << (COL_FRAC32 - 1);
     for (;;) {
         if (depth_pass(st, zb, z)) {
             uint8_t ch[3];
@@ -1021,15 +988,7 @@ static FX_ALWAYS_INLINE void span_phong_tri_loop(const setup_t *st, uint8_t *px,
     uint32_t z = (uint32_t)(pv ? plane_round(pv[Q_Z]) : plane_at(&st->pl[Q_Z], dx, dy));
     const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
     int32_t *a = sp->a;
-    /* The samples' quadratics stepped in 32 bits (wrapping, like the 64-bit
-     * values they come from): FX_SHADE_SAMPLE_FRAC32 = 15 fraction bits
-     * below Q1.15, |value| <= (2^15 + 2) 2^15 < 2^31. Value, step and second
-     * step are each floored from the 64-bit ones (off by < 1 unit): after n
-     * pixels the value is off by < 1 + n + n^2 / 2 units, below 0.9 of a
-     * Q1.15 unit for n <= 240, against two 64-bit additions per sample and
-     * pixel on a 32-bit machine. */
-    uint32_t val[SAMPLE_TRI], d[SAMPLE_TRI], dd[SAMPLE_TRI];
-    const unsigned sh32 = FX_SHADE_SAMPLE_FRAC - FX_SHADE_SAMPLE_FRAC32;
+    uint32_t val[SAMPLE_TRI], d[SAMPLE_TRI], dd[SAMPLE_TRI]; /* quad32, Q1.30, exact steps mod 2^32 */
     int64_t p = sp->p, r = 0;
     int32_t p32 = 0, r32 = 0;
     const int steps = persp_steps(sp);
@@ -1042,13 +1001,7 @@ static FX_ALWAYS_INLINE void span_phong_tri_loop(const setup_t *st, uint8_t *px,
     } else {
         r = recip60(p);
     }
-    const uint64_t (*w)[3] = row_quads(st, (const int64_t (*)[6])st->lq, ns, dx, dy);
-
-    for (int q = 0; q < ns; q++) {
-        val[q] = (uint32_t)fx_asr64((int64_t)w[q][0], sh32);
-        d[q] = (uint32_t)fx_asr64((int64_t)w[q][1], sh32);
-        dd[q] = (uint32_t)fx_asr64((int64_t)((uint64_t)st->lq[q][3] * 2u), sh32);
-    }
+    quads_at(st, (const int32_t (*)[6])st->lq, ns, dx, dy, val, d, dd);
     for (;;) {
         if (depth_pass_zt(zt, st, zb, z)) {
             int32_t m[3];
@@ -1330,7 +1283,7 @@ static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
     unsigned unlit = 0; /* lights that light no node (s.m <= -COL_SM_MIN at each) */
 
     st->tri_lit = st->tri_col = 0;
-    if (nl < 1 || nl > FX_SPAN_TRI_LIGHTS || !quad_frame_setup(st, v, ia))
+    if (nl < 1 || nl > FX_SPAN_TRI_LIGHTS || !quad_frame_setup(st, v, ia) || !quad32_fits(st, v))
         return;
     for (int li = 0; li < nl; li++) {
         sm_min[li] = INT32_MAX;
@@ -1379,19 +1332,20 @@ static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
     for (int k = 0; k < FX_QUAD_NODES && ok; k++)
         for (int c = 0; c < 3; c++)
             ok = ok && col[k][c] <= COL_MAX;
-    if (ok) {
-        col_quads(st, col);
+    if (ok && col_quads(st, col))
         return;
-    }
     /* the samples as quadratics: within the samples' triangle bound at
      * every check node */
     for (int k = FX_QUAD_CENTRE; k < FX_QUAD_NODES; k++)
         if (!samples_fit(st, smp, k))
             return;
     for (int q = 0; q < ns; q++) {
+        int64_t c64[6];
         for (int i = 0; i < FX_QUAD_FIT; i++)
             f[i] = smp[i][q];
-        fx_quad_coeffs(f, &st->qf, SF, st->lq[q]);
+        fx_quad_coeffs(f, &st->qf, SF, c64);
+        if (!quad32(c64, SAMPLE_SH32, st->lq[q]))
+            return; /* runs */
     }
     st->tri_lit = 1;
 }
@@ -1991,8 +1945,7 @@ static FX_ALWAYS_INLINE void band_row(setup_t *stp, const fx_band_t *band, const
 }
 
 static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const v[3], const fx_band_t *band,
-                                           int64_t r0, int64_t r1, const fx_shading_t shading, uint32_t id,
-                                           struct row_state *rows)
+                                           int64_t r0, int64_t r1, const fx_shading_t shading, uint32_t id)
 {
 #define st (*stp)
     plane_rows_t prow;
@@ -2011,11 +1964,6 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
     const int32_t wmax = band->width - 1;
 
     st.ztest = band->ztest;
-    st.rows = rows;
-#if FX_QUAD_PATHS
-    rows->have = 0;
-    rows->X = rows->Y = 0; /* read before `have` is (row_quads) */
-#endif
 #if FX_TRACK_IDS
     st.ids = band->ids;
     st.id = id;
@@ -2081,50 +2029,49 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
             sk = -1;
         }
     }
-    st.rows = NULL; /* the caller's; a kept set-up gets its next band's */
 #undef st
 }
 
 #if FX_ENABLE_FLAT
 static FX_NOINLINE void tri_band_flat(setup_t *st, const fx_vert_t *const v[3], const fx_band_t *band,
-                                      int64_t r0, int64_t r1, uint32_t id, struct row_state *rows)
+                                      int64_t r0, int64_t r1, uint32_t id)
 {
-    tri_band_mode(st, v, band, r0, r1, FX_SHADE_FLAT, id, rows);
+    tri_band_mode(st, v, band, r0, r1, FX_SHADE_FLAT, id);
 }
 #endif
 #if FX_ENABLE_GOURAUD
 static FX_NOINLINE void tri_band_gouraud(setup_t *st, const fx_vert_t *const v[3], const fx_band_t *band,
-                                         int64_t r0, int64_t r1, uint32_t id, struct row_state *rows)
+                                         int64_t r0, int64_t r1, uint32_t id)
 {
-    tri_band_mode(st, v, band, r0, r1, FX_SHADE_GOURAUD, id, rows);
+    tri_band_mode(st, v, band, r0, r1, FX_SHADE_GOURAUD, id);
 }
 #endif
 #if FX_ENABLE_PHONG
 static FX_NOINLINE void tri_band_phong(setup_t *st, const fx_vert_t *const v[3], const fx_band_t *band,
-                                       int64_t r0, int64_t r1, uint32_t id, struct row_state *rows)
+                                       int64_t r0, int64_t r1, uint32_t id)
 {
-    tri_band_mode(st, v, band, r0, r1, FX_SHADE_PHONG, id, rows);
+    tri_band_mode(st, v, band, r0, r1, FX_SHADE_PHONG, id);
 }
 #endif
 
 /* Edges and spans of one triangle in rows r0 .. r1 of the band. */
 static void tri_band(setup_t *st, const fx_vert_t *const v[3], const fx_band_t *band, int64_t r0,
-                     int64_t r1, fx_shading_t shading, uint32_t id, struct row_state *rows)
+                     int64_t r1, fx_shading_t shading, uint32_t id)
 {
     switch (shading) {
 #if FX_ENABLE_FLAT
     case FX_SHADE_FLAT:
-        tri_band_flat(st, v, band, r0, r1, id, rows);
+        tri_band_flat(st, v, band, r0, r1, id);
         break;
 #endif
 #if FX_ENABLE_GOURAUD
     case FX_SHADE_GOURAUD:
-        tri_band_gouraud(st, v, band, r0, r1, id, rows);
+        tri_band_gouraud(st, v, band, r0, r1, id);
         break;
 #endif
 #if FX_ENABLE_PHONG
     case FX_SHADE_PHONG:
-        tri_band_phong(st, v, band, r0, r1, id, rows);
+        tri_band_phong(st, v, band, r0, r1, id);
         break;
 #endif
     default:
@@ -2207,12 +2154,6 @@ static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_ve
     int swapped;
     int64_t r0, r1, area2;
     setup_t local, *stp = &local;
-#if FX_QUAD_PATHS
-    row_state_t row_mem; /* here, not in tri_band: Cortex-M0 reaches 1 KB of stack in one load */
-    struct row_state *const rows = &row_mem;
-#else
-    struct row_state *const rows = NULL;
-#endif
 
     area2 = tri_order(v, &swapped);
     if (area2 == 0)
@@ -2230,7 +2171,7 @@ static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_ve
             for (int i = 0; i < FX_SETUP_CACHE; i++) {
                 cache_slot_t *sl = cache_slot(rc, i);
                 if (sl->tag == t) {
-                    tri_band(&sl->st, v, band, r0, r1, shading, id, rows);
+                    tri_band(&sl->st, v, band, r0, r1, shading, id);
                     if (tri->row_max < next)
                         sl->tag = 0; /* its last band */
                     return;
@@ -2256,7 +2197,7 @@ static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_ve
 #endif
     tri_setup(stp, plan, v, area2, swapped, shading, rgb, mat, shadow);
     stp->lights = f && tri ? f->lights[tri->object] : FX_SHADE_ALL_LIGHTS;
-    tri_band(stp, v, band, r0, r1, shading, id, rows);
+    tri_band(stp, v, band, r0, r1, shading, id);
 }
 
 void fx_raster_vertices(const fx_plan_t *plan, const fx_band_t *band, const fx_vert_t *v0,
