@@ -137,9 +137,11 @@ static int bitlen64(uint64_t x) { return 64 - fx_clz64(x); }
 #define NQ (3 + FX_MAX_ATTR)       /* Z, P, attributes */
 
 typedef struct plane {
+    int32_t step, ystep;        /* per pixel and per row, integer units (rounded, saturated) */
+    uint32_t ref;               /* value at the reference pixel (rx, ry), integer units, mod 2^32 */
+    int exact;                  /* step and ystep not saturated */
     uint64_t v0;                /* value at vertex 0, Q.PLANE_F */
     int64_t gx, gy;             /* per sub-pixel unit, Q.PLANE_F */
-    int32_t step;               /* per pixel, integer units */
 } plane_t;
 
 /* The small, often-read fields first: Cortex-M0 loads reach 1 KB above
@@ -166,6 +168,8 @@ typedef struct setup {
     uint32_t *ids, id;          /* id band and this triangle's id */
     const fx_depth_t *zbase;    /* depth band start: pixel index = zb - zbase */
 #endif
+    int32_t rx, ry;             /* the planes' reference pixel (plane32) */
+    int p32;                    /* every plane's steps fit 32 bits: plane32 holds */
     int sh[FX_MAX_ATTR];        /* per attribute: its group's bit length (A = v P 2^-sh) */
     int32_t base[FX_MAX_ATTR];  /* phong: vertex 0's attribute (positions are deltas) */
     plane_t pl[NQ];
@@ -250,7 +254,13 @@ static void plane_init(plane_t *pl, const fx_vert_t *const v[3], const inv_area_
     pl->gx = grad(fx_mul64x32(d1, (int32_t)y2) - fx_mul64x32(d2, (int32_t)y1), area2);
     pl->gy = grad(fx_mul64x32(d2, (int32_t)x1) - fx_mul64x32(d1, (int32_t)x2), area2);
     g = pl->gx > lim ? lim : pl->gx < -lim ? -lim : pl->gx;
-    pl->step = fx_sat32(fx_rshift_round64(g * ((int64_t)1 << FX_SUBPIXEL_BITS), PLANE_F));
+    g = fx_rshift_round64(g * ((int64_t)1 << FX_SUBPIXEL_BITS), PLANE_F);
+    pl->step = fx_sat32(g);
+    pl->exact = g == pl->step;
+    g = pl->gy > lim ? lim : pl->gy < -lim ? -lim : pl->gy;
+    g = fx_rshift_round64(g * ((int64_t)1 << FX_SUBPIXEL_BITS), PLANE_F);
+    pl->ystep = fx_sat32(g);
+    pl->exact &= g == pl->ystep;
 }
 
 /* A plane's raw value (Q.PLANE_F, wrapping) rounded to an integer. */
@@ -272,86 +282,53 @@ static inline int64_t plane_at(const plane_t *pl, int64_t dx, int64_t dy)
     return plane_round(plane_raw(pl, dx, dy));
 }
 
-#if FX_ROW_STEP
-/* x m (mod 2^64) for m < 16 from shifts and additions (a loop of m
- * additions would become a library product). */
-static inline uint64_t mul_small(uint64_t x, unsigned m)
-{
-    uint64_t r = 0;
-    if (m & 1u)
-        r = x;
-    if (m & 2u)
-        r += x << 1;
-    if (m & 4u)
-        r += x << 2;
-    if (m & 8u)
-        r += x << 3;
-    return r;
-}
-
 /*
- * The planes a span starts from (Z, P and three attributes from j0: the
- * Gouraud colours, or the Phong normals of the span evaluator's triangle
- * path) at its first pixel,
- * stepped from the previous span's first pixel when that is the row above
- * and at most ROW_STEP_MAX pixels to the side (a pixel is 2^S sub-pixel
- * units: the value moves by g 2^S, a 64-bit addition) instead of two
- * 64-bit products per plane (library calls on Cortex-M0). The arithmetic
- * wraps like plane_at's, so both give the same bits. The state lives in
- * the row loop's frame, one per triangle and band. pv[0] is Z, pv[1] P,
- * pv[2 + i] attribute j0 + i.
+ * A plane where spans start, in 32 bits: the value at the reference pixel
+ * (plane_at, once per set-up) plus the rounded per-pixel and per-row steps
+ * times the offsets from it, mod 2^32 (the values inside the triangle fit
+ * 32 bits). The reference is vertex 0's pixel clamped to the image, so it
+ * depends on the triangle alone (the same bits in every band) and every
+ * pixel of the image is within W, H of it: a value is off plane_at's by at
+ * most (1 + W + H) / 2 < 2^11 units, the drift a span already had from its
+ * rounded step (and P > 2^12 at the vertices keeps P positive). The span's
+ * own steps continue the same linear function exactly. A triangle whose
+ * steps do not fit 32 bits (st->p32 = 0) takes plane_at.
  */
-#define PLANE_ROWS_N (Q_A + 3)
-#define PLANE_STEP_MAX 7 /* |k| below 16 (mul_small) */
-#define PLANE_ROW(j, j0) ((j) < Q_A ? (j) : (j) + (j0)) /* plane of pv[j] */
+typedef struct plane_xy {
+    uint32_t X, Y;          /* the pixel's offsets from the reference */
+    int64_t dx, dy;         /* ... and from vertex 0 in sub-pixel units (plane_at) */
+} plane_xy_t;
 
-typedef struct plane_rows {
-    int have;                                   /* values held for pixel (x, y) */
-    int32_t x, y;
-    uint64_t v[PLANE_ROWS_N];                   /* raw values there */
-    uint64_t sx[PLANE_ROWS_N], sy[PLANE_ROWS_N];/* steps of a pixel right, a row down */
-    uint64_t syr[PLANE_ROWS_N], syl[PLANE_ROWS_N];/* a row down and a pixel right, left */
-} plane_rows_t;
-
-static FX_NOINLINE const uint64_t *plane_rows(plane_rows_t *pr, const plane_t *pl, int j0, int64_t xl,
-                                              int64_t py, int64_t dx, int64_t dy)
+static FX_ALWAYS_INLINE plane_xy_t plane_xy(const setup_t *st, int64_t dx, int64_t dy)
 {
-    const int32_t x = (int32_t)xl, y = (int32_t)py, k = x - pr->x;
-
-    if (pr->have && y == pr->y + 1 && k >= -PLANE_STEP_MAX && k <= PLANE_STEP_MAX) {
-        const uint64_t *d = k == 0 ? pr->sy : k == 1 ? pr->syr : k == -1 ? pr->syl : NULL;
-        if (d) { /* the common steps: one addition */
-            for (int j = 0; j < PLANE_ROWS_N; j++)
-                pr->v[j] += d[j];
-        } else {
-            const unsigned ak = (unsigned)(k < 0 ? -k : k);
-            for (int j = 0; j < PLANE_ROWS_N; j++) {
-                const uint64_t m = mul_small(pr->sx[j], ak);
-                pr->v[j] += pr->sy[j] + (k < 0 ? 0u - m : m);
-            }
-        }
-    } else {
-        for (int j = 0; j < PLANE_ROWS_N; j++)
-            pr->v[j] = plane_raw(&pl[PLANE_ROW(j, j0)], dx, dy);
-        if (!pr->have) { /* the band's first span: the steps */
-            for (int j = 0; j < PLANE_ROWS_N; j++) {
-                pr->sx[j] = (uint64_t)pl[PLANE_ROW(j, j0)].gx << FX_SUBPIXEL_BITS;
-                pr->sy[j] = (uint64_t)pl[PLANE_ROW(j, j0)].gy << FX_SUBPIXEL_BITS;
-                pr->syr[j] = pr->sy[j] + pr->sx[j];
-                pr->syl[j] = pr->sy[j] - pr->sx[j];
-            }
-            pr->have = 1;
-        }
-    }
-    pr->x = x;
-    pr->y = y;
-    return pr->v;
+    plane_xy_t q;
+    q.X = (uint32_t)(fx_asr32((int32_t)dx + st->x0 - SUB_HALF32, FX_SUBPIXEL_BITS) - st->rx);
+    q.Y = (uint32_t)(fx_asr32((int32_t)dy + st->y0 - SUB_HALF32, FX_SUBPIXEL_BITS) - st->ry);
+    q.dx = dx;
+    q.dy = dy;
+    return q;
 }
-#else
-typedef struct plane_rows {
-    int have; /* unused: spans evaluate their planes (plane_at) */
-} plane_rows_t;
-#endif
+
+/* (out of line: rare, and the span loops keep their registers) */
+static FX_NOINLINE uint32_t plane_at32(const plane_t *pl, int64_t dx, int64_t dy)
+{
+    return (uint32_t)plane_at(pl, dx, dy);
+}
+
+static FX_ALWAYS_INLINE uint32_t plane32_at(const setup_t *st, int j, const plane_xy_t *q)
+{
+    if (!st->p32) /* steps beyond 32 bits (slivers, tiny triangles): exact */
+        return plane_at32(&st->pl[j], q->dx, q->dy);
+    const plane_t *pl = &st->pl[j];
+    return pl->ref + (uint32_t)pl->step * q->X + (uint32_t)pl->ystep * q->Y;
+}
+
+static FX_ALWAYS_INLINE uint32_t plane32(const setup_t *st, int j, int64_t dx, int64_t dy)
+{
+    const plane_xy_t q = plane_xy(st, dx, dy);
+    return plane32_at(st, j, &q);
+}
+
 
 /* Depth band value of Z. Z >= 2^15 inside every triangle (vertex values
  * are clamped there at set-up), so the value is never 0, the cleared band's
@@ -604,17 +581,17 @@ static FX_ALWAYS_INLINE int persp_steps(const span_persp_t *sp)
     return adp * 64 < sp->pmin ? 1 : adp * 8 < sp->pmin ? 2 : 0;
 }
 
-/* ... of attributes j0 .. na - 1 (the others are left unset); pv: the
- * planes' raw values (plane_rows: attribute j at pv[Q_A + j - j0]) or NULL. */
+/* ... of attributes j0 .. na - 1 (the others are left unset; plane32). */
 static FX_ALWAYS_INLINE int64_t span_persp_init(const setup_t *st, span_persp_t *sp, int j0, int na, int n,
-                                                int64_t dx, int64_t dy, const uint64_t *pv)
+                                                int64_t dx, int64_t dy)
 {
-    int64_t p = pv ? plane_round(pv[Q_P]) : plane_at(&st->pl[Q_P], dx, dy), dp = st->pl[Q_P].step;
+    const plane_xy_t q = plane_xy(st, dx, dy);
+    int64_t p = (int32_t)plane32_at(st, Q_P, &q), dp = st->pl[Q_P].step;
     int64_t pend = p + step_times(st->pl[Q_P].step, n - 1), pmin = p < pend ? p : pend;
     int k;
 
     for (int j = j0; j < na; j++) {
-        sp->a[j] = (int32_t)(pv ? plane_round(pv[Q_A + j - j0]) : plane_at(&st->pl[Q_A + j], dx, dy));
+        sp->a[j] = (int32_t)plane32_at(st, Q_A + j, &q);
         sp->da[j] = st->pl[Q_A + j].step;
     }
     if (pmin < 1)
@@ -833,7 +810,7 @@ static FX_ALWAYS_INLINE void span_quad_col_loop(const setup_t *st, uint8_t *px, 
                                                 const int clamp)
 {
     const int bpp = fx_format_bpp(fmt);
-    uint32_t z = (uint32_t)plane_at(&st->pl[Q_Z], dx, dy);
+    uint32_t z = plane32(st, Q_Z, dx, dy);
     const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
     /* quad32: exact steps mod 2^32 (the rounding added to the value) */
     uint32_t val[3], d[3], dd[3];
@@ -980,12 +957,12 @@ static FX_ALWAYS_INLINE int64_t persp_next(int64_t r, int64_t p, int steps)
 static FX_ALWAYS_INLINE void span_phong_tri_loop(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
                                                  const fx_format_t fmt, int64_t dx, int64_t dy,
                                                  const int nl, span_persp_t *sp, const int w32,
-                                                 const int zt, const uint64_t *pv)
+                                                 const int zt)
 {
     const int bpp = fx_format_bpp(fmt);
     const int ns = FX_SHADE_SAMPLE_N * nl;
     const int fast = st->fast; /* pixel stores may alias *st */
-    uint32_t z = (uint32_t)(pv ? plane_round(pv[Q_Z]) : plane_at(&st->pl[Q_Z], dx, dy));
+    uint32_t z = plane32(st, Q_Z, dx, dy);
     const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
     int32_t *a = sp->a;
     uint32_t val[SAMPLE_TRI], d[SAMPLE_TRI], dd[SAMPLE_TRI]; /* quad32, Q1.30, exact steps mod 2^32 */
@@ -1040,18 +1017,17 @@ static FX_ALWAYS_INLINE void span_phong_tri_loop(const setup_t *st, uint8_t *px,
 /* The 32-bit loop where P fits (see gouraud_span32: one Newton step per
  * pixel, P after scaling below 2^31 on the whole span), else 64-bit. */
 static FX_NOINLINE void span_phong_tri(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
-                                       const fx_format_t fmt, int64_t dx, int64_t dy, const int nl,
-                                       const uint64_t *pv)
+                                       const fx_format_t fmt, int64_t dx, int64_t dy, const int nl)
 {
     span_persp_t sp;
-    int64_t pend = span_persp_init(st, &sp, 3, 6, n, dx, dy, pv);
+    int64_t pend = span_persp_init(st, &sp, 3, 6, n, dx, dy);
     const int w32 = persp_steps(&sp) == 1 && pend < ((int64_t)1 << 31) && sp.p < ((int64_t)1 << 31);
     if (w32 && st->ztest)
-        span_phong_tri_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, 1, 1, pv);
+        span_phong_tri_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, 1, 1);
     else if (w32)
-        span_phong_tri_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, 1, 0, pv);
+        span_phong_tri_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, 1, 0);
     else
-        span_phong_tri_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, 0, st->ztest, pv); /* rare: not unswitched */
+        span_phong_tri_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, 0, st->ztest); /* rare: not unswitched */
 }
 
 /*
@@ -1069,7 +1045,7 @@ static FX_NOINLINE void span_phong_runs(const setup_t *st, uint8_t *px, fx_depth
     const int bpp = fx_format_bpp(fmt);
     const fx_shade_frame_t *fr = &st->plan->shade;
     const int ns = FX_SHADE_SAMPLE_N * fr->nlights;
-    uint32_t z = (uint32_t)plane_at(&st->pl[Q_Z], dx, dy);
+    uint32_t z = plane32(st, Q_Z, dx, dy);
     const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
     span_persp_t sp;
     int32_t *a = sp.a;
@@ -1079,7 +1055,7 @@ static FX_NOINLINE void span_phong_runs(const setup_t *st, uint8_t *px, fx_depth
     int64_t cur[SAMPLE_MAX], step[SAMPLE_MAX];
     unsigned shn;
 
-    (void)span_persp_init(st, &sp, 0, 6, n, dx, dy, NULL);
+    (void)span_persp_init(st, &sp, 0, 6, n, dx, dy);
     p = sp.p;
     steps = persp_steps(&sp);
     shn = normal_shift(st, sp.k);
@@ -1371,7 +1347,7 @@ static void span_plane_flat(const setup_t *st, uint8_t *px, fx_depth_t *zb, int 
 {
     const fx_raster_shadow_t *sh = st->shadow;
     const int bpp = fx_format_bpp(fmt);
-    uint32_t z = (uint32_t)plane_at(&st->pl[Q_Z], dx, dy);
+    uint32_t z = plane32(st, Q_Z, dx, dy);
     const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
     uint8_t col[2][3]; /* [1]: in shadow */
 
@@ -1401,7 +1377,7 @@ static void span_shadowed(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
 {
     const fx_raster_shadow_t *sh = st->shadow;
     const int bpp = fx_format_bpp(fmt), na = st->nq - Q_A, ns = st->plan->nshadow;
-    uint32_t z = (uint32_t)plane_at(&st->pl[Q_Z], dx, dy);
+    uint32_t z = plane32(st, Q_Z, dx, dy);
     const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
     span_persp_t sp;
     int32_t *a = sp.a;
@@ -1409,7 +1385,7 @@ static void span_shadowed(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
     int64_t p, dp, r;
     int k;
 
-    (void)span_persp_init(st, &sp, 0, na, n, dx, dy, NULL);
+    (void)span_persp_init(st, &sp, 0, na, n, dx, dy);
     p = sp.p;
     dp = sp.dp;
     k = sp.k;
@@ -1503,14 +1479,12 @@ static FX_ALWAYS_INLINE void flat_loop(const setup_t *st, uint8_t *px, fx_depth_
     }
 }
 
-/* A span of n pixels from (dx, dy); pv: the planes' raw values there
- * (plane_rows), NULL: evaluated here. */
+/* A span of n pixels from (dx, dy). */
 static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
-                                  const fx_format_t fmt, int64_t dx, int64_t dy, const int mode,
-                                  const uint64_t *pv)
+                                  const fx_format_t fmt, int64_t dx, int64_t dy, const int mode)
 {
     const int bpp = fx_format_bpp(fmt);
-#define SPAN_Z() ((uint32_t)(pv ? plane_round(pv[Q_Z]) : plane_at(&st->pl[Q_Z], dx, dy)))
+#define SPAN_Z() plane32(st, Q_Z, dx, dy)
     const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
 
     if (mode == FX_SHADE_FLAT) {
@@ -1533,9 +1507,9 @@ static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb
     if (mode == FX_SHADE_PHONG && st->fast) {
         /* the triangle paths for one light or two, the count a constant */
         if (st->tri_lit && st->plan->shade.nlights == 1)
-            span_phong_tri(st, px, zb, n, fmt, dx, dy, 1, pv);
+            span_phong_tri(st, px, zb, n, fmt, dx, dy, 1);
         else if (st->tri_lit)
-            span_phong_tri(st, px, zb, n, fmt, dx, dy, 2, pv);
+            span_phong_tri(st, px, zb, n, fmt, dx, dy, 2);
         else
             span_phong_runs(st, px, zb, n, fmt, dx, dy);
         return;
@@ -1546,7 +1520,7 @@ static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb
     span_persp_t sp;
     int32_t *a = sp.a;
     const int32_t *da = sp.da;
-    int64_t pend = span_persp_init(st, &sp, 0, na, n, dx, dy, mode == FX_SHADE_GOURAUD ? pv : NULL);
+    int64_t pend = span_persp_init(st, &sp, 0, na, n, dx, dy);
     int64_t p = sp.p, dp = sp.dp, r;
     (void)pend; /* the 32-bit Gouraud path's test (FX_PERSPECTIVE) */
     int k = sp.k, steps = persp_steps(&sp);
@@ -1784,6 +1758,20 @@ static void tri_setup(setup_t *st_, const fx_plan_t *plan, const fx_vert_t *cons
 #endif
         }
     }
+    {
+        /* plane32's reference: vertex 0's pixel clamped to the image */
+        int32_t rx = fx_asr32(st.x0, FX_SUBPIXEL_BITS), ry = fx_asr32(st.y0, FX_SUBPIXEL_BITS);
+        rx = rx < 0 ? 0 : rx >= plan->width ? plan->width - 1 : rx;
+        ry = ry < 0 ? 0 : ry >= plan->height ? plan->height - 1 : ry;
+        st.rx = rx;
+        st.ry = ry;
+        st.p32 = 1;
+        for (int j = 0; j < st.nq; j++)
+            st.p32 &= st.pl[j].exact;
+        for (int j = 0; j < st.nq; j++)
+            st.pl[j].ref = (uint32_t)plane_at(&st.pl[j], (int64_t)rx * SUB_ONE + SUB_HALF - st.x0,
+                                              (int64_t)ry * SUB_ONE + SUB_HALF - st.y0);
+    }
 #undef st
 }
 
@@ -1900,14 +1888,11 @@ static FX_ALWAYS_INLINE void walk32_step(walk32_t *w)
  * reacted to the Gouraud loop's state when they shared a function). */
 /* One row's span of a triangle, xl..xr inside the row. */
 static FX_ALWAYS_INLINE void band_row(setup_t *stp, const fx_band_t *band, const fx_shading_t shading,
-                                      int32_t py, int32_t xl, int32_t xr, const int bpp,
-                                      plane_rows_t *prow, const int prow_j0)
+                                      int32_t py, int32_t xl, int32_t xr, const int bpp)
 {
 #define st (*stp)
     const fx_plan_t *plan = stp->plan;
     (void)plan;
-    (void)prow;
-    (void)prow_j0;
     /* xl..xr inside the row: 32 bits */
     int32_t dx = xl * SUB_ONE32 + SUB_HALF32 - st.x0, dy = py * SUB_ONE32 + SUB_HALF32 - st.y0;
     size_t off = (size_t)(py - band->y0) * (size_t)band->width + (size_t)xl;
@@ -1924,20 +1909,15 @@ static FX_ALWAYS_INLINE void band_row(setup_t *stp, const fx_band_t *band, const
         return;
     }
 #endif
-    const uint64_t *pv = NULL;
-#if FX_ROW_STEP
-    if (prow_j0 >= 0)
-        pv = plane_rows(prow, st.pl, prow_j0, xl, py, dx, dy);
-#endif
     /* One specialised span loop per shading mode (this copy's) and
      * pixel format compiled in (FX_ENABLE_RGB888, FX_ENABLE_RGB565). */
 #if FX_ENABLE_RGB888 && FX_ENABLE_RGB565
 #define SPAN(mode)                                                                             \
-    (band->format == FX_FORMAT_RGB565 ? span(&st, px, zb, n, FX_FORMAT_RGB565, dx, dy, mode, pv) \
-                                      : span(&st, px, zb, n, FX_FORMAT_RGB888, dx, dy, mode, pv))
+    (band->format == FX_FORMAT_RGB565 ? span(&st, px, zb, n, FX_FORMAT_RGB565, dx, dy, mode) \
+                                      : span(&st, px, zb, n, FX_FORMAT_RGB888, dx, dy, mode))
 #else
 #define SPAN(mode) \
-    span(&st, px, zb, n, FX_ENABLE_RGB565 ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888, dx, dy, mode, pv)
+    span(&st, px, zb, n, FX_ENABLE_RGB565 ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888, dx, dy, mode)
 #endif
     SPAN(shading);
 #undef SPAN
@@ -1948,18 +1928,6 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
                                            int64_t r0, int64_t r1, const fx_shading_t shading, uint32_t id)
 {
 #define st (*stp)
-    plane_rows_t prow;
-    int prow_j0 = -1; /* spans start from plane_rows's values, attributes from j0; -1: from plane_at */
-#if FX_ROW_STEP
-    prow.have = 0;
-    prow.x = prow.y = 0; /* read before `have` is (plane_rows) */
-    if (shading == FX_SHADE_GOURAUD && !st.tri_col)
-        prow_j0 = 0; /* the perspective-correct span's planes (the colour quadratic takes none) */
-#if FX_ENABLE_PHONG && FX_SHADE_SPAN
-    if (shading == FX_SHADE_PHONG && !st.tri_col && st.fast && st.tri_lit)
-        prow_j0 = 3; /* span_phong_tri: the normals */
-#endif
-#endif
     const int bpp = fx_format_bpp(band->format);
     const int32_t wmax = band->width - 1;
 
@@ -2015,7 +1983,7 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
             xr = 0;
         }
         if (xl <= xr) /* one call: the span loops are inlined here */
-            band_row(stp, band, shading, py, xl, xr, bpp, &prow, prow_j0);
+            band_row(stp, band, shading, py, xl, xr, bpp);
         if (py >= (int32_t)r1)
             break;
         py++;

@@ -135,9 +135,9 @@ stage panelfw env B=build sh tests/panelfw.sh
 #    tests' reference format), gouraud-shadows the same plus shadow buffers
 #    (README "Build configurations"; tools/bench/configsize.sh measures them).
 #    cache1 and nocache keep one triangle set-up between bands or none
-#    (FX_SETUP_CACHE), rowstep steps the quadratics from row to row as
-#    32-bit targets do (FX_ROW_STEP): their images are the default's,
-#    golden images included.
+#    (FX_SETUP_CACHE), rowstep takes a span's length times a step from
+#    32-bit halves as 32-bit targets do (FX_ROW_STEP): their images are the
+#    default's, golden images included.
 MIN_GOURAUD="-DFX_ENABLE_FLAT=0 -DFX_ENABLE_PHONG=0 -DFX_ENABLE_PLANE_SHADOWS=0 -DFX_ENABLE_SPOT=0 \
 -DFX_ENABLE_SPECULAR=0 -DFX_ENABLE_RGB565=0 -DFX_ENABLE_FRAMESTATE=0"
 for cfg in "sub4:-DFX_SUBPIXEL_BITS=4" "depth32:-DFX_DEPTH_BITS=32" "affine:-DFX_PERSPECTIVE=0" \

@@ -125,15 +125,12 @@
 #endif
 
 /* The arithmetic for targets whose 64-bit products are library calls
- * (Cortex-M0: ~50 instructions each): the quadratics (the span evaluator's
- * samples, colours) and the planes (Z, 1/w and the attributes of Gouraud
- * and of the Phong triangle path) at each span's first pixel stepped from
- * the row above by additions instead of evaluated with 64-bit products, and
- * a span's length times a step from 32-bit halves; 0 where the products
- * are one instruction. Same bits either way. Default: 1 where pointers are
- * 32 bits. On the peer sphere, Cortex-M0: Phong 30.1 M instructions against
- * 33.1 M, Gouraud 6.98 M against 7.53 M (make bench, configuration
- * rowstep0, at ec73570). */
+ * (Cortex-M0: ~50 instructions each): a span's length times a step from
+ * 32-bit halves instead of one 64-bit product; 0 where the product is one
+ * instruction. Same bits either way. Default: 1 where pointers are 32 bits.
+ * (The planes and quadratics a span starts from are 32-bit on every target
+ * since the planes' reference pixel (plane32) and quad32; this switch used
+ * to step them from row to row in 64 bits.) */
 #ifndef FX_ROW_STEP
 #if defined(__SIZEOF_POINTER__) && __SIZEOF_POINTER__ <= 4
 #define FX_ROW_STEP 1

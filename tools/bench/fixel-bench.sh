@@ -141,7 +141,7 @@ cfg_what() {
     gquad) echo "Gouraud colours as quadratics over triangles (FX_GOURAUD_QUAD=1)" ;;
     cache0) echo "every triangle set up again in each band (FX_SETUP_CACHE=0)" ;;
     cache8) echo "8 triangle set-ups kept between bands (FX_SETUP_CACHE=8)" ;;
-    rowstep0) echo "quadratics evaluated at every span start on Cortex-M too (FX_ROW_STEP=0)" ;;
+    rowstep0) echo "a span's length times a step as one 64-bit product on Cortex-M too (FX_ROW_STEP=0)" ;;
     noshadow) echo "shadow scenes rendered without shadows (the cost baseline)" ;;
     n*-pcf) _n=${1%-pcf}; echo "shadow buffers of ${_n#n} x ${_n#n} texels, 2 x 2 PCF" ;;
     n*) echo "shadow buffers of ${1#n} x ${1#n} texels, no PCF" ;;
