@@ -93,6 +93,8 @@ static int64_t shl64(int64_t v, unsigned s)
 
 void fx_quad_coeffs(const int64_t f[FX_QUAD_FIT], const fx_quad_frame_t *g, int sc, int64_t c[6])
 {
+    for (int i = 0; i < FX_QUAD_FIT; i++) /* the 32-bit products below rely on it */
+        FX_ASSERT(f[i] > -((int64_t)1 << 24) && f[i] < ((int64_t)1 << 24));
     const int64_t a1 = 4 * f[3] - 3 * f[0] - f[1], a2 = 4 * f[5] - 3 * f[0] - f[2];
     const int64_t b11 = 2 * f[0] + 2 * f[1] - 4 * f[3], b22 = 2 * f[0] + 2 * f[2] - 4 * f[5];
     const int64_t b12 = 4 * (f[0] - f[3] + f[4] - f[5]);
