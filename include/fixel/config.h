@@ -97,13 +97,12 @@
 /* Gouraud colours as quadratics over each triangle (fixel/quad.h): 1 = the
  * perspective-correct colour is fitted by a quadratic of the pixel position
  * where that stays within 1/16 LSB of it at four check points, then stepped
- * with two 64-bit additions per channel and pixel; 0 = a reciprocal and
- * three products per pixel (gouraud_span32). The fit costs ~5,000
- * instructions per triangle and band: on the peer sphere (~100 pixels per
- * triangle and band) 1 costs 13 % more on the host and 68 % more on
- * Cortex-M0, where the 64-bit products are library calls (make bench,
- * configuration gquad: 4,532,335 / 20,990,480 against 3,999,597 /
- * 12,480,720). */
+ * with two 32-bit additions per channel and pixel (quad32); 0 = a
+ * reciprocal and three products per pixel (gouraud_span32). The fit's
+ * set-up outweighs that on the peer sphere (~100 pixels per triangle and
+ * band): 1 costs 24 % more on the host and 47 % more on Cortex-M0 (make
+ * bench, configuration gquad at 0ea7aa5: 3,547,558 / 7,934,120 against
+ * 2,856,220 / 5,397,080). */
 #ifndef FX_GOURAUD_QUAD
 #define FX_GOURAUD_QUAD 0
 #endif
@@ -111,15 +110,15 @@
 /* Triangle set-ups kept from band to band: a triangle that spans several
  * bands is set up (its planes, and for Phong the span evaluator's samples
  * and quadratics) once instead of once per band. Slots of one set-up each
- * (in a frame with Phong 1,528 bytes on Cortex-M0, 1,552 on a 64-bit host;
- * without, 656 / 680): the render workspace grows by FX_SETUP_CACHE times
+ * (in a frame with Phong 1,248 bytes on Cortex-M0, 1,264 on a 64-bit host;
+ * without, 784 / 800): the render workspace grows by FX_SETUP_CACHE times
  * that; a triangle that finds every slot taken is set up again in its next
  * band. 0 = no cache. On the peer sphere (16-line bands; make bench,
- * configurations default, cache8, cache0 at ec73570; host / Cortex-M0
- * instructions per frame): Phong 13.43 M / 30.1 M with 16 slots, 15.89 M /
- * 36.1 M with 8, 19.14 M / 44.5 M with none; Gouraud 3.28 M / 6.98 M
- * against 3.45 M / 7.73 M without; flat 1.42 M / 3.24 M against 1.44 M /
- * 3.33 M. Images are the same. */
+ * configurations default, cache8, cache0 at 0ea7aa5; host / Cortex-M0
+ * instructions per frame): Phong 10.57 M / 19.4 M with 16 slots, 12.98 M /
+ * 24.7 M with 8, 16.05 M / 31.8 M with none; Gouraud 2.86 M / 5.40 M
+ * against 3.09 M / 6.30 M without; flat 1.28 M / 2.55 M against 1.31 M /
+ * 2.68 M. Images are the same. */
 #ifndef FX_SETUP_CACHE
 #define FX_SETUP_CACHE 16
 #endif
