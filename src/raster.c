@@ -99,16 +99,6 @@ static void walk_init(edge_walk_t *w, int64_t off, int64_t m, int64_t d, int64_t
     w->dr = (int32_t)dr;
 }
 
-static inline void walk_step(edge_walk_t *w)
-{
-    w->f += w->dq;
-    w->r += w->dr;
-    if (w->r >= w->d) {
-        w->f++;
-        w->r -= w->d;
-    }
-}
-
 static int bitlen64(uint64_t x) { return 64 - fx_clz64(x); }
 
 /*
@@ -346,7 +336,10 @@ static inline fx_depth_t depth_of(uint32_t z)
     return (fx_depth_t)z;
 #endif
 }
-#define Z_MIN ((int64_t)1 << 15)
+/* Vertex Z is clamped to at least Z_MIN: plane32 may put a pixel's Z up to
+ * 2^11 below the exact plane, which must keep it above 2^15 (depth 0 is the
+ * cleared band's "nothing drawn"). */
+#define Z_MIN (((int64_t)1 << 15) + ((int64_t)1 << 12))
 
 /* channel(v16) of v16 = v - 2^15: the rounding already added (a base
  * that holds it saves Cortex-M0, whose additions take 8-bit constants, a
@@ -735,8 +728,11 @@ static int col_quads(setup_t *st, const int64_t col[][3])
     int64_t f[FX_QUAD_FIT], c64[6];
     st->col_inside = 1;
     for (int c = 0; c < 3; c++) {
-        for (int i = 0; i < FX_QUAD_FIT; i++)
+        for (int i = 0; i < FX_QUAD_FIT; i++) {
             f[i] = col[i][c];
+            if (f[i] <= -((int64_t)1 << 24) || f[i] >= ((int64_t)1 << 24))
+                return 0; /* beyond fx_quad_coeffs's range (colours outside [0, 1]) */
+        }
         st->col_inside &= col_inside(f);
         fx_quad_coeffs(f, &st->qf, 24, c64);
         if (!quad32(c64, COL_SH32, st->lc[c]))
@@ -1281,10 +1277,9 @@ static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
             /* s.m at the node (Q1.15), for the colour fit's terminator test */
             const int32_t *sl = smp[k] + FX_SHADE_SAMPLE_N * li;
             int32_t sm = fx_asr32(nrm[k][0] * sl[0] + nrm[k][1] * sl[1] + nrm[k][2] * sl[2], 15);
-            if (sl[6]) {
+            if (sl[6]) /* the lit test: nodes the light reaches */
                 sm_min[li] = sm < sm_min[li] ? sm : sm_min[li];
-                sm_max[li] = sm > sm_max[li] ? sm : sm_max[li];
-            }
+            sm_max[li] = sm > sm_max[li] ? sm : sm_max[li]; /* the unlit test: every node */
         }
         if (k >= FX_QUAD_CENTRE && ok)
             ok = col_fits(col, k, COL_TOL);
@@ -1299,7 +1294,7 @@ static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
      * corners are nodes), no channel bent more than COL_BEND, none near
      * saturation, and no highlight the nodes might miss (col_no_highlight) */
     for (int li = 0; li < nl && ok; li++) {
-        if (sm_min[li] <= sm_max[li] && sm_max[li] <= -COL_SM_MIN)
+        if (sm_max[li] <= -COL_SM_MIN)
             unlit |= 1u << li;
         else if (sm_min[li] < COL_SM_MIN)
             ok = 0;
@@ -1609,7 +1604,14 @@ static void setup_group(setup_t *st, const fx_vert_t *const v[3], const int64_t 
  * v[2] exchanged). */
 static int64_t tri_order(const fx_vert_t *v[3], int *swapped)
 {
-    /* fx_geometry_area2 from 32-bit differences (guard band: below 2^22) */
+    /* the rasterizer's 32-bit arithmetic holds inside the guard band
+     * (|X|, |Y| < 2^21, fixel/plan.h); a triangle beyond it (only a direct
+     * fx_raster_vertices call can pass one) is not drawn */
+    const int32_t g = (int32_t)1 << 21;
+    for (int i = 0; i < 3; i++)
+        if (v[i]->sx <= -g || v[i]->sx >= g || v[i]->sy <= -g || v[i]->sy >= g)
+            return 0;
+    /* fx_geometry_area2 from 32-bit differences (below 2^22) */
     int64_t area2 = fx_smul64(v[1]->sx - v[0]->sx, v[2]->sy - v[0]->sy) -
                     fx_smul64(v[2]->sx - v[0]->sx, v[1]->sy - v[0]->sy);
     *swapped = 0;

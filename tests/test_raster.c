@@ -432,3 +432,86 @@ FX_TEST(raster_band_offset)
     for (int i = 5 * W; i < W * H; i++)
         CHECK_EQ(pixels[3 * i], 0); /* nothing beyond the band */
 }
+
+/* The depth test draws every pixel of a triangle at the far plane (q near
+ * 2^14, Z near its floor) into an empty band, however far its pixels lie
+ * from vertex 0 (the planes' 32-bit reference, plane32, drifts by up to
+ * (W + H) / 2 units there): the same pixels as without the test. */
+FX_TEST(raster_far_plane_pixels_all_drawn)
+{
+    enum { FW = 2048, FH = 64 };
+    uint8_t *px = malloc((size_t)FW * FH * 3);
+    fx_depth_t *zb = malloc((size_t)FW * FH * sizeof *zb);
+#if FX_TRACK_IDS
+    uint32_t *idb = malloc((size_t)FW * FH * sizeof *idb);
+#endif
+    static const uint8_t rgb[3] = {255, 255, 255};
+    fx_plan_t plan;
+    long missing = 0, covered = 0;
+
+    CHECK(px != NULL && zb != NULL);
+    if (!px || !zb)
+        goto out;
+    memset(&plan, 0, sizeof plan);
+    plan.width = FW;
+    plan.height = FH;
+    for (int it = 0; it < 40; it++) {
+        fx_vert_t v[3];
+        fx_band_t band;
+        long drawn = 0, cov = 0;
+        v[0] = vert(2000 * ONE + (int32_t)(rng() % ONE), 30 * ONE + (int32_t)(rng() % ONE));
+        v[1] = vert(10 * ONE + (int32_t)(rng() % ONE), 2 * ONE);
+        v[2] = vert(12 * ONE + (int32_t)(rng() % ONE), 60 * ONE);
+        v[0].q = (1u << 14) + (rng() % (1u << 14));
+        v[1].q = 1u << 14;
+        v[2].q = (1u << 14) + 40;
+        memset(&band, 0, sizeof band);
+        band.lines = FH;
+        band.width = FW;
+        band.format = FX_FORMAT_RGB888;
+        band.pixels = px;
+        band.depth = zb;
+#if FX_TRACK_IDS
+        band.ids = idb;
+#endif
+        for (int pass = 0; pass < 2; pass++) {
+            memset(px, 0, (size_t)FW * FH * 3);
+            memset(zb, 0, (size_t)FW * FH * sizeof *zb);
+            band.ztest = pass == 0;
+            fx_raster_vertices(&plan, &band, &v[0], &v[1], &v[2], FX_SHADE_FLAT, rgb, NULL);
+            for (int i = 0; i < FW * FH; i++)
+                *(pass == 0 ? &drawn : &cov) += px[3 * i] == 255;
+        }
+        missing += cov - drawn;
+        covered += cov;
+    }
+    CHECK(covered > 100000); /* the triangles cover the band */
+    CHECK_EQ(missing, 0);
+out:
+    free(px);
+    free(zb);
+#if FX_TRACK_IDS
+    free(idb);
+#endif
+}
+
+/* Vertices beyond the guard band (only a direct call can pass them) are not
+ * drawn, and their differences overflow nothing (the sanitizer build runs
+ * this). */
+FX_TEST(raster_beyond_guard_band_not_drawn)
+{
+    fx_plan_t plan;
+    fx_band_t band = full_band();
+    fx_vert_t v[3] = {vert(-(1 << 30), 100), vert(1 << 30, 200), vert(0, 1 << 30)};
+    static const uint8_t rgb[3] = {255, 255, 255};
+    int drawn = 0;
+
+    memset(&plan, 0, sizeof plan);
+    memset(pixels, 0, sizeof pixels);
+    memset(depth, 0, sizeof depth);
+    fx_raster_vertices(&plan, &band, &v[0], &v[1], &v[2], FX_SHADE_FLAT, rgb, NULL);
+    fx_raster_vertices(&plan, &band, &v[0], &v[1], &v[2], FX_SHADE_GOURAUD, rgb, NULL);
+    for (int i = 0; i < W * H * 3; i++)
+        drawn += pixels[i] != 0;
+    CHECK_EQ(drawn, 0);
+}

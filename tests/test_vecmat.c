@@ -761,21 +761,28 @@ FX_TEST(vecmat_apply_exact)
 /* fx_mat4_apply_world gives fx_mat4_apply's bits: any int32 matrix entries
  * (saturating rows among them), points within the world bound 2^29 (its
  * one-sum path, the ends included) and beyond it (its fallback). */
-FX_TEST(vecmat_apply_world_equals_apply)
+/* Case it of the tests below: any int32 matrix entries; a point within
+ * the world bound 2^29, at its ends, or anywhere (one case in four each). */
+static fx_vec3_t apply_case(int it, fx_mat4_t *m)
 {
     const int32_t lim = (int32_t)1 << 29;
+    int32_t c[3];
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++)
+            m->m[i][j] = rng_i32();
+    for (int k = 0; k < 3; k++) {
+        int32_t v = rng_i32();
+        c[k] = it % 4 == 3 ? v : it % 4 == 2 ? (rng32() & 1 ? lim : -lim) : v % (lim + 1);
+    }
+    return fx_vec3(c[0], c[1], c[2]);
+}
+
+FX_TEST(vecmat_apply_world_equals_apply)
+{
     int bad = 0;
     for (int it = 0; it < 200000; it++) {
         fx_mat4_t m;
-        for (int i = 0; i < 4; i++)
-            for (int j = 0; j < 4; j++)
-                m.m[i][j] = rng_i32();
-        int32_t c[3];
-        for (int k = 0; k < 3; k++) {
-            int32_t v = rng_i32();
-            c[k] = it % 4 == 3 ? v : it % 4 == 2 ? (rng32() & 1 ? lim : -lim) : v % (lim + 1);
-        }
-        fx_vec3_t p = fx_vec3(c[0], c[1], c[2]);
+        fx_vec3_t p = apply_case(it, &m);
         fx_vec4_t a = fx_mat4_apply(&m, p), b = fx_mat4_apply_world(&m, p);
         bad += a.x != b.x || a.y != b.y || a.z != b.z || a.w != b.w;
     }
@@ -786,20 +793,11 @@ FX_TEST(vecmat_apply_world_equals_apply)
  * for and 0 on the others, inside and beyond the world. */
 FX_TEST(vecmat_apply_rows_equals_apply)
 {
-    const int32_t lim = (int32_t)1 << 29;
     int bad = 0;
     for (int it = 0; it < 100000; it++) {
         fx_mat4_t m;
-        for (int i = 0; i < 4; i++)
-            for (int j = 0; j < 4; j++)
-                m.m[i][j] = rng_i32();
-        int32_t c[3];
-        for (int k = 0; k < 3; k++) {
-            int32_t v = rng_i32();
-            c[k] = it % 4 == 3 ? v : it % 4 == 2 ? (rng32() & 1 ? lim : -lim) : v % (lim + 1);
-        }
-        const unsigned rows = (unsigned)it & 15u;
-        fx_vec3_t p = fx_vec3(c[0], c[1], c[2]);
+        fx_vec3_t p = apply_case(it, &m);
+        const unsigned rows = (unsigned)(it >> 2) & 15u;
         fx_vec4_t a = fx_mat4_apply(&m, p), b = fx_mat4_apply_rows(&m, p, rows);
         bad += b.x != (rows & 1u ? a.x : 0) || b.y != (rows & 2u ? a.y : 0) || b.z != (rows & 4u ? a.z : 0) ||
                b.w != (rows & 8u ? a.w : 0);

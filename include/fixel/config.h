@@ -250,7 +250,7 @@
 #error "FX_SETUP_CACHE must be in 0..1024 (slots; 0 = no cache)"
 #endif
 #if FX_PHONG_COL_LOBE < 1 || FX_PHONG_COL_LOBE > 64
-#error "FX_PHONG_COL_LOBE must be 1..64 (quarters of sqrt(shininess) x the triangle's angular spread)"
+#error "FX_PHONG_COL_LOBE must be 1..64 (in quarters: how narrow a lobe may be against the triangle)"
 #endif
 #if FX_SHADE_SPAN_RUN < 1 || FX_SHADE_SPAN_RUN > 64 || (FX_SHADE_SPAN_RUN & (FX_SHADE_SPAN_RUN - 1))
 #error "FX_SHADE_SPAN_RUN must be a power of two in 1..64"
