@@ -97,15 +97,12 @@ static inline int32_t s32(uint32_t r)
     return r <= (uint32_t)INT32_MAX ? (int32_t)r : (int32_t)(r - 0x80000000u) - INT32_MAX - 1;
 }
 
-/* floor(v / 2^s), s in 0..31: the value of fx_asr32, branch-free. GCC 12
- * compiles fx_asr32's "v >= 0 ? ... : ~(~v >> s)" to a compare and a branch
- * on ARMv6-M (up to 10 cycles with the taken branch); with the sign mask m
- * this is ASRS, EORS, LSRS, EORS. Only unsigned values are shifted (no
- * implementation-defined >>); ~(~v >> s) = m ^ ((m ^ v) >> s) for m = ~0. */
+/* floor(v / 2^s), s in 0..31: fx_asr32 (one ASRS with GCC and Clang; the
+ * sign-mask form this file had cost four instructions and, on the host,
+ * ~15 % of a frame spent in the general evaluator). */
 static inline int32_t asr(int32_t v, unsigned s)
 {
-    uint32_t m = 0u - ((uint32_t)v >> 31);
-    return s32((((uint32_t)v ^ m) >> s) ^ m);
+    return fx_asr32(v, s);
 }
 
 /* floor(x * y / 2^16) for y <= 2^16, exact, in two MULS:
