@@ -74,13 +74,14 @@ static int64_t floor_div(int64_t n, int64_t d)
     return floor_divmod(n, d, &r);
 }
 
-/* Exact walk of one edge's span bound from row to row:
+/* One edge's span bound at a row, and its step to the next:
  * bound = floor(m / d) kept as quotient f and remainder r in [0, d). The
- * bound of a near-horizontal edge can lie far outside the image (64 bits);
- * the rest fits 32: d = |A| 2^S and the step |B| 2^S are below 2^30 (edge
- * coefficients below 2^22, S <= 8: plan.h's guard-band budget), so are r,
- * dr in [0, d) and |dq| <= |B| (d >= 2^S). On Cortex-M0 a 64-bit addition
- * or comparison through memory is twice a 32-bit one. */
+ * bound of a near-horizontal edge can lie far outside the image (64 bits:
+ * row_bounds3 takes it so); the rows walk it in 32 bits within the edge's
+ * own vertical extent (walk32_t). The rest fits 32: d = |A| 2^S and the
+ * step |B| 2^S are below 2^30 (edge coefficients below 2^22, S <= 8:
+ * plan.h's guard-band budget), so are r, dr in [0, d) and |dq| <= |B|
+ * (d >= 2^S). */
 typedef struct edge_walk {
     int64_t f;
     int32_t r, d, dq, dr;
