@@ -478,7 +478,8 @@ FX_TEST(raster_far_plane_pixels_all_drawn)
             memset(px, 0, (size_t)FW * FH * 3);
             memset(zb, 0, (size_t)FW * FH * sizeof *zb);
             band.ztest = pass == 0;
-            fx_raster_vertices(&plan, &band, &v[0], &v[1], &v[2], FX_SHADE_FLAT, rgb, NULL);
+            fx_raster_vertices(&plan, &band, &v[0], &v[1], &v[2], FX_ENABLE_FLAT ? FX_SHADE_FLAT : FX_SHADE_GOURAUD,
+                               rgb, NULL);
             for (int i = 0; i < FW * FH; i++)
                 *(pass == 0 ? &drawn : &cov) += px[3 * i] == 255;
         }
