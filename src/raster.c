@@ -290,11 +290,18 @@ typedef struct plane_xy {
     int64_t dx, dy;         /* ... and from vertex 0 in sub-pixel units (plane_at) */
 } plane_xy_t;
 
+/* The pixel column (row) whose centre is dx (dy) sub-pixel units from
+ * vertex 0: offsets inside the guard band fit 32 bits. */
+static FX_ALWAYS_INLINE int32_t pixel_of(int64_t d, int32_t v0)
+{
+    return fx_asr32((int32_t)d + v0 - SUB_HALF32, FX_SUBPIXEL_BITS);
+}
+
 static FX_ALWAYS_INLINE plane_xy_t plane_xy(const setup_t *st, int64_t dx, int64_t dy)
 {
     plane_xy_t q;
-    q.X = (uint32_t)(fx_asr32((int32_t)dx + st->x0 - SUB_HALF32, FX_SUBPIXEL_BITS) - st->rx);
-    q.Y = (uint32_t)(fx_asr32((int32_t)dy + st->y0 - SUB_HALF32, FX_SUBPIXEL_BITS) - st->ry);
+    q.X = (uint32_t)(pixel_of(dx, st->x0) - st->rx);
+    q.Y = (uint32_t)(pixel_of(dy, st->y0) - st->ry);
     q.dx = dx;
     q.dy = dy;
     return q;
@@ -711,8 +718,8 @@ static int quad32(const int64_t c[6], unsigned sh, int32_t out[6])
 static int quad32_fits(const setup_t *st, const fx_vert_t *const v[3])
 {
     for (int i = 0; i < 3; i++) {
-        const int32_t x = (int32_t)fx_asr64(v[i]->sx, FX_SUBPIXEL_BITS) - st->qf.qx;
-        const int32_t y = (int32_t)fx_asr64(v[i]->sy, FX_SUBPIXEL_BITS) - st->qf.qy;
+        const int32_t x = fx_asr32(v[i]->sx, FX_SUBPIXEL_BITS) - st->qf.qx;
+        const int32_t y = fx_asr32(v[i]->sy, FX_SUBPIXEL_BITS) - st->qf.qy;
         if (x < -(QUAD32_EXTENT - 1) || x > QUAD32_EXTENT - 1 || y < -(QUAD32_EXTENT - 1) ||
             y > QUAD32_EXTENT - 1)
             return 0;
@@ -785,8 +792,8 @@ static void gouraud_tri_setup(setup_t *st, const fx_vert_t *const c[3], const in
 static FX_NOINLINE void quads_at(const setup_t *st, const int32_t (*qc)[6], int nqd, int64_t dx, int64_t dy,
                                  uint32_t val[], uint32_t d[], uint32_t dd[])
 {
-    const uint32_t x = (uint32_t)(fx_asr64(dx + st->x0 - SUB_HALF, FX_SUBPIXEL_BITS) - st->qf.qx);
-    const uint32_t y = (uint32_t)(fx_asr64(dy + st->y0 - SUB_HALF, FX_SUBPIXEL_BITS) - st->qf.qy);
+    const uint32_t x = (uint32_t)(pixel_of(dx, st->x0) - st->qf.qx);
+    const uint32_t y = (uint32_t)(pixel_of(dy, st->y0) - st->qf.qy);
     const uint32_t xx = x * x, xy = x * y, yy = y * y, x21 = 2u * x + 1u;
     for (int q = 0; q < nqd; q++) {
         const int32_t *c = qc[q];
@@ -1769,11 +1776,11 @@ static void tri_setup(setup_t *st_, const fx_plan_t *plan, const fx_vert_t *cons
         st.rx = rx;
         st.ry = ry;
         st.p32 = 1;
-        for (int j = 0; j < st.nq; j++)
+        for (int j = 0; j < st.nq; j++) {
             st.p32 &= st.pl[j].exact;
-        for (int j = 0; j < st.nq; j++)
             st.pl[j].ref = (uint32_t)plane_at(&st.pl[j], (int64_t)rx * SUB_ONE + SUB_HALF - st.x0,
                                               (int64_t)ry * SUB_ONE + SUB_HALF - st.y0);
+        }
     }
 #undef st
 }
@@ -1846,9 +1853,9 @@ static FX_NOINLINE int walk32_init(const fx_vert_t *const v[3], int k, int64_t r
     return kind;
 }
 
-/* The span bounds of row r from all three edges (64-bit walks): the row
- * through the middle vertex (a sample on it), and any row of a triangle
- * whose edges the 32-bit walks do not cover. Returns 0 when the row is empty. */
+/* The span bounds of row r from all three edges (64-bit walks), for the row
+ * whose centre passes through the middle vertex (where both short edges
+ * bound it). Returns 0 when the row is empty. */
 static FX_NOINLINE int row_bounds3(const fx_vert_t *const v[3], int64_t r, int32_t width, int32_t *xl_,
                                    int32_t *xr_)
 {
