@@ -322,6 +322,33 @@ uint32_t fx_recip_norm(uint32_t m)
     return apply_correction(y0, e + e2 + e3, 7);
 }
 
+uint32_t fx_udiv30(uint32_t d)
+{
+    FX_ASSERT(d >= (1u << 14) && d < (1u << 16));
+    d &= 0xFFFFu; /* out-of-range input stays defined with asserts off */
+    d |= ((d >> 15) ^ 1u) << 14;
+    /* recip_tab's y0 ~ 2^31 / dn for dn = d 2^c in [2^15, 2^16): q0 =
+     * y0 2^(c-1) is within 2^-9 (relative) of 2^30 / d */
+    const unsigned c = d < (1u << 15);
+    uint32_t y0 = recip_tab[((d << c) >> 7) - 256u];
+    uint32_t q = c ? y0 : y0 >> 1;
+    /* one Newton step from the exact residual (|e| < 2^22: q d within
+     * 2^-9 of 2^30; |e >> 7| q < 2^31) leaves q within 2 of the quotient */
+    int32_t e = s32((1u << 30) - q * d);
+    q = (uint32_t)((int32_t)q + asr32(asr32(e, 7) * (int32_t)q, 23));
+    /* then the exact floor from the remainder */
+    e = s32((1u << 30) - q * d);
+    while (e < 0) {
+        q--;
+        e += (int32_t)d;
+    }
+    while (e >= (int32_t)d) {
+        q++;
+        e -= (int32_t)d;
+    }
+    return q;
+}
+
 uint32_t fx_rsqrt_norm(uint32_t m)
 {
     FX_ASSERT(m >= 0x40000000u);

@@ -421,7 +421,11 @@ static FX_ALWAYS_INLINE int32_t shift_signed(int32_t v, int s)
  * r ~ 2^30 / (P >> 15) in (2^14, 2^16], and its Newton step. */
 static FX_ALWAYS_INLINE int32_t recip30_16(int32_t p)
 {
+#if defined(__ARM_ARCH_6M__) || defined(__ARM_ARCH_8M_BASE__)
+    return (int32_t)fx_udiv30((uint32_t)p >> 15); /* no divide instruction: the same quotient */
+#else
     return (int32_t)((1u << 30) / ((uint32_t)p >> 15));
+#endif
 }
 
 static FX_ALWAYS_INLINE int32_t newton32(int32_t r, int32_t p)
@@ -606,6 +610,72 @@ static FX_ALWAYS_INLINE int64_t span_persp_init(const setup_t *st, span_persp_t 
     sp->pmin = pmin << k;
     return pend * ((int64_t)1 << k);
 }
+
+#if FX_ENABLE_GOURAUD && FX_PERSPECTIVE
+/* A Gouraud span's perspective state for the 32-bit loops: P scaled by 2^k
+ * (its smallest value on the span in [2^29, 2^31)), its step, the
+ * attributes and their steps, and the Newton steps a pixel (persp_steps). */
+typedef struct span32 {
+    int32_t p, dp, a[3], da[3];
+    int k, steps;
+} span32_t;
+
+/* span_persp_init and persp_steps in 32 bits where the planes' steps fit
+ * (st->p32): P < 2^30 at the vertices and within 2^11 of the exact plane
+ * on the triangle's pixels, so P and its value on the span's last pixel fit
+ * int32; else from span_persp_init. The same values either way. Returns 0
+ * when the scaled P does not fit 31 bits (the 64-bit loop then draws). */
+static FX_ALWAYS_INLINE int gouraud_span32_init(const setup_t *st, span32_t *g, int n, int64_t dx,
+                                                int64_t dy)
+{
+    if (st->p32) {
+        int32_t pend, pmin, pmax;
+        uint32_t adp;
+        int k;
+        const plane_xy_t q = plane_xy(st, dx, dy);
+        const plane_t *pl = &st->pl[Q_P];
+        int32_t p = (int32_t)(pl->ref + (uint32_t)pl->step * q.X + (uint32_t)pl->ystep * q.Y);
+        pend = (int32_t)((uint32_t)p + (uint32_t)pl->step * (uint32_t)(n - 1));
+        for (int j = 0; j < 3; j++) {
+            const plane_t *pa = &st->pl[Q_A + j];
+            g->a[j] = (int32_t)(pa->ref + (uint32_t)pa->step * q.X + (uint32_t)pa->ystep * q.Y);
+            g->da[j] = pa->step;
+        }
+        pmin = p < pend ? p : pend;
+        pmax = p < pend ? pend : p;
+        if (pmin < 1)
+            pmin = 1;
+        if (p < 1)
+            p = 1;
+        k = fx_clz32((uint32_t)pmin) - 2;
+        if (k < 0)
+            k = 0;
+        if (pmax > (INT32_MAX >> k))
+            return 0;
+        /* |step| (n - 1) = |pend - p| < 2^(31 - k); n = 1 never steps */
+        g->dp = n > 1 ? pl->step * (1 << k) : 0;
+        g->p = p * (1 << k);
+        g->k = k;
+        /* persp_steps: |dp| 64 < pmin (both scaled by 2^k) */
+        adp = pl->step < 0 ? 0u - (uint32_t)pl->step : (uint32_t)pl->step;
+        g->steps = adp <= (uint32_t)(pmin - 1) >> 6 ? 1 : adp <= (uint32_t)(pmin - 1) >> 3 ? 2 : 0;
+        return 1;
+    }
+    span_persp_t sp;
+    int64_t pe = span_persp_init(st, &sp, 0, 3, n, dx, dy);
+    if (pe >= ((int64_t)1 << 31) || sp.p >= ((int64_t)1 << 31))
+        return 0;
+    g->p = (int32_t)sp.p;
+    g->dp = n > 1 ? (int32_t)sp.dp : 0; /* |dp| (n - 1) = |pe - p| */
+    for (int j = 0; j < 3; j++) {
+        g->a[j] = sp.a[j];
+        g->da[j] = sp.da[j];
+    }
+    g->k = sp.k;
+    g->steps = persp_steps(&sp);
+    return 1;
+}
+#endif
 
 /* Attribute j at the pixel: base + A 2^sh / P with r ~ 2^(60 - k) / P. */
 static inline int32_t attr_at(const setup_t *st, const int32_t *a, int j, int64_t r, int k)
@@ -1518,25 +1588,27 @@ static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb
         return;
     }
 #endif
+#if FX_ENABLE_GOURAUD && FX_PERSPECTIVE
+    if (mode == FX_SHADE_GOURAUD) {
+        span32_t g;
+        if (gouraud_span32_init(st, &g, n, dx, dy)) {
+            if (g.steps == 1)
+                gouraud_span32(st, px, zb, n, fmt, z, dz, g.p, g.dp, g.k, g.a, g.da);
+            else
+                gouraud_span32_steep(st, px, zb, n, fmt, z, dz, g.p, g.dp, 30 - st->sh[0] - g.k, g.a,
+                                     g.da, g.steps);
+            return;
+        }
+    }
+#endif
     /* Gouraud and Phong: perspective-correct attributes. */
     const int na = mode == FX_SHADE_GOURAUD ? 3 : 6;
     span_persp_t sp;
     int32_t *a = sp.a;
     const int32_t *da = sp.da;
-    int64_t pend = span_persp_init(st, &sp, 0, na, n, dx, dy);
+    (void)span_persp_init(st, &sp, 0, na, n, dx, dy);
     int64_t p = sp.p, dp = sp.dp, r;
-    (void)pend; /* the 32-bit Gouraud path's test (FX_PERSPECTIVE) */
     int k = sp.k, steps = persp_steps(&sp);
-#if FX_PERSPECTIVE
-    if (mode == FX_SHADE_GOURAUD && pend < ((int64_t)1 << 31) && p < ((int64_t)1 << 31)) {
-        if (steps == 1)
-            gouraud_span32(st, px, zb, n, fmt, z, dz, (int32_t)p, (int32_t)dp, k, a, da);
-        else
-            gouraud_span32_steep(st, px, zb, n, fmt, z, dz, (int32_t)p, (int32_t)dp, 30 - st->sh[0] - k, a,
-                                 da, steps);
-        return;
-    }
-#endif
     r = ((int64_t)1 << 60) / p;
 
     for (;;) {

@@ -174,6 +174,13 @@ q16_16_t fx_sqrt(q16_16_t x);
  * (FX_ASSERT; with asserts off the result is that of m | 2^31). */
 uint32_t fx_recip_norm(uint32_t m);
 
+/* floor(2^30 / d) for d in [2^14, 2^16), exact, without a divide
+ * instruction: fx_recip_norm's table, one Newton step from the exact
+ * residual and a correction from the remainder (~25 Cortex-M0 instructions
+ * against ~100 for the library division). d outside the range is a caller
+ * error (FX_ASSERT; with asserts off d is brought into it). */
+uint32_t fx_udiv30(uint32_t d);
+
 /* Normalised reciprocal square root, no divide (table + Newton):
  * m in [2^30, 2^32) -> r ~ 2^47 / sqrt(m), clamped to <= 2^32 - 1.
  * Error: |r - min(2^47/sqrt(m), 2^32 - 1)| < 0.6 (max 0.562 over all
