@@ -5,8 +5,9 @@
  * fx_umul64 there) must equal the 64-bit products
  * that libgcc's __aeabi_lmul computes, for the extremes of every sign and
  * half-word pattern and for pseudo-random operands of every magnitude.
- * Prints "fx_smul64, fx_umul64, fx_mul64_32: N products each, M differ"; exit status 0
- * when M is 0.
+ * fx_udiv30 (no division on ARMv6-M) must equal the division for every
+ * input. Prints "fx_smul64, fx_umul64, fx_mul64_32: N products each, M
+ * differ; fx_udiv30: Q quotients, D differ"; exit status 0 when M and D are 0.
  */
 #include <stdint.h>
 #include <stdio.h>
@@ -80,6 +81,15 @@ int main(void)
         /* every magnitude: shift each operand right by 0..31 (arithmetically) */
         check(fx_asr32(s32(a), k % 32), fx_asr32(s32(b), (k / 32) % 32));
     }
-    printf("fx_smul64, fx_umul64, fx_mul64_32: %u products each, %u differ\n", n, bad);
-    return bad != 0;
+    unsigned nq = 0, badq = 0;
+    for (uint32_t d = 1u << 14; d < 1u << 16; d++, nq++) {
+        if (fx_udiv30(d) != (1u << 30) / d) {
+            if (badq++ < 8)
+                printf("fx_udiv30(%lu): got %lu, want %lu\n", (unsigned long)d, (unsigned long)fx_udiv30(d),
+                       (unsigned long)((1u << 30) / d));
+        }
+    }
+    printf("fx_smul64, fx_umul64, fx_mul64_32: %u products each, %u differ; fx_udiv30: %u quotients, %u differ\n",
+           n, bad, nq, badq);
+    return bad != 0 || badq != 0;
 }
