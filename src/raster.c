@@ -135,6 +135,12 @@ typedef struct plane {
     int64_t gx, gy;             /* per sub-pixel unit, Q.PLANE_F */
 } plane_t;
 
+/* An edge's walk in 32 bits, for rows within its own vertical extent: there
+ * its bound lies between its end points (|x| < 2^13 pixels, guard band). */
+typedef struct walk32 {
+    int32_t f, r, d, dq, dr;
+} walk32_t;
+
 /* The small, often-read fields first: Cortex-M0 loads reach 1 KB above
  * the stack pointer in one instruction. */
 typedef struct setup {
@@ -161,6 +167,12 @@ typedef struct setup {
 #endif
     int32_t rx, ry;             /* the planes' reference pixel (plane32) */
     int p32;                    /* every plane's steps fit 32 bits: plane32 holds */
+    /* the row walks where the last band left them (tri_band_mode): row
+     * wrow (-1: none), the long edge, the short one (edge wsk, -1 none) and
+     * the long edge's kind, for a kept set-up's next band */
+    walk32_t wl, ws;
+    int16_t wrow;
+    int8_t wsk, wkl;
     int sh[FX_MAX_ATTR];        /* per attribute: its group's bit length (A = v P 2^-sh) */
     int32_t base[FX_MAX_ATTR];  /* phong: vertex 0's attribute (positions are deltas) */
     plane_t pl[NQ];
@@ -1847,6 +1859,7 @@ static void tri_setup(setup_t *st_, const fx_plan_t *plan, const fx_vert_t *cons
         ry = ry < 0 ? 0 : ry >= plan->height ? plan->height - 1 : ry;
         st.rx = rx;
         st.ry = ry;
+        st.wrow = -1;
         st.p32 = 1;
         for (int j = 0; j < st.nq; j++) {
             st.p32 &= st.pl[j].exact;
@@ -1904,12 +1917,6 @@ static void edges_init(const fx_vert_t *const v[3], int64_t r0, edge_walk_t walk
     for (int k = 0; k < 3; k++)
         edge_init(v, k, r0, &walk[k], &kind[k]);
 }
-
-/* An edge's walk in 32 bits, for rows within its own vertical extent: there
- * its bound lies between its end points (|x| < 2^13 pixels, guard band). */
-typedef struct walk32 {
-    int32_t f, r, d, dq, dr;
-} walk32_t;
 
 static FX_NOINLINE int walk32_init(const fx_vert_t *const v[3], int k, int64_t row, walk32_t *w)
 {
@@ -2039,17 +2046,27 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
     const int32_t ymid = v[m]->sy;
     const int32_t rm = (int32_t)-floor_div(-((int64_t)ymid - SUB_HALF), SUB_ONE); /* first row at or below */
     const int exact = (((uint32_t)ymid - (uint32_t)SUB_HALF32) & (uint32_t)(SUB_ONE32 - 1)) == 0;
-    walk32_t L, S;
+    walk32_t L, S = {0, 0, 0, 0, 0}; /* S is unused while sk < 0 */
     int32_t py = (int32_t)r0;
     int sk = -1; /* S's edge: bt above the middle vertex, t below, -1 none (row_bounds3) */
-    const int kl = walk32_init(v, m, py, &L);
+    int kl;
+    /* the triangle's rows go on below the band: keep the walks for its next */
+    const int cont = (int32_t)r1 < fx_asr32(v[bt]->sy - SUB_HALF32, FX_SUBPIXEL_BITS);
 
-    if (py < rm) {
-        walk32_init(v, bt, py, &S);
-        sk = bt;
-    } else if (py > rm || !exact) {
-        walk32_init(v, t, py, &S);
-        sk = t;
+    if (st.wrow == py) { /* where the band above left them */
+        L = st.wl;
+        S = st.ws;
+        sk = st.wsk;
+        kl = st.wkl;
+    } else {
+        kl = walk32_init(v, m, py, &L);
+        if (py < rm) {
+            walk32_init(v, bt, py, &S);
+            sk = bt;
+        } else if (py > rm || !exact) {
+            walk32_init(v, t, py, &S);
+            sk = t;
+        }
     }
     for (;;) {
         int32_t xl, xr;
@@ -2066,7 +2083,7 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
         }
         if (xl <= xr) /* one call: the span loops are inlined here */
             band_row(stp, band, shading, py, xl, xr, bpp);
-        if (py >= (int32_t)r1)
+        if (py >= (int32_t)r1 && !cont)
             break;
         py++;
         walk32_step(&L);
@@ -2077,6 +2094,14 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
             sk = t;
         } else {
             sk = -1;
+        }
+        if (py > (int32_t)r1) { /* cont: the next band's first row */
+            st.wl = L;
+            st.ws = S;
+            st.wsk = (int8_t)sk;
+            st.wkl = (int8_t)kl;
+            st.wrow = (int16_t)py;
+            break;
         }
     }
 #undef st

@@ -109,9 +109,10 @@
 
 /* Triangle set-ups kept from band to band: a triangle that spans several
  * bands is set up (its planes, and for Phong the span evaluator's samples
- * and quadratics) once instead of once per band. Slots of one set-up each
- * (in a frame with Phong 1,248 bytes on Cortex-M0, 1,264 on a 64-bit host;
- * without, 784 / 800): the render workspace grows by FX_SETUP_CACHE times
+ * and quadratics) once instead of once per band, and its row walks go on
+ * from where the band above left them. Slots of one set-up each (in a
+ * frame with Phong 1,288 bytes on Cortex-M0, 1,312 on a 64-bit host;
+ * without, 824 / 848): the render workspace grows by FX_SETUP_CACHE times
  * that; a triangle that finds every slot taken is set up again in its next
  * band. 0 = no cache. On the peer sphere (16-line bands; make bench,
  * configurations default, cache8, cache0 at 0ea7aa5; host / Cortex-M0
