@@ -183,11 +183,17 @@ static void transform_object(fx_frame_t *f, const fx_object_t *obj, const fx_mat
                              fx_vert_t *out)
 {
     const fx_mesh_t *mesh = &f->scene->meshes[obj->mesh];
+    const int moved = fx_mat4_is_translation(model); /* no rotation or scale: no products */
 
     for (uint32_t i = 0; i < mesh->nverts; i++) {
         fx_vert_t *v = &out[i];
-        fx_vec4_t w4 = fx_mat4_apply_rows(model, mesh->pos[i], 7u); /* fx_mat4_apply's x, y, z */
-        fx_vec3_t p = fx_vec3(w4.x, w4.y, w4.z);
+        fx_vec3_t p;
+        if (moved) {
+            p = fx_mat4_move_point(model, mesh->pos[i]);
+        } else {
+            fx_vec4_t w4 = fx_mat4_apply_rows(model, mesh->pos[i], 7u); /* fx_mat4_apply's x, y, z */
+            p = fx_vec3(w4.x, w4.y, w4.z);
+        }
         fx_vec4_t c = fx_mat4_apply_rows(&f->plan->viewproj, p, 11u); /* x, y, w: z is not kept */
 
         v->cx = c.x;
@@ -219,7 +225,8 @@ static void light_vertex(fx_frame_t *f, const fx_object_t *obj, const fx_mat4_t 
     v->lit = 1;
     if (shading == FX_SHADE_FLAT)
         return;
-    n = fx_vec3_normalize(fx_mat4_apply_dir(normal, mesh->normal[i]));
+    n = fx_vec3_normalize(fx_mat4_is_translation(normal) ? mesh->normal[i] /* the same bits */
+                                                         : fx_mat4_apply_dir(normal, mesh->normal[i]));
     if (FX_ENABLE_PHONG && shading == FX_SHADE_PHONG) {
         v->attr[3] = n.x;
         v->attr[4] = n.y;

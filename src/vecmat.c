@@ -413,6 +413,23 @@ fx_vec4_t fx_mat4_apply_world(const fx_mat4_t *m, fx_vec3_t p)
     return fx_mat4_apply_rows(m, p, 0xFu);
 }
 
+int fx_mat4_is_translation(const fx_mat4_t *m)
+{
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            if (m->m[i][j] != (i == j ? Q16_ONE : 0))
+                return 0;
+    return 1;
+}
+
+/* 2^16 p + 2^16 t rounded at 2^16 is p + t exactly; fx_mat4_apply
+ * saturates it the same way */
+fx_vec3_t fx_mat4_move_point(const fx_mat4_t *m, fx_vec3_t p)
+{
+    return fx_vec3(fx_sat32((int64_t)p.x + m->m[0][3]), fx_sat32((int64_t)p.y + m->m[1][3]),
+                   fx_sat32((int64_t)p.z + m->m[2][3]));
+}
+
 fx_vec3_t fx_mat4_apply_dir(const fx_mat4_t *m, fx_vec3_t v)
 {
     int32_t r[3];

@@ -804,3 +804,32 @@ FX_TEST(vecmat_apply_rows_equals_apply)
     }
     CHECK_EQ(bad, 0);
 }
+
+/* fx_mat4_move_point and fx_mat4_apply_dir for matrices whose upper 3x3 is
+ * the identity give fx_mat4_apply's bits (saturation included) and v. */
+FX_TEST(vecmat_translate_equals_apply)
+{
+    int bad = 0, dirs = 0, flagged = 0;
+    for (int it = 0; it < 100000; it++) {
+        fx_mat4_t m;
+        fx_vec3_t p = apply_case(it, &m);
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++)
+                m.m[i][j] = i == j ? Q16_ONE : 0;
+        if (it % 5 == 0) /* off by one in one entry: not a translation */
+            m.m[it % 3][(it / 3) % 3] += 1;
+        const int is_t = fx_mat4_is_translation(&m);
+        flagged += is_t;
+        if (it % 5 == 0) {
+            bad += is_t;
+            continue;
+        }
+        fx_vec4_t a = fx_mat4_apply(&m, p);
+        fx_vec3_t b = fx_mat4_move_point(&m, p), d = fx_mat4_apply_dir(&m, p);
+        bad += !is_t || a.x != b.x || a.y != b.y || a.z != b.z;
+        dirs += d.x != p.x || d.y != p.y || d.z != p.z;
+    }
+    CHECK_EQ(bad, 0);
+    CHECK_EQ(dirs, 0);
+    CHECK_EQ(flagged, 80000);
+}

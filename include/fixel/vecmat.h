@@ -89,6 +89,13 @@ fx_vec4_t fx_mat4_apply_world(const fx_mat4_t *m, fx_vec3_t p);
 /* ... only the rows whose bit is set in `rows` (bit i: row i; the others
  * 0): a model matrix's xyz (7), the clip coordinates x, y, w (11). */
 fx_vec4_t fx_mat4_apply_rows(const fx_mat4_t *m, fx_vec3_t p, unsigned rows);
+/* 1 when m's upper 3x3 is the identity (an object that is only moved):
+ * then rows 0..2 of M p are fx_mat4_move_point's bits, and for a direction
+ * M v is v itself. */
+int fx_mat4_is_translation(const fx_mat4_t *m);
+/* Rows 0..2 of M p for such an m, without products: p + m[i][3],
+ * saturated (fx_mat4_apply_rows(m, p, 7)'s bits). */
+fx_vec3_t fx_mat4_move_point(const fx_mat4_t *m, fx_vec3_t p);
 /* Upper 3x3 times v (directions, normals); same rounding. */
 fx_vec3_t fx_mat4_apply_dir(const fx_mat4_t *m, fx_vec3_t v);
 
