@@ -31,6 +31,14 @@ static int any_specular_material(const fx_scene_t *s)
     return 0;
 }
 
+/* The object is only moved: its model matrix's 3x3 is the identity. */
+static int moved_only(const fx_object_t *o)
+{
+    fx_mat4_t m;
+    fx_mat4_object(&m, o->scale, o->rotate_deg, o->translate);
+    return fx_mat4_is_translation(&m);
+}
+
 static int casters(const fx_scene_t *s)
 {
     int n = 0;
@@ -92,6 +100,8 @@ typedef struct rule {
 
 #define OBJECT_RULES(X)                                                                           \
     X(o_cull, "back faces", !OBJ(i)->cull_back, "drawn: cull none", "culled: cull back")           \
+    X(o_model, "model products", !moved_only(OBJ(i)), "rotated or scaled: 9 products a vertex",     \
+      "only moved: vertices translated, normals as they are")                                     \
     X(o_spec, "specular", FX_ENABLE_SPECULAR && !rgb_zero(MAT(i)->specular), "material specular not 0", \
       "material specular is 0, or FX_ENABLE_SPECULAR=0")                                           \
     X(o_cast, "casts", p->nshadow > 0 && OBJ(i)->cast, "drawn into the shadow maps",               \

@@ -69,8 +69,8 @@ FX_TEST(explain_trio)
     }
     if (explain("peer/trio.scene", -1, &l) < 0)
         return;
-    /* 5 frame lines, 5 per light (1), 7 per object (3) */
-    CHECK_EQ(l.n, 5 + 5 + 3 * 7);
+    /* 5 frame lines, 5 per light (1), 8 per object (3) */
+    CHECK_EQ(l.n, 5 + 5 + 3 * 8);
     HAS(&l, "frame: shadow pass: skip (shadows none)\n");
     HAS(&l, "frame: gouraud path: run (some object is drawn gouraud)\n");
     HAS(&l, "frame: phong path: skip (no object is drawn phong)\n");
@@ -80,6 +80,7 @@ FX_TEST(explain_trio)
     HAS(&l, "object 1 (cube): shading: gouraud (its own)\n");
     HAS(&l, "object 1 (cube): back faces: skip (culled: cull back)\n");
     HAS(&l, "object 2 (grid): depth-test skip: run");
+    HAS(&l, "object 1 (cube): model products: skip (only moved: vertices translated, normals as they are)\n");
     HAS(&l, "object 0 (sphere): phong span evaluator: skip (not phong");
     HAS(&l, "object 0 (sphere): every light: run (no light is skipped for it)\n");
     /* the same scene drawn phong: one point light, Blinn, attenuation <= 1 */
@@ -107,6 +108,8 @@ FX_TEST(explain_shadow_and_override)
     HAS(&l, "object 0 (sphere): shading: flat (override)\n");
     HAS(&l, "object 2 (plane): casts: skip");
     HAS(&l, "object 1 (torus): depth-test skip: skip (not a convex mesh under cull back)\n");
+    HAS(&l, "object 1 (torus): model products: run (rotated or scaled: 9 products a vertex)\n");
+    HAS(&l, "object 2 (plane): model products: run");
 }
 
 /* The demo's spot light aims at the ground in front of the left and middle
