@@ -1982,12 +1982,25 @@ static FX_ALWAYS_INLINE void band_row(setup_t *stp, const fx_band_t *band, const
 #define st (*stp)
     const fx_plan_t *plan = stp->plan;
     (void)plan;
-    /* xl..xr inside the row: 32 bits */
-    int32_t dx = xl * SUB_ONE32 + SUB_HALF32 - st.x0, dy = py * SUB_ONE32 + SUB_HALF32 - st.y0;
     size_t off = (size_t)(py - band->y0) * (size_t)band->width + (size_t)xl;
     uint8_t *px = band->pixels + off * (size_t)bpp;
     fx_depth_t *zb = band->depth + off;
     int n = (int)(xr - xl + 1);
+
+    if (shading == FX_SHADE_FLAT && !SHADOWED(&st) && !st.ztest) {
+        /* span()'s flat span without the depth test, before the offsets */
+#if FX_ENABLE_RGB888 && FX_ENABLE_RGB565
+        if (band->format == FX_FORMAT_RGB565)
+            flat_loop(&st, px, zb, n, FX_FORMAT_RGB565, 0, 0, 0);
+        else
+            flat_loop(&st, px, zb, n, FX_FORMAT_RGB888, 0, 0, 0);
+#else
+        flat_loop(&st, px, zb, n, FX_ENABLE_RGB565 ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888, 0, 0, 0);
+#endif
+        return;
+    }
+    /* xl..xr inside the row: 32 bits */
+    int32_t dx = xl * SUB_ONE32 + SUB_HALF32 - st.x0, dy = py * SUB_ONE32 + SUB_HALF32 - st.y0;
 
 #if FX_ENABLE_SHADOWS
     if (SHADOWED(&st)) {
