@@ -13,6 +13,14 @@
 #include "fixel/raster.h"
 #include "fixel/shadow.h"
 
+/* Targets without a divide instruction or a 32 x 32 -> 64 product (a
+ * 64-bit product is a library call there) */
+#if defined(__ARM_ARCH_6M__) || defined(__ARM_ARCH_8M_BASE__)
+#define FX_ARMV6M 1
+#else
+#define FX_ARMV6M 0
+#endif
+
 #define SUB_BITS FX_SUBPIXEL_BITS
 #define SUB_ONE ((int64_t)1 << SUB_BITS)
 #define SUB_HALF ((int64_t)1 << (SUB_BITS - 1))
@@ -433,7 +441,7 @@ static FX_ALWAYS_INLINE int32_t shift_signed(int32_t v, int s)
  * r ~ 2^30 / (P >> 15) in (2^14, 2^16], and its Newton step. */
 static FX_ALWAYS_INLINE int32_t recip30_16(int32_t p)
 {
-#if defined(__ARM_ARCH_6M__) || defined(__ARM_ARCH_8M_BASE__)
+#if FX_ARMV6M
     return (int32_t)fx_udiv30((uint32_t)p >> 15); /* no divide instruction: the same quotient */
 #else
     return (int32_t)((1u << 30) / ((uint32_t)p >> 15));
@@ -1684,10 +1692,13 @@ static void setup_group(setup_t *st, const fx_vert_t *const v[3], const int64_t 
         st->sh[j0 + i] = sh;
     for (int i = 0; i < count; i++) {
         /* |v| < 2^sh, P <= 2^30: |A| < 2^30; |v P| < 2^63 */
-        int64_t A0 = fx_asr64(val[0][i] * P[0], (unsigned)sh);
-        int64_t A1 = fx_asr64(val[1][i] * P[1], (unsigned)sh);
-        int64_t A2 = fx_asr64(val[2][i] * P[2], (unsigned)sh);
-        plane_init(&st->pl[Q_A + j0 + i], v, area2, A0, A1, A2);
+        int64_t A[3];
+        for (int k = 0; k < 3; k++)
+            A[k] = fx_asr64(FX_ARMV6M && val[k][i] >= INT32_MIN && val[k][i] <= INT32_MAX
+                                ? fx_smul64((int32_t)val[k][i], (int32_t)P[k]) /* no 64 x 64 product */
+                                : val[k][i] * P[k],
+                            (unsigned)sh);
+        plane_init(&st->pl[Q_A + j0 + i], v, area2, A[0], A[1], A[2]);
     }
 }
 
@@ -1793,7 +1804,11 @@ static void tri_setup(setup_t *st_, const fx_plan_t *plan, const fx_vert_t *cons
             fx_vert_t c[3];
             const fx_vert_t *cv[3] = {&c[0], &c[1], &c[2]};
             for (int i = 0; i < 3; i++) {
-                c[i] = *v[i];
+                /* the fields the set-up reads (a whole-vertex copy is a
+                 * memcpy call on Cortex-M0 -Os) */
+                c[i].sx = v[i]->sx;
+                c[i].sy = v[i]->sy;
+                c[i].q = v[i]->q;
                 for (int j = 0; j < 3; j++)
                     c[i].attr[j] = v[i]->attr[j] * 255;
             }
@@ -1961,6 +1976,16 @@ static FX_NOINLINE int row_bounds3(const fx_vert_t *const v[3], int64_t r, int32
     return 1;
 }
 
+/* Field by field: a struct assignment is a memcpy call on Cortex-M0 -Os. */
+static FX_ALWAYS_INLINE void walk32_copy(walk32_t *d, const walk32_t *s)
+{
+    d->f = s->f;
+    d->r = s->r;
+    d->d = s->d;
+    d->dq = s->dq;
+    d->dr = s->dr;
+}
+
 static FX_ALWAYS_INLINE void walk32_step(walk32_t *w)
 {
     w->f += w->dq;
@@ -2059,16 +2084,17 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
     const int32_t ymid = v[m]->sy;
     const int32_t rm = (int32_t)-floor_div(-((int64_t)ymid - SUB_HALF), SUB_ONE); /* first row at or below */
     const int exact = (((uint32_t)ymid - (uint32_t)SUB_HALF32) & (uint32_t)(SUB_ONE32 - 1)) == 0;
-    walk32_t L, S = {0, 0, 0, 0, 0}; /* S is unused while sk < 0 */
+    walk32_t L, S;
     int32_t py = (int32_t)r0;
     int sk = -1; /* S's edge: bt above the middle vertex, t below, -1 none (row_bounds3) */
     int kl;
     /* the triangle's rows go on below the band: keep the walks for its next */
     const int cont = (int32_t)r1 < fx_asr32(v[bt]->sy - SUB_HALF32, FX_SUBPIXEL_BITS);
 
+    S.f = S.r = S.d = S.dq = S.dr = 0; /* unused while sk < 0 (no memset call) */
     if (st.wrow == py) { /* where the band above left them */
-        L = st.wl;
-        S = st.ws;
+        walk32_copy(&L, &st.wl);
+        walk32_copy(&S, &st.ws);
         sk = st.wsk;
         kl = st.wkl;
     } else {
@@ -2109,8 +2135,8 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
             sk = -1;
         }
         if (py > (int32_t)r1) { /* cont: the next band's first row */
-            st.wl = L;
-            st.ws = S;
+            walk32_copy(&st.wl, &L);
+            walk32_copy(&st.ws, &S);
             st.wsk = (int8_t)sk;
             st.wkl = (int8_t)kl;
             st.wrow = (int16_t)py;

@@ -387,7 +387,8 @@ fx_vec4_t fx_mat4_apply(const fx_mat4_t *m, fx_vec3_t p)
 fx_vec4_t fx_mat4_apply_rows(const fx_mat4_t *m, fx_vec3_t p, unsigned rows)
 {
     const int32_t lim = (int32_t)1 << 29;
-    int32_t r[4] = {0, 0, 0, 0};
+    int32_t r[4];
+    r[0] = r[1] = r[2] = r[3] = 0; /* not an initialiser: Cortex-M0 -Os calls memset for it */
     if (p.x > lim || p.x < -lim || p.y > lim || p.y < -lim || p.z > lim || p.z < -lim) {
         fx_vec4_t all = fx_mat4_apply(m, p);
         fx_vec4_t out = {rows & 1u ? all.x : 0, rows & 2u ? all.y : 0, rows & 4u ? all.z : 0,
