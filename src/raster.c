@@ -181,6 +181,9 @@ typedef struct setup {
     walk32_t wl, ws;
     int16_t wrow;
     int8_t wsk, wkl;
+    uint8_t z_ready;            /* the depth plane is set up (z_setup: in the first band that tests depth) */
+    uint8_t z32;                /* ... and its steps fit 32 bits (plane32) */
+    int64_t area2;              /* for z_setup */
     int sh[FX_MAX_ATTR];        /* per attribute: its group's bit length (A = v P 2^-sh) */
     int32_t base[FX_MAX_ATTR];  /* phong: vertex 0's attribute (positions are deltas) */
     plane_t pl[NQ];
@@ -335,7 +338,7 @@ static FX_NOINLINE uint32_t plane_at32(const plane_t *pl, int64_t dx, int64_t dy
 
 static FX_ALWAYS_INLINE uint32_t plane32_at(const setup_t *st, int j, const plane_xy_t *q)
 {
-    if (!st->p32) /* steps beyond 32 bits (slivers, tiny triangles): exact */
+    if (!(j == Q_Z ? st->z32 : st->p32)) /* steps beyond 32 bits (slivers, tiny triangles): exact */
         return plane_at32(&st->pl[j], q->dx, q->dy);
     const plane_t *pl = &st->pl[j];
     return pl->ref + (uint32_t)pl->step * q->X + (uint32_t)pl->ystep * q->Y;
@@ -1744,6 +1747,21 @@ static void tri_rows(const fx_vert_t *const v[3], const fx_band_t *band, int64_t
         *r1 = band->y0 + band->lines - 1;
 }
 
+/* The depth plane Z = 2 q (at least Z_MIN) and its reference value: the
+ * same whichever band sets it up. */
+static FX_NOINLINE void z_setup(setup_t *st, const fx_vert_t *const v[3])
+{
+    const inv_area_t ia = inv_area(st->area2);
+    int64_t z[3];
+    for (int i = 0; i < 3; i++)
+        z[i] = (int64_t)v[i]->q << 1 < Z_MIN ? Z_MIN : (int64_t)v[i]->q << 1;
+    plane_init(&st->pl[Q_Z], v, &ia, z[0], z[1], z[2]);
+    st->z32 = (uint8_t)st->pl[Q_Z].exact;
+    st->pl[Q_Z].ref = (uint32_t)plane_at(&st->pl[Q_Z], (int64_t)st->rx * SUB_ONE + SUB_HALF - st->x0,
+                                         (int64_t)st->ry * SUB_ONE + SUB_HALF - st->y0);
+    st->z_ready = 1;
+}
+
 /* The triangle's set-up that does not depend on the band: its planes and
  * the shading path's data (v and area2 from tri_order). */
 static void tri_setup(setup_t *st_, const fx_plan_t *plan, const fx_vert_t *const v[3], int64_t area2,
@@ -1770,15 +1788,17 @@ static void tri_setup(setup_t *st_, const fx_plan_t *plan, const fx_vert_t *cons
     st.x0 = v[0]->sx;
     st.y0 = v[0]->sy;
     st.nq = 1;
-    ia = inv_area(area2);
-    {
-        int64_t z[3];
-        for (int i = 0; i < 3; i++)
-            z[i] = (int64_t)v[i]->q << 1 < Z_MIN ? Z_MIN : (int64_t)v[i]->q << 1;
-        plane_init(&st.pl[Q_Z], v, &ia, z[0], z[1], z[2]);
-    }
+    st.area2 = area2;
+    /* the depth plane when a band tests depth (z_setup; the shadow paths
+     * and builds without the depth-test skip always do): until then its
+     * span values are defined and unused */
+    st.z_ready = 0;
+    st.z32 = 1;
+    st.pl[Q_Z].step = st.pl[Q_Z].ystep = 0;
+    st.pl[Q_Z].ref = 0;
     /* flat on the ground plane needs only the depth (span_plane_flat) */
     if (shading != FX_SHADE_FLAT || (SHADOWED(&st) && !plan->shadow_plane)) {
+        ia = inv_area(area2);
         uint32_t qmax = v[0]->q > v[1]->q ? v[0]->q : v[1]->q;
         int64_t P[3];
         int up;
@@ -1876,12 +1896,14 @@ static void tri_setup(setup_t *st_, const fx_plan_t *plan, const fx_vert_t *cons
         st.ry = ry;
         st.wrow = -1;
         st.p32 = 1;
-        for (int j = 0; j < st.nq; j++) {
+        for (int j = Q_P; j < st.nq; j++) {
             st.p32 &= st.pl[j].exact;
             st.pl[j].ref = (uint32_t)plane_at(&st.pl[j], (int64_t)rx * SUB_ONE + SUB_HALF - st.x0,
                                               (int64_t)ry * SUB_ONE + SUB_HALF - st.y0);
         }
     }
+    if (SHADOWED(&st) || !FX_ENABLE_DEPTH_SKIP)
+        z_setup(&st, v);
 #undef st
 }
 
@@ -2059,6 +2081,8 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
     const int32_t wmax = band->width - 1;
 
     st.ztest = band->ztest;
+    if (!st.z_ready && (st.ztest || !FX_ENABLE_DEPTH_SKIP))
+        z_setup(stp, v);
 #if FX_TRACK_IDS
     st.ids = band->ids;
     st.id = id;

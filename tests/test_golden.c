@@ -57,11 +57,13 @@ FX_TEST(golden_trio) { golden("peer/trio.scene", -1, "trio"); }
 FX_TEST(golden_demo) { golden("demo.scene", -1, "demo"); }
 FX_TEST(golden_shadow_plane) { golden("shadow/plane.scene", -1, "shadow-plane"); }
 
-/* The peer sphere in each mode, drawn in bands of 1, 3, 16 and 17 lines
+/* A scene in each mode, drawn in bands of 1, 3, 16 and 17 lines
  * (triangles set up once and kept from band to band in the set-up cache,
  * FX_SETUP_CACHE: more of them straddle a band edge than there are slots at
- * 1-3 lines) equals the one-band image (nothing kept) byte for byte. */
-FX_TEST(golden_sphere_bands_equal_one_band)
+ * 1-3 lines; their row walks and, from the first band that tests depth,
+ * their depth plane carried over) equals the one-band image (nothing kept)
+ * byte for byte. */
+static void bands_equal_one_band(const char *scene)
 {
     char path[512], err[512];
     fx_scene_t s;
@@ -69,7 +71,7 @@ FX_TEST(golden_sphere_bands_equal_one_band)
     static const int bands[] = {1, 3, 16, 17};
 
     memset(&mem, 0, sizeof mem);
-    snprintf(path, sizeof path, "%s/../scenes/peer/sphere.scene", fx_test_dir);
+    snprintf(path, sizeof path, "%s/../scenes/%s", fx_test_dir, scene);
     if (sim_load_scene(path, &s, &mem, err, sizeof err) < 0) {
         CHECK_MSG(0, "%s", err);
         return;
@@ -83,10 +85,15 @@ FX_TEST(golden_sphere_bands_equal_one_band)
         for (size_t i = 0; i < sizeof bands / sizeof bands[0]; i++) {
             memset(img, 0, n);
             CHECK_EQ(tu_render(&s, mode, bands[i], FX_FORMAT_RGB888, img, NULL), 0);
-            CHECK_MSG(memcmp(one, img, n) == 0, "mode %d, band %d differs from one band", mode, bands[i]);
+            CHECK_MSG(memcmp(one, img, n) == 0, "%s: mode %d, band %d differs from one band", scene, mode,
+                      bands[i]);
         }
     }
     free(one);
     free(img);
     sim_scene_free(&mem);
 }
+
+FX_TEST(golden_sphere_bands_equal_one_band) { bands_equal_one_band("peer/sphere.scene"); }
+/* three objects: bands with and without the depth test */
+FX_TEST(golden_trio_bands_equal_one_band) { bands_equal_one_band("peer/trio.scene"); }
