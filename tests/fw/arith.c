@@ -6,13 +6,17 @@
  * that libgcc's __aeabi_lmul computes, for the extremes of every sign and
  * half-word pattern and for pseudo-random operands of every magnitude.
  * fx_udiv30 (no division on ARMv6-M) must equal the division for every
- * input. Prints "fx_smul64, fx_umul64, fx_mul64_32: N products each, M
- * differ; fx_udiv30: Q quotients, D differ"; exit status 0 when M and D are 0.
+ * input, and fx_pixel_fill (word and STMIA stores there) the pixel-by-pixel
+ * fx_pixel_put for every format, start alignment and run length up to 160.
+ * Prints "fx_smul64, fx_umul64, fx_mul64_32: N products each, M differ;
+ * fx_udiv30: Q quotients, D differ; fx_pixel_fill: F runs, E differ"; exit
+ * status 0 when M, D and E are 0.
  */
 #include <stdint.h>
 #include <stdio.h>
 
 #include "fixel/fixed.h"
+#include "fixel/pixel.h"
 
 static uint32_t lcg(uint32_t *x)
 {
@@ -89,7 +93,33 @@ int main(void)
                        (unsigned long)((1u << 30) / d));
         }
     }
-    printf("fx_smul64, fx_umul64, fx_mul64_32: %u products each, %u differ; fx_udiv30: %u quotients, %u differ\n",
-           n, bad, nq, badq);
-    return bad != 0 || badq != 0;
+    /* runs at every offset 0..3 of a word, guard bytes around them */
+    static uint8_t got[512 + 16], want[512 + 16];
+    static const uint8_t rgb[3] = {0x12, 0xa5, 0xf0};
+    unsigned nf = 0, badf = 0;
+    for (int f = 0; f < 2; f++) {
+        const fx_format_t fmt = f ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888;
+        const int bpp = fx_format_bpp(fmt);
+        for (unsigned off = 0; off < 4; off++) {
+            for (uint32_t len = 0; len <= 160; len++, nf++) {
+                for (unsigned i = 0; i < sizeof got; i++)
+                    got[i] = want[i] = (uint8_t)(i * 7u + 1u);
+                fx_pixel_fill(got + 4 + off, fmt, len, rgb);
+                for (uint32_t i = 0; i < len; i++)
+                    fx_pixel_put(want + 4 + off + i * (uint32_t)bpp, fmt, rgb[0], rgb[1], rgb[2]);
+                for (unsigned i = 0; i < sizeof got; i++) {
+                    if (got[i] != want[i]) {
+                        if (badf++ < 8)
+                            printf("fx_pixel_fill(format %d, offset %u, %lu pixels): byte %u is %02x, want %02x\n",
+                                   f, off, (unsigned long)len, i, got[i], want[i]);
+                        break;
+                    }
+                }
+            }
+        }
+    }
+    printf("fx_smul64, fx_umul64, fx_mul64_32: %u products each, %u differ; fx_udiv30: %u quotients, %u differ; "
+           "fx_pixel_fill: %u runs, %u differ\n",
+           n, bad, nq, badq, nf, badf);
+    return bad != 0 || badq != 0 || badf != 0;
 }
