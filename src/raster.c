@@ -2131,22 +2131,30 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
             sk = t;
         }
     }
+    const int32_t end = (int32_t)r1;
     for (;;) {
-        int32_t xl, xr;
-        if (sk >= 0) {
-            xl = kl > 0 ? L.f : S.f;
-            xr = kl > 0 ? S.f : L.f;
-            if (xl < 0)
-                xl = 0;
-            if (xr > wmax)
-                xr = wmax;
-        } else if (!row_bounds3(v, py, band->width, &xl, &xr)) {
-            xl = 1; /* empty */
-            xr = 0;
+        /* the rows up to the end of this stretch (above the middle vertex,
+         * below it, or the one row through it) take the same bounds */
+        const int32_t last = sk == bt ? (rm - 1 < end ? rm - 1 : end) : sk >= 0 ? end : py;
+        const walk32_t *lw = kl > 0 ? &L : &S, *rw = kl > 0 ? &S : &L;
+        for (;;) {
+            int32_t xl, xr;
+            if (sk >= 0) {
+                xl = lw->f < 0 ? 0 : lw->f;
+                xr = rw->f > wmax ? wmax : rw->f;
+            } else if (!row_bounds3(v, py, band->width, &xl, &xr)) {
+                xl = 1; /* empty */
+                xr = 0;
+            }
+            if (xl <= xr) /* one call: the span loops are inlined here */
+                band_row(stp, band, shading, py, xl, xr, bpp);
+            if (py == last)
+                break;
+            py++;
+            walk32_step(&L);
+            walk32_step(&S);
         }
-        if (xl <= xr) /* one call: the span loops are inlined here */
-            band_row(stp, band, shading, py, xl, xr, bpp);
-        if (py >= (int32_t)r1 && !cont)
+        if (py >= end && !cont)
             break;
         py++;
         walk32_step(&L);
@@ -2158,7 +2166,7 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
         } else {
             sk = -1;
         }
-        if (py > (int32_t)r1) { /* cont: the next band's first row */
+        if (py > end) { /* cont: the next band's first row */
             walk32_copy(&st.wl, &L);
             walk32_copy(&st.ws, &S);
             st.wsk = (int8_t)sk;
