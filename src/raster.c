@@ -1571,7 +1571,8 @@ static FX_ALWAYS_INLINE void flat_loop(const setup_t *st, uint8_t *px, fx_depth_
         if (zt)
             z += dz;
         px += bpp;
-        zb++;
+        if (zt || FX_TRACK_IDS) /* zb is not a depth pointer otherwise (band_row) */
+            zb++;
     }
 }
 
@@ -1955,7 +1956,7 @@ static void edges_init(const fx_vert_t *const v[3], int64_t r0, edge_walk_t walk
         edge_init(v, k, r0, &walk[k], &kind[k]);
 }
 
-static FX_NOINLINE int walk32_init(const fx_vert_t *const v[3], int k, int64_t row, walk32_t *w)
+static FX_NOINLINE int walk32_init(const fx_vert_t *const v[3], int k, int32_t row, walk32_t *w)
 {
     edge_walk_t e;
     int kind;
@@ -2031,11 +2032,12 @@ static FX_ALWAYS_INLINE void band_row(setup_t *stp, const fx_band_t *band, const
     (void)plan;
     size_t off = (size_t)(py - band->y0) * (size_t)band->width + (size_t)xl;
     uint8_t *px = band->pixels + off * (size_t)bpp;
-    fx_depth_t *zb = band->depth + off;
     int n = (int)(xr - xl + 1);
 
     if (shading == FX_SHADE_FLAT && !SHADOWED(&st) && !st.ztest) {
-        /* span()'s flat span without the depth test, before the offsets */
+        /* span()'s flat span without the depth test, before the offsets
+         * (the depth band is not touched: its start stands for zb) */
+        fx_depth_t *zb = FX_TRACK_IDS ? band->depth + off : band->depth;
 #if FX_ENABLE_RGB888 && FX_ENABLE_RGB565
         if (band->format == FX_FORMAT_RGB565)
             flat_loop(&st, px, zb, n, FX_FORMAT_RGB565, 0, 0, 0);
@@ -2046,6 +2048,7 @@ static FX_ALWAYS_INLINE void band_row(setup_t *stp, const fx_band_t *band, const
 #endif
         return;
     }
+    fx_depth_t *zb = band->depth + off;
     /* xl..xr inside the row: 32 bits */
     int32_t dx = xl * SUB_ONE32 + SUB_HALF32 - st.x0, dy = py * SUB_ONE32 + SUB_HALF32 - st.y0;
 
