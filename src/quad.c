@@ -21,7 +21,8 @@ int fx_quad_frame_ok(const fx_quad_frame_t *g)
 void fx_quad_persp(const fx_vert_t *const v[3], const uint8_t b[3], int na, int32_t *out)
 {
     uint32_t qw[3], qs = 0, rq, qmax = 0;
-    int64_t d[6] = {0, 0, 0, 0, 0, 0};
+    int64_t d[6];
+    d[0] = d[1] = d[2] = d[3] = d[4] = d[5] = 0; /* not an initialiser: Cortex-M0 -Os calls memset for it */
     int c, up;
 
     /* the weights q_i scaled so that the largest is in [2^26, 2^27)

@@ -840,8 +840,9 @@ void fx_shade_sample(const fx_shade_frame_t *frame, fx_vec3_t p, int32_t *sample
         uint32_t att = 1u << 15;
         int32_t w[3];
 
-        for (int i = 0; i < FX_SHADE_SAMPLE_N; i++)
-            sample[i] = 0;
+        /* stores, not a loop: Cortex-M0 -Os turns the loop into a memset call */
+        _Static_assert(FX_SHADE_SAMPLE_N == 7, "a sample is seven values");
+        sample[0] = sample[1] = sample[2] = sample[3] = sample[4] = sample[5] = sample[6] = 0;
         if (!L->active)
             continue;
         if (L->type == FX_LIGHT_DIRECTIONAL) {
@@ -1081,10 +1082,12 @@ static void shade_sum(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat, 
             uint32_t u, sp;
             shade_v3_t spot_dir;
             int z;
-            for (int i = 0; i < 3; i++) {
-                spot_dir.c[i] = L->dir30[i];
+            /* three stores: the copy in the loop was a memcpy call on Cortex-M0 -Os */
+            spot_dir.c[0] = L->dir30[0];
+            spot_dir.c[1] = L->dir30[1];
+            spot_dir.c[2] = L->dir30[2];
+            for (int i = 0; i < 3; i++)
                 w[i] = asr(s.c[i], 1) + asr(L->dir30[i], 1);
-            }
             u = fine ? half_sq29_fine(w) : half_sq29(w);
             if ((u > L->u_cut ? u - L->u_cut : L->u_cut - u) <= (L->u_cut >> 11) + 64u) {
                 /* within twice the error of u (relative 2^-13.5 from |s|, 2^-14
