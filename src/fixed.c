@@ -88,7 +88,8 @@ static uint32_t mulhi_round_sz(uint32_t a, uint32_t b)
 }
 
 /* Leading zeros; the portable path is a 5-step binary search (M0 has no
- * CLZ). FX_CLZ_PORTABLE forces it (the tests build it once that way). */
+ * CLZ): three halving steps and a nibble table. FX_CLZ_PORTABLE forces it;
+ * tests/fw/arith.c checks it on Cortex-M0 under QEMU. */
 static FX_INLINE int clz32(uint32_t x)
 {
 #if defined(__GNUC__) && !defined(FX_CLZ_PORTABLE) &&                          \
@@ -96,15 +97,15 @@ static FX_INLINE int clz32(uint32_t x)
      defined(__aarch64__))
     return x ? __builtin_clz(x) : 32;
 #else
+    /* leading zeros of a nibble (0 for 0: x = 0 is the 32 below) */
+    static const uint8_t nib[16] = {4, 3, 2, 2, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0};
     int n = 0;
     if (x == 0)
         return 32;
-    if (x <= 0x0000FFFFu) { n += 16; x <<= 16; }
-    if (x <= 0x00FFFFFFu) { n += 8; x <<= 8; }
-    if (x <= 0x0FFFFFFFu) { n += 4; x <<= 4; }
-    if (x <= 0x3FFFFFFFu) { n += 2; x <<= 2; }
-    if (x <= 0x7FFFFFFFu) { n += 1; }
-    return n;
+    if (x >> 16 == 0) { n += 16; x <<= 16; }
+    if (x >> 24 == 0) { n += 8; x <<= 8; }
+    if (x >> 28 == 0) { n += 4; x <<= 4; }
+    return n + nib[x >> 28];
 #endif
 }
 

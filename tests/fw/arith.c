@@ -7,10 +7,11 @@
  * half-word pattern and for pseudo-random operands of every magnitude.
  * fx_udiv30 (no division on ARMv6-M) must equal the division for every
  * input, and fx_pixel_fill (word and STMIA stores there) the pixel-by-pixel
- * fx_pixel_put for every format, start alignment and run length up to 160.
- * Prints "fx_smul64, fx_umul64, fx_mul64_32: N products each, M differ;
- * fx_udiv30: Q quotients, D differ; fx_pixel_fill: F runs, E differ"; exit
- * status 0 when M, D and E are 0.
+ * fx_pixel_put for every format, start alignment and run length up to 160,
+ * and fx_clz32 (a portable search there) a bit-by-bit count. Prints
+ * "fx_smul64, fx_umul64, fx_mul64_32: N products each, M differ; fx_udiv30:
+ * Q quotients, D differ; fx_clz32: C values, L differ; fx_pixel_fill: F
+ * runs, E differ"; exit status 0 when M, D, L and E are 0.
  */
 #include <stdint.h>
 #include <stdio.h>
@@ -93,6 +94,22 @@ int main(void)
                        (unsigned long)((1u << 30) / d));
         }
     }
+    /* fx_clz32 (the portable search on ARMv6-M) for every bit length, with
+     * random bits below the leading one */
+    unsigned nc = 0, badc = 0;
+    for (int k = -1; k < 32; k++) {
+        for (int j = 0; j < 64; j++, nc++) {
+            uint32_t xv = k < 0 ? 0u : (1u << k) | (k ? lcg(&x) >> (32 - k) : 0u);
+            int want = 32;
+            for (int b = 31; b >= 0; b--)
+                if (xv >> b & 1u) {
+                    want = 31 - b;
+                    break;
+                }
+            if (fx_clz32(xv) != want && badc++ < 8)
+                printf("fx_clz32(%08lx): got %d, want %d\n", (unsigned long)xv, fx_clz32(xv), want);
+        }
+    }
     /* runs at every offset 0..3 of a word, guard bytes around them */
     static uint8_t got[512 + 16], want[512 + 16];
     static const uint8_t rgb[3] = {0x12, 0xa5, 0xf0};
@@ -119,7 +136,7 @@ int main(void)
         }
     }
     printf("fx_smul64, fx_umul64, fx_mul64_32: %u products each, %u differ; fx_udiv30: %u quotients, %u differ; "
-           "fx_pixel_fill: %u runs, %u differ\n",
-           n, bad, nq, badq, nf, badf);
-    return bad != 0 || badq != 0 || badf != 0;
+           "fx_clz32: %u values, %u differ; fx_pixel_fill: %u runs, %u differ\n",
+           n, bad, nq, badq, nc, badc, nf, badf);
+    return bad != 0 || badq != 0 || badc != 0 || badf != 0;
 }
