@@ -1740,8 +1740,9 @@ static void tri_rows(const fx_vert_t *const v[3], const fx_band_t *band, int64_t
     int32_t ymax = v[0]->sy > v[1]->sy ? v[0]->sy : v[1]->sy;
     ymin = v[2]->sy < ymin ? v[2]->sy : ymin;
     ymax = v[2]->sy > ymax ? v[2]->sy : ymax;
-    *r0 = -floor_div(-((int64_t)ymin - SUB_HALF), SUB_ONE);
-    *r1 = floor_div((int64_t)ymax - SUB_HALF, SUB_ONE);
+    /* inside the guard band (tri_order): 32-bit ceil and floor */
+    *r0 = -fx_asr32(SUB_HALF32 - ymin, FX_SUBPIXEL_BITS);
+    *r1 = fx_asr32(ymax - SUB_HALF32, FX_SUBPIXEL_BITS);
     if (*r0 < band->y0)
         *r0 = band->y0;
     if (*r1 > band->y0 + band->lines - 1)
