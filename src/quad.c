@@ -28,6 +28,15 @@ void fx_quad_persp(const fx_vert_t *const v[3], const uint8_t b[3], int na, int3
     /* the weights q_i scaled so that the largest is in [2^26, 2^27)
      * (relative weights kept; a q below 2^-27 of the largest weighs nothing),
      * so that sum b_i q_i < 2^30 */
+    /* a corner (of a projected vertex): the vertex's own values exactly
+     * (the weights below come within a few units of them: the rounded
+     * reciprocal) and without the products */
+    for (int i = 0; i < 3; i++)
+        if (b[i] == 6 && v[i]->q != 0) {
+            for (int j = 0; j < na; j++)
+                out[j] = v[i]->attr[j];
+            return;
+        }
     for (int i = 0; i < 3; i++)
         qmax = v[i]->q > qmax ? v[i]->q : qmax;
     up = fx_clz32(qmax | 1u) - 5; /* bit length 27 */
