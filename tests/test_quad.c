@@ -131,6 +131,32 @@ FX_TEST(quad_persp_mean)
     }
 }
 
+/* At a corner node fx_quad_persp gives the vertex's values exactly. */
+FX_TEST(quad_persp_corners_exact)
+{
+    uint64_t x = 88172645463325252ull;
+    int bad = 0;
+    for (int it = 0; it < 20000; it++) {
+        fx_vert_t v[3];
+        const fx_vert_t *pv[3] = {&v[0], &v[1], &v[2]};
+        for (int i = 0; i < 3; i++) {
+            x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+            v[i].q = (uint32_t)(x >> 34) | 1u; /* (0, 2^30) */
+            for (int j = 0; j < 6; j++) {
+                x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+                v[i].attr[j] = (int32_t)(uint32_t)x / (1 << (x >> 60));
+            }
+        }
+        for (int c = 0; c < 3; c++) {
+            int32_t out[6];
+            fx_quad_persp(pv, fx_quad_node[c], 6, out);
+            for (int j = 0; j < 6; j++)
+                bad += out[j] != v[c].attr[j];
+        }
+    }
+    CHECK_EQ(bad, 0);
+}
+
 FX_TEST(quad_frame_rejects_slivers)
 {
     fx_quad_frame_t g = {0, 0, 1 << 27, 0, 0, 1 << 27, 0, 0};
