@@ -183,7 +183,6 @@ typedef struct setup {
     int8_t wsk, wkl;
     uint8_t z_ready;            /* the depth plane is set up (z_setup: in the first band that tests depth) */
     uint8_t z32;                /* ... and its steps fit 32 bits (plane32) */
-    int64_t area2;              /* for z_setup */
     int sh[FX_MAX_ATTR];        /* per attribute: its group's bit length (A = v P 2^-sh) */
     int32_t base[FX_MAX_ATTR];  /* phong: vertex 0's attribute (positions are deltas) */
     plane_t pl[NQ];
@@ -469,6 +468,7 @@ static FX_ALWAYS_INLINE int32_t newton32_wide(int32_t r, int32_t p)
     return r + fx_asr32(r * fx_asr32(e, 13), 17);
 }
 
+#if FX_ENABLE_GOURAUD && FX_PERSPECTIVE
 /* gouraud_span32 for spans whose P changes by 1/64 of itself per pixel or
  * more (steps 2: two Newton steps a pixel; 0: a reciprocal a pixel), with
  * the depth test and the shift's sign tested per pixel: out of line, as
@@ -502,6 +502,7 @@ static FX_NOINLINE void gouraud_span32_steep(const setup_t *st, uint8_t *px, fx_
         zb++;
     }
 }
+#endif
 
 /* The loop of gouraud_span32, one copy per depth-test flag (zt) and sign of
  * the colour shift (neg: a left shift by ush): the fewer live values the
@@ -1585,7 +1586,7 @@ static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb
     const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
 
     if (mode == FX_SHADE_FLAT) {
-        if (st->ztest)
+        if (st->ztest || !FX_ENABLE_DEPTH_SKIP) /* (without the skip every span tests depth) */
             flat_loop(st, px, zb, n, fmt, SPAN_Z(), dz, 1);
         else
             flat_loop(st, px, zb, n, fmt, 0, 0, 0); /* no depth: Z unused */
@@ -1753,12 +1754,18 @@ static void tri_rows(const fx_vert_t *const v[3], const fx_band_t *band, int64_t
  * same whichever band sets it up. */
 static FX_NOINLINE void z_setup(setup_t *st, const fx_vert_t *const v[3])
 {
-    const inv_area_t ia = inv_area(st->area2);
+    /* twice the area as tri_order gave it (v in its order: positive) */
+    const int64_t area2 = fx_smul64(v[1]->sx - v[0]->sx, v[2]->sy - v[0]->sy) -
+                          fx_smul64(v[2]->sx - v[0]->sx, v[1]->sy - v[0]->sy);
+    const inv_area_t ia = inv_area(area2);
     int64_t z[3];
     for (int i = 0; i < 3; i++)
         z[i] = (int64_t)v[i]->q << 1 < Z_MIN ? Z_MIN : (int64_t)v[i]->q << 1;
     plane_init(&st->pl[Q_Z], v, &ia, z[0], z[1], z[2]);
-    st->z32 = (uint8_t)st->pl[Q_Z].exact;
+    /* as when p32 covered every plane: a triangle whose other planes need
+     * plane_at takes it for Z too (one whose Z steps saturate while the
+     * others fit keeps plane32 for those: its Z is not known before) */
+    st->z32 = (uint8_t)(st->pl[Q_Z].exact && st->p32);
     st->pl[Q_Z].ref = (uint32_t)plane_at(&st->pl[Q_Z], (int64_t)st->rx * SUB_ONE + SUB_HALF - st->x0,
                                          (int64_t)st->ry * SUB_ONE + SUB_HALF - st->y0);
     st->z_ready = 1;
@@ -1790,7 +1797,6 @@ static void tri_setup(setup_t *st_, const fx_plan_t *plan, const fx_vert_t *cons
     st.x0 = v[0]->sx;
     st.y0 = v[0]->sy;
     st.nq = 1;
-    st.area2 = area2;
     /* the depth plane when a band tests depth (z_setup; the shadow paths
      * and builds without the depth-test skip always do): until then its
      * span values are defined and unused */
@@ -2035,7 +2041,7 @@ static FX_ALWAYS_INLINE void band_row(setup_t *stp, const fx_band_t *band, const
     uint8_t *px = band->pixels + off * (size_t)bpp;
     int n = (int)(xr - xl + 1);
 
-    if (shading == FX_SHADE_FLAT && !SHADOWED(&st) && !st.ztest) {
+    if (shading == FX_SHADE_FLAT && !SHADOWED(&st) && !st.ztest && FX_ENABLE_DEPTH_SKIP) {
         /* span()'s flat span without the depth test, before the offsets
          * (the depth band is not touched: its start stands for zb) */
         fx_depth_t *zb = FX_TRACK_IDS ? band->depth + off : band->depth;

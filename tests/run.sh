@@ -136,20 +136,22 @@ stage panelfw env B=build sh tests/panelfw.sh
 #    (README "Build configurations"; tools/bench/configsize.sh measures them).
 #    cache1 and nocache keep one triangle set-up between bands or none
 #    (FX_SETUP_CACHE), rowstep takes a span's length times a step from
-#    32-bit halves as 32-bit targets do (FX_ROW_STEP): their images are the
+#    32-bit halves as 32-bit targets do (FX_ROW_STEP), nodepthskip tests
+#    depth in every band (FX_ENABLE_DEPTH_SKIP=0): their images are the
 #    default's, golden images included.
 MIN_GOURAUD="-DFX_ENABLE_FLAT=0 -DFX_ENABLE_PHONG=0 -DFX_ENABLE_PLANE_SHADOWS=0 -DFX_ENABLE_SPOT=0 \
 -DFX_ENABLE_SPECULAR=0 -DFX_ENABLE_RGB565=0 -DFX_ENABLE_FRAMESTATE=0"
 for cfg in "sub4:-DFX_SUBPIXEL_BITS=4" "depth32:-DFX_DEPTH_BITS=32" "affine:-DFX_PERSPECTIVE=0" \
            "min-gouraud:$MIN_GOURAUD -DFX_ENABLE_SHADOWS=0" "gouraud-shadows:$MIN_GOURAUD" \
-           "ids:-DFX_TRACK_IDS=1" "cache1:-DFX_SETUP_CACHE=1" "nocache:-DFX_SETUP_CACHE=0" "rowstep:-DFX_ROW_STEP=1"; do
+           "ids:-DFX_TRACK_IDS=1" "cache1:-DFX_SETUP_CACHE=1" "nocache:-DFX_SETUP_CACHE=0" "rowstep:-DFX_ROW_STEP=1" \
+           "nodepthskip:-DFX_ENABLE_DEPTH_SKIP=0"; do
     name=${cfg%%:*}
     flags=${cfg#*:}
     check "cfg-$name-build" $MAKE $JOBS B=build/cfg-$name CPPFLAGS="$flags" build/cfg-$name/fixel-tests
     [ -x build/cfg-$name/fixel-tests ] &&
         stage "cfg-$name" env FIXEL_TEST_DIR=tests FIXEL_CONFIG="$name" build/cfg-$name/fixel-tests \
             $(case $name in gouraud-only | min-gouraud | gouraud-shadows) echo "--skip golden --skip span" ;;
-                            cache1 | nocache | rowstep) ;; *) echo "--skip golden" ;; esac)
+                            cache1 | nocache | rowstep | nodepthskip) ;; *) echo "--skip golden" ;; esac)
 done
 
 # 8. Stress: STRESS_CASES (default 3000) random scenes from seed 1

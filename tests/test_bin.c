@@ -85,7 +85,11 @@ FX_TEST(bin_depth_skip_sphere_orientations)
         obj.scale = tu_vec(0.6 + 0.1 * (k % 5), 0.7 + 0.05 * k, 1.0);
         skipped += same_with_skip(&s, k % 3 == 0 ? -1 : FX_SHADE_GOURAUD, 1 + k * 5, FX_FORMAT_RGB888, "sphere");
     }
-    CHECK_MSG(skipped > 100, "only %d bands without the depth test", skipped);
+    /* FX_ENABLE_DEPTH_SKIP=0: every band tests depth */
+    if (FX_ENABLE_DEPTH_SKIP)
+        CHECK_MSG(skipped > 100, "only %d bands without the depth test", skipped);
+    else
+        CHECK_EQ(skipped, 0);
     sim_scene_free(&mem);
 }
 
@@ -109,6 +113,12 @@ FX_TEST(bin_depth_needed_decisions)
     CHECK_EQ(rs.bands_no_depth, 0);
     /* one-line bands: some reach only one object, some two */
     CHECK_EQ(tu_render_opts(&s, &o, 1, FX_FORMAT_RGB888, img, NULL), 0);
+    if (!FX_ENABLE_DEPTH_SKIP) { /* compiled out: every band tests depth */
+        CHECK_EQ(rs.bands_no_depth, 0);
+        free(img);
+        sim_scene_free(&mem);
+        return;
+    }
     CHECK(rs.bands_no_depth > 0 && rs.bands_no_depth < rs.bands);
     /* with cull none the same object's back faces land too: no skip
      * except in empty bands */

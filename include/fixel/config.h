@@ -111,8 +111,8 @@
  * bands is set up (its planes, and for Phong the span evaluator's samples
  * and quadratics) once instead of once per band, and its row walks go on
  * from where the band above left them. Slots of one set-up each (in a
- * frame with Phong 1,288 bytes on Cortex-M0, 1,312 on a 64-bit host;
- * without, 824 / 848): the render workspace grows by FX_SETUP_CACHE times
+ * frame with Phong 1,296 bytes on Cortex-M0, 1,312 on a 64-bit host;
+ * without, 832 / 848): the render workspace grows by FX_SETUP_CACHE times
  * that; a triangle that finds every slot taken is set up again in its next
  * band. 0 = no cache. On the peer sphere (16-line bands; make bench,
  * configurations default, cache8, cache0 at 0ea7aa5; host / Cortex-M0
