@@ -1586,7 +1586,7 @@ static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb
     const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
 
     if (mode == FX_SHADE_FLAT) {
-        if (st->ztest || !FX_ENABLE_DEPTH_SKIP) /* (without the skip every span tests depth) */
+        if (st->ztest)
             flat_loop(st, px, zb, n, fmt, SPAN_Z(), dz, 1);
         else
             flat_loop(st, px, zb, n, fmt, 0, 0, 0); /* no depth: Z unused */
@@ -2041,7 +2041,7 @@ static FX_ALWAYS_INLINE void band_row(setup_t *stp, const fx_band_t *band, const
     uint8_t *px = band->pixels + off * (size_t)bpp;
     int n = (int)(xr - xl + 1);
 
-    if (shading == FX_SHADE_FLAT && !SHADOWED(&st) && !st.ztest && FX_ENABLE_DEPTH_SKIP) {
+    if (shading == FX_SHADE_FLAT && !SHADOWED(&st) && !st.ztest) {
         /* span()'s flat span without the depth test, before the offsets
          * (the depth band is not touched: its start stands for zb) */
         fx_depth_t *zb = FX_TRACK_IDS ? band->depth + off : band->depth;
@@ -2090,8 +2090,9 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
     const int bpp = fx_format_bpp(band->format);
     const int32_t wmax = band->width - 1;
 
-    st.ztest = band->ztest;
-    if (!st.z_ready && (st.ztest || !FX_ENABLE_DEPTH_SKIP))
+    /* without the skip compiled in, every span tests depth whatever the band says */
+    st.ztest = band->ztest || !FX_ENABLE_DEPTH_SKIP;
+    if (!st.z_ready && st.ztest)
         z_setup(stp, v);
 #if FX_TRACK_IDS
     st.ids = band->ids;

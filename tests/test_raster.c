@@ -436,27 +436,42 @@ FX_TEST(raster_band_offset)
 /* A band without the depth test (fx_band_t.ztest = 0) draws a triangle's
  * pixels whatever the build: with FX_ENABLE_DEPTH_SKIP=0 the test always
  * runs, against the cleared band (a flat span once passed Z = 0 there and
- * drew nothing). The same pixels as with the test. */
+ * drew nothing), and writes the same depths. The same pixels as with the
+ * test, flat and Gouraud. */
 FX_TEST(raster_band_without_depth_test_draws)
 {
     static const uint8_t white[3] = {255, 255, 255};
     fx_plan_t plan;
     fx_vert_t a = vert(2 * ONE, 3 * ONE), b = vert(60 * ONE, 9 * ONE), c = vert(17 * ONE, 50 * ONE);
-    long n[2] = {0, 0};
+    static fx_depth_t z1[W * H];
     memset(&plan, 0, sizeof plan);
     plan.width = W;
     plan.height = H;
-    for (int zt = 0; zt < 2; zt++) {
-        fx_band_t band = full_band();
-        band.ztest = zt;
-        memset(pixels, 0, sizeof pixels);
-        memset(depth, 0, sizeof depth);
-        fx_raster_vertices(&plan, &band, &a, &b, &c, COVER_MODE, white, NULL);
-        for (int i = 0; i < W * H; i++)
-            n[zt] += pixels[3 * i] != 0;
+    for (int mode = FX_SHADE_FLAT; mode <= FX_SHADE_GOURAUD; mode++) {
+        long n[2] = {0, 0}, zdiff = 0;
+        if (!(mode == FX_SHADE_FLAT ? FX_ENABLE_FLAT : FX_ENABLE_GOURAUD))
+            continue;
+        for (int zt = 1; zt >= 0; zt--) {
+            fx_band_t band = full_band();
+            band.ztest = zt;
+            memset(pixels, 0, sizeof pixels);
+            memset(depth, 0, sizeof depth);
+            fx_raster_vertices(&plan, &band, &a, &b, &c, (fx_shading_t)mode, white, NULL);
+            for (int i = 0; i < W * H; i++) {
+                n[zt] += pixels[3 * i] != 0;
+                if (zt)
+                    z1[i] = depth[i];
+                else
+                    zdiff += depth[i] != z1[i];
+            }
+        }
+        CHECK(n[1] > 1000);
+        CHECK_EQ(n[0], n[1]);
+        /* where the test always runs, the depths it writes are the same too
+         * (the Gouraud loop once stepped Z only for bands that test) */
+        if (!FX_ENABLE_DEPTH_SKIP)
+            CHECK_EQ(zdiff, 0);
     }
-    CHECK(n[1] > 1000);
-    CHECK_EQ(n[0], n[1]);
 }
 
 /* The depth test draws every pixel of a triangle at the far plane (q near
