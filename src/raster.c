@@ -1710,6 +1710,12 @@ static void setup_group(setup_t *st, const fx_vert_t *const v[3], const int64_t 
 /* Order a triangle's vertices counter-clockwise on screen; returns twice
  * its area in that order (> 0), 0 for a degenerate one (*swapped: v[1],
  * v[2] exchanged). */
+/* fx_geometry_area2 from 32-bit differences (inside the guard band: below 2^22) */
+static int64_t area2_of(const fx_vert_t *const v[3])
+{
+    return fx_smul64(v[1]->sx - v[0]->sx, v[2]->sy - v[0]->sy) - fx_smul64(v[2]->sx - v[0]->sx, v[1]->sy - v[0]->sy);
+}
+
 static int64_t tri_order(const fx_vert_t *v[3], int *swapped)
 {
     /* the rasterizer's 32-bit arithmetic holds inside the guard band
@@ -1719,9 +1725,7 @@ static int64_t tri_order(const fx_vert_t *v[3], int *swapped)
     for (int i = 0; i < 3; i++)
         if (v[i]->sx <= -g || v[i]->sx >= g || v[i]->sy <= -g || v[i]->sy >= g)
             return 0;
-    /* fx_geometry_area2 from 32-bit differences (below 2^22) */
-    int64_t area2 = fx_smul64(v[1]->sx - v[0]->sx, v[2]->sy - v[0]->sy) -
-                    fx_smul64(v[2]->sx - v[0]->sx, v[1]->sy - v[0]->sy);
+    int64_t area2 = area2_of(v);
     *swapped = 0;
     if (area2 < 0) {
         const fx_vert_t *t = v[1];
@@ -1750,14 +1754,19 @@ static void tri_rows(const fx_vert_t *const v[3], const fx_band_t *band, int64_t
         *r1 = band->y0 + band->lines - 1;
 }
 
+/* Plane j's value at the reference pixel (st->rx, st->ry), for plane32. */
+static void plane_ref(setup_t *st, int j)
+{
+    st->pl[j].ref = (uint32_t)plane_at(&st->pl[j], (int64_t)st->rx * SUB_ONE + SUB_HALF - st->x0,
+                                       (int64_t)st->ry * SUB_ONE + SUB_HALF - st->y0);
+}
+
 /* The depth plane Z = 2 q (at least Z_MIN) and its reference value: the
  * same whichever band sets it up. */
 static FX_NOINLINE void z_setup(setup_t *st, const fx_vert_t *const v[3])
 {
     /* twice the area as tri_order gave it (v in its order: positive) */
-    const int64_t area2 = fx_smul64(v[1]->sx - v[0]->sx, v[2]->sy - v[0]->sy) -
-                          fx_smul64(v[2]->sx - v[0]->sx, v[1]->sy - v[0]->sy);
-    const inv_area_t ia = inv_area(area2);
+    const inv_area_t ia = inv_area(area2_of(v));
     int64_t z[3];
     for (int i = 0; i < 3; i++)
         z[i] = (int64_t)v[i]->q << 1 < Z_MIN ? Z_MIN : (int64_t)v[i]->q << 1;
@@ -1766,8 +1775,7 @@ static FX_NOINLINE void z_setup(setup_t *st, const fx_vert_t *const v[3])
      * plane_at takes it for Z too (one whose Z steps saturate while the
      * others fit keeps plane32 for those: its Z is not known before) */
     st->z32 = (uint8_t)(st->pl[Q_Z].exact && st->p32);
-    st->pl[Q_Z].ref = (uint32_t)plane_at(&st->pl[Q_Z], (int64_t)st->rx * SUB_ONE + SUB_HALF - st->x0,
-                                         (int64_t)st->ry * SUB_ONE + SUB_HALF - st->y0);
+    plane_ref(st, Q_Z);
     st->z_ready = 1;
 }
 
@@ -1906,8 +1914,7 @@ static void tri_setup(setup_t *st_, const fx_plan_t *plan, const fx_vert_t *cons
         st.p32 = 1;
         for (int j = Q_P; j < st.nq; j++) {
             st.p32 &= st.pl[j].exact;
-            st.pl[j].ref = (uint32_t)plane_at(&st.pl[j], (int64_t)rx * SUB_ONE + SUB_HALF - st.x0,
-                                              (int64_t)ry * SUB_ONE + SUB_HALF - st.y0);
+            plane_ref(&st, j);
         }
     }
     if (SHADOWED(&st) || !FX_ENABLE_DEPTH_SKIP)
