@@ -333,7 +333,7 @@ int fx_geometry_run(fx_frame_t *f, const fx_scene_t *scene, const fx_plan_t *pla
                 tri->flags = FX_TRI_CLIP;
             } else {
                 /* inside the guard band: differences below 2^22 */
-                area2 = fx_smul64(b->sx - a->sx, c->sy - a->sy) - fx_smul64(c->sx - a->sx, b->sy - a->sy);
+                area2 = fx_cross64(b->sx - a->sx, c->sy - a->sy, c->sx - a->sx, b->sy - a->sy);
                 ymin = a->sy < b->sy ? a->sy : b->sy;
                 ymin = c->sy < ymin ? c->sy : ymin;
                 ymax = a->sy > b->sy ? a->sy : b->sy;

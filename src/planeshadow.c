@@ -297,17 +297,8 @@ int fx_pshadow_build(fx_pshadow_t *ps, const fx_scene_t *scene, const fx_plan_t 
     return 0;
 }
 
-/* floor(n / d) and ceil(n / d) for d > 0; 32-bit division when it fits
- * (a 64-bit one is a long library loop on Cortex-M). */
-static int64_t floor_div(int64_t n, int64_t d)
-{
-    if (n >= INT32_MIN && n <= INT32_MAX && d <= INT32_MAX) {
-        int32_t n32 = (int32_t)n, d32 = (int32_t)d, q = n32 / d32;
-        return q - (n32 % d32 != 0 && n32 < 0);
-    }
-    int64_t q = n / d;
-    return q - (n % d != 0 && n < 0);
-}
+/* floor(n / d), d > 0 */
+static int64_t floor_div(int64_t n, int64_t d) { return fx_floor_divmod(n, d, NULL); }
 
 /* Set bits a .. b (inclusive) of the mask. */
 static void mask_set(uint32_t *m, size_t a, size_t b)

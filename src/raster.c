@@ -51,37 +51,6 @@
 #define FX_NOINLINE
 #endif
 
-/* floor(n / d) for d > 0, and the remainder n - q d in [0, d) (without
- * the product: a library call on Cortex-M0). A 64-bit division is a long
- * library loop on Cortex-M0 (and M3), so operands that fit in 32 bits take
- * the 32-bit one. */
-static int64_t floor_divmod(int64_t n, int64_t d, int64_t *rem)
-{
-    if (n >= INT32_MIN && n <= INT32_MAX && d <= INT32_MAX) {
-        int32_t n32 = (int32_t)n, d32 = (int32_t)d, q32 = n32 / d32, r32 = n32 % d32;
-        if (r32 < 0) { /* n < 0 and inexact: round down */
-            q32--;
-            r32 += d32;
-        }
-        *rem = r32;
-        return q32;
-    }
-    int64_t q = n / d, r = n % d;
-    if (r < 0) {
-        q--;
-        r += d;
-    }
-    *rem = r;
-    return q;
-}
-
-/* floor(n / d), d > 0. */
-static int64_t floor_div(int64_t n, int64_t d)
-{
-    int64_t r;
-    return floor_divmod(n, d, &r);
-}
-
 /* One edge's span bound at a row, and its step to the next:
  * bound = floor(m / d) kept as quotient f and remainder r in [0, d). The
  * bound of a near-horizontal edge can lie far outside the image (64 bits:
@@ -100,11 +69,11 @@ _Static_assert(FX_SUBPIXEL_BITS <= 8, "edge walks: d = |A| 2^S must stay below 2
  * vertex) so the division usually fits in 32 bits. */
 static void walk_init(edge_walk_t *w, int64_t off, int64_t m, int64_t d, int64_t step)
 {
-    int64_t r, dr, q = floor_divmod(m, d, &r);
+    int64_t r, dr, q = fx_floor_divmod(m, d, &r);
     w->d = (int32_t)d;
     w->r = (int32_t)r;
     w->f = off + q;
-    w->dq = (int32_t)floor_divmod(step, d, &dr);
+    w->dq = (int32_t)fx_floor_divmod(step, d, &dr);
     w->dr = (int32_t)dr;
 }
 
@@ -1713,7 +1682,7 @@ static void setup_group(setup_t *st, const fx_vert_t *const v[3], const int64_t 
 /* fx_geometry_area2 from 32-bit differences (inside the guard band: below 2^22) */
 static int64_t area2_of(const fx_vert_t *const v[3])
 {
-    return fx_smul64(v[1]->sx - v[0]->sx, v[2]->sy - v[0]->sy) - fx_smul64(v[2]->sx - v[0]->sx, v[1]->sy - v[0]->sy);
+    return fx_cross64(v[1]->sx - v[0]->sx, v[2]->sy - v[0]->sy, v[2]->sx - v[0]->sx, v[1]->sy - v[0]->sy);
 }
 
 static int64_t tri_order(const fx_vert_t *v[3], int *swapped)
@@ -1930,22 +1899,28 @@ static void edge_init(const fx_vert_t *const v[3], int k, int64_t r0, edge_walk_
      * E(P) = A Px + B Py + C, positive inside, E(v[k]) = area2. */
     const fx_vert_t *a = v[(k + 1) % 3], *b = v[(k + 2) % 3];
     int64_t yc = r0 * SUB_ONE + SUB_HALF;
-    int64_t A, B, C, bias, K, xa, qx, rx;
+    int64_t A, B, bias, K;
     /* |A|, |B| < 2^22 and the coordinates < 2^21 (guard band; rows
      * and row centres alike): every product below is int32 x int32 */
     A = (int64_t)a->sy - b->sy;
     B = (int64_t)b->sx - a->sx;
-    C = -(fx_smul64((int32_t)A, a->sx) + fx_smul64((int32_t)B, a->sy));
     /* Top-left rule: samples on a top or left edge are inside. */
     bias = (A > 0 || (A == 0 && B > 0)) ? 0 : 1;
     /* Inside when A Xc + K >= 0 with K = B yc + C - bias, i.e. with
      * Xc = px 2^S + h and xa - h = qx 2^S + rx (0 <= rx < 2^S):
      *   A 2^S (px - qx) >= A rx - B (yc - ya) + bias =: N,
      * whose terms are bounded by the triangle's own extent. */
-    xa = (int64_t)a->sx - SUB_HALF;
-    qx = fx_asr64(xa, FX_SUBPIXEL_BITS);
-    rx = xa - qx * SUB_ONE;
-    K = fx_smul64((int32_t)A, (int32_t)rx) - fx_smul64((int32_t)B, (int32_t)(yc - a->sy)) + bias;
+    const int32_t xa = a->sx - SUB_HALF32, qx = fx_asr32(xa, FX_SUBPIXEL_BITS),
+                  rx = xa & (SUB_ONE32 - 1);
+    /* |A rx| < 2^30 (rx < 2^S <= 2^8): 32 bits; on ARMv6-M B (yc - ya)
+     * too while both factors are in [-2^15, 2^15) */
+    {
+        const int32_t dy = (int32_t)(yc - a->sy), B32 = (int32_t)B;
+        const int64_t Bdy = FX_ARMV6M && (fx_mag32(B32) | fx_mag32(dy)) < 32768u
+                                ? (int64_t)(B32 * dy)
+                                : fx_smul64(B32, dy);
+        K = (int64_t)((int32_t)A * rx) - Bdy + bias;
+    }
     if (A > 0) {
         /* px >= qx + ceil(N / (A 2^S)) */
         int64_t d = A * SUB_ONE;
@@ -1957,8 +1932,9 @@ static void edge_init(const fx_vert_t *const v[3], int k, int64_t r0, edge_walk_
         *kind = -1;
         walk_init(walk, qx, -K, d, B * SUB_ONE);
     } else {
+        /* horizontal (A = 0): inside when B (yc - ya) - bias = -K >= 0 */
         *kind = 0;
-        walk->f = fx_smul64((int32_t)B, (int32_t)yc) + C - bias; /* horizontal: inside when >= 0 */
+        walk->f = -K;
         walk->dq = (int32_t)B * SUB_ONE32;
     }
 }
@@ -2124,7 +2100,7 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
     }
     const int m = 3 - t - bt;
     const int32_t ymid = v[m]->sy;
-    const int32_t rm = (int32_t)-floor_div(-((int64_t)ymid - SUB_HALF), SUB_ONE); /* first row at or below */
+    const int32_t rm = -fx_asr32(SUB_HALF32 - ymid, FX_SUBPIXEL_BITS); /* first row at or below */
     const int exact = (((uint32_t)ymid - (uint32_t)SUB_HALF32) & (uint32_t)(SUB_ONE32 - 1)) == 0;
     walk32_t L, S;
     int32_t py = (int32_t)r0;

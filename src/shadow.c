@@ -147,32 +147,7 @@ static inline int64_t mul64s32(int64_t x, int32_t y)
     return y < 0 ? -p : p;
 }
 
-/* floor(n / d) and n - d floor(n / d) in [0, d), d > 0; one 32-bit
- * division when both fit (a Cortex-M0 divides 32 bits in ~150
- * instructions, 64 bits in ~500). */
-static int64_t floor_divmod(int64_t n, int64_t d, int64_t *rem)
-{
-    int64_t q, r;
-    if (n >= INT32_MIN && n <= INT32_MAX && d <= INT32_MAX) {
-        int32_t n32 = (int32_t)n, d32 = (int32_t)d, q32 = n32 / d32, r32 = n32 % d32;
-        if (r32 < 0) {
-            q32--;
-            r32 += d32;
-        }
-        q = q32, r = r32;
-    } else {
-        q = n / d, r = n % d;
-        if (r < 0) {
-            q--;
-            r += d;
-        }
-    }
-    if (rem)
-        *rem = r;
-    return q;
-}
-
-static int64_t floor_div(int64_t n, int64_t d) { return floor_divmod(n, d, NULL); }
+static int64_t floor_div(int64_t n, int64_t d) { return fx_floor_divmod(n, d, NULL); }
 
 /* num / den as m * 2^-s, m in [2^23, 2^24) (floor), s >= 0; num, den > 0.
  * Values >= 2^24 saturate to 2^24 - 1 (the fit's minimum spans keep every
@@ -390,8 +365,8 @@ typedef struct walk {
 static void walk_init(walk_t *w, int64_t m, int64_t d, int64_t step)
 {
     w->d = d;
-    w->f = floor_divmod(m, d, &w->r);
-    w->dq = floor_divmod(step, d, &w->dr);
+    w->f = fx_floor_divmod(m, d, &w->r);
+    w->dq = fx_floor_divmod(step, d, &w->dr);
 }
 
 static inline void walk_step(walk_t *w)

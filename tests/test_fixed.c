@@ -364,6 +364,47 @@ FX_TEST(fixed_udiv30_exact)
     CHECK_EQ(fx_udiv30(3u << 14), 21845u);
 }
 
+/* fx_floor_divmod against its definition (n = q d + r, 0 <= r < d) for
+ * 32- and 64-bit operands of every magnitude and sign, and fx_cross64 and
+ * fx_mag32 against the wide products (their ARMv6-M path: tests/fw/arith.c
+ * on QEMU). */
+FX_TEST(fixed_floor_divmod_and_cross)
+{
+    long bad = 0, n = 0;
+    rng_seed(31);
+    for (int i = 0; i < 200000; i++, n++) {
+        int64_t num = (int64_t)(rng64() >> (rng32() % 63 + 1)), d = (int64_t)(rng64() >> (rng32() % 63 + 1));
+        if (rng32() & 1u)
+            num = -num;
+        if (d == 0)
+            d = 1;
+        int64_t r = -1, q = fx_floor_divmod(num, d, &r);
+        /* |q d| <= |n| + d < 2^63 */
+        if ((q * d + r != num || r < 0 || r >= d || fx_floor_divmod(num, d, NULL) != q) && bad++ < 4)
+            CHECK_MSG(0, "fx_floor_divmod(%lld, %lld) = %lld rem %lld", (long long)num, (long long)d, (long long)q,
+                      (long long)r);
+    }
+    CHECK_MSG(bad == 0, "fx_floor_divmod: %ld of %ld wrong", bad, n);
+    CHECK_EQ(fx_floor_divmod(-1, 3, NULL), -1);
+    CHECK_EQ(fx_floor_divmod(INT32_MIN, 1, NULL), INT32_MIN);
+    CHECK_EQ(fx_floor_divmod((int64_t)INT32_MIN - 1, 2, NULL), -1073741825LL);
+    bad = 0;
+    for (int i = 0; i < 200000; i++) {
+        int32_t f[4];
+        for (int k = 0; k < 4; k++)
+            f[k] = (int32_t)(rng32_mag() * (rng32() & 1u ? 1 : -1));
+        if (fx_cross64(f[0], f[1], f[2], f[3]) != (int64_t)f[0] * f[1] - (int64_t)f[2] * f[3])
+            bad++;
+        for (int k = 0; k < 4; k++)
+            if (fx_mag32(f[k]) != (uint32_t)(f[k] < 0 ? -(int64_t)f[k] - 1 : f[k]))
+                bad++;
+    }
+    CHECK_MSG(bad == 0, "fx_cross64 / fx_mag32: %ld wrong", bad);
+    CHECK_EQ(fx_mag32(-32768), 32767u);
+    CHECK_EQ(fx_mag32(32767), 32767u);
+    CHECK_EQ(fx_mag32(INT32_MIN), 0x7FFFFFFFu);
+}
+
 static double rsqrt_norm_err(uint32_t m)
 {
     double ref = ldexp(1.0, 47) / sqrt((double)m);

@@ -97,6 +97,22 @@ static inline int64_t fx_smul64(int32_t a, int32_t b) { return (int64_t)a * b; }
 static inline uint64_t fx_umul64(uint32_t a, uint32_t b) { return (uint64_t)a * b; }
 #endif
 
+/* x for x >= 0, -x - 1 for x < 0: below 2^k exactly when x is in
+ * [-2^k, 2^k) (an OR of several tests them all at once). */
+static inline uint32_t fx_mag32(int32_t x) { return (uint32_t)(x ^ fx_asr32(x, 31)); }
+
+/* a b - c d exactly. On ARMv6-M from 32-bit products when every factor
+ * is in [-2^15, 2^15) (each product at most 2^30 in magnitude, the
+ * difference below 2^31), else from two fx_smul64. */
+static inline int64_t fx_cross64(int32_t a, int32_t b, int32_t c, int32_t d)
+{
+#if defined(__ARM_ARCH_6M__)
+    if ((fx_mag32(a) | fx_mag32(b) | fx_mag32(c) | fx_mag32(d)) < 32768u)
+        return a * b - c * d;
+#endif
+    return fx_smul64(a, b) - fx_smul64(c, d);
+}
+
 /* c * x mod 2^64 for an int32 x (wrapping arithmetic, as the planes and
  * quadratics step): on ARMv6-M from one fx_umul64 and a 32-bit product
  * (c's low and high words times |x|), elsewhere the compiler's product. */
@@ -156,6 +172,34 @@ int fx_clz64(uint64_t x);
  * b == 0 returns the saturated value with a's sign (0 for a == 0).
  * Error: <= 0.5 LSB unless saturated. Uses one 64-bit division. */
 q16_16_t fx_div(q16_16_t a, q16_16_t b);
+
+/* floor(n / d) for d > 0, and the remainder n - d floor(n / d) in [0, d)
+ * in *rem (unless NULL). One 32-bit division when n and d fit in 32 bits
+ * (the remainder from a product: on Cortex-M0 a division is a library
+ * call of ~40 instructions, a 64-bit one a loop of hundreds). */
+static inline int64_t fx_floor_divmod(int64_t n, int64_t d, int64_t *rem)
+{
+    int64_t q, r;
+    FX_ASSERT(d > 0);
+    if (n >= INT32_MIN && n <= INT32_MAX && d <= INT32_MAX) {
+        const int32_t n32 = (int32_t)n, d32 = (int32_t)d;
+        int32_t q32 = n32 / d32, r32 = n32 - q32 * d32; /* |q d| <= |n| */
+        if (r32 < 0) { /* n < 0 and inexact: round down */
+            q32--;
+            r32 += d32;
+        }
+        q = q32, r = r32;
+    } else {
+        q = n / d, r = n % d;
+        if (r < 0) {
+            q--;
+            r += d;
+        }
+    }
+    if (rem)
+        *rem = r;
+    return q;
+}
 
 /* floor(sqrt(x)), exact over the whole range. */
 uint32_t fx_isqrt32(uint32_t x);

@@ -5,13 +5,16 @@
  * fx_umul64 there) must equal the 64-bit products
  * that libgcc's __aeabi_lmul computes, for the extremes of every sign and
  * half-word pattern and for pseudo-random operands of every magnitude.
- * fx_udiv30 (no division on ARMv6-M) must equal the division for every
- * input, and fx_pixel_fill (word and STMIA stores there) the pixel-by-pixel
+ * fx_cross64 (32-bit products for small factors) the difference of the
+ * compiler's products and fx_floor_divmod a floor division (n = q d + r,
+ * 0 <= r < d), fx_udiv30 (no division on ARMv6-M) must equal the division
+ * for every input, and fx_pixel_fill (word and STMIA stores there) the pixel-by-pixel
  * fx_pixel_put for every format, start alignment and run length up to 160,
  * and fx_clz32 (a portable search there) a bit-by-bit count. Prints
- * "fx_smul64, fx_umul64, fx_mul64_32: N products each, M differ; fx_udiv30:
- * Q quotients, D differ; fx_clz32: C values, L differ; fx_pixel_fill: F
- * runs, E differ"; exit status 0 when M, D, L and E are 0.
+ * "fx_smul64, fx_umul64, fx_mul64_32: N products each, M differ; fx_cross64,
+ * fx_floor_divmod: X cases, Y differ; fx_udiv30: Q quotients, D differ;
+ * fx_clz32: C values, L differ; fx_pixel_fill: F runs, E differ"; exit
+ * status 0 when M, Y, D, L and E are 0.
  */
 #include <stdint.h>
 #include <stdio.h>
@@ -86,6 +89,38 @@ int main(void)
         /* every magnitude: shift each operand right by 0..31 (arithmetically) */
         check(fx_asr32(s32(a), k % 32), fx_asr32(s32(b), (k / 32) % 32));
     }
+    /* fx_cross64 (32-bit products on ARMv6-M for factors in [-2^15, 2^15))
+     * around that range's ends and at random magnitudes; fx_floor_divmod
+     * (one 32-bit division with the remainder from a product) must give
+     * n = q d + r with 0 <= r < d */
+    static const int32_t near[] = {-32769, -32768, -32767, -1, 0, 1, 32766, 32767, 32768, -65536, 65535};
+    const unsigned nn = sizeof near / sizeof near[0];
+    unsigned nx = 0, badx = 0;
+    for (unsigned i = 0; i < nn * nn * nn * nn + 40000; i++, nx++) {
+        int32_t f[4];
+        for (unsigned k = 0; k < 4; k++)
+            f[k] = i < nn * nn * nn * nn ? near[i / (k == 0 ? 1 : k == 1 ? nn : k == 2 ? nn * nn : nn * nn * nn) % nn]
+                                         : fx_asr32(s32(lcg(&x)), 14 + lcg(&x) % 18);
+        volatile int32_t va = f[0], vb = f[1], vc = f[2], vd = f[3];
+        int64_t want = (int64_t)va * vb - (int64_t)vc * vd, got = fx_cross64(f[0], f[1], f[2], f[3]);
+        if (got != want && badx++ < 8)
+            printf("fx_cross64(%ld, %ld, %ld, %ld): got %08lx%08lx, want %08lx%08lx\n", (long)f[0], (long)f[1],
+                   (long)f[2], (long)f[3], (unsigned long)((uint64_t)got >> 32), (unsigned long)(uint32_t)got,
+                   (unsigned long)((uint64_t)want >> 32), (unsigned long)(uint32_t)want);
+    }
+    for (unsigned i = 0; i < 20000; i++, nx++) {
+        const uint64_t un = ((uint64_t)lcg(&x) << 32) | lcg(&x), ud = ((uint64_t)lcg(&x) << 32) | lcg(&x);
+        int64_t nv = (int64_t)(un >> (lcg(&x) % 40 + 1)), dv = (int64_t)(ud >> (lcg(&x) % 40 + 25));
+        if (lcg(&x) & 0x100u)
+            nv = -nv;
+        if (dv <= 0)
+            dv = 1;
+        int64_t r, q = fx_floor_divmod(nv, dv, &r);
+        /* q d + r == n, 0 <= r < d; |q d| <= |n| + d, far inside int64 */
+        if ((q * dv + r != nv || r < 0 || r >= dv) && badx++ < 8)
+            printf("fx_floor_divmod(%08lx%08lx, %08lx%08lx) wrong\n", (unsigned long)((uint64_t)nv >> 32),
+                   (unsigned long)(uint32_t)nv, (unsigned long)((uint64_t)dv >> 32), (unsigned long)(uint32_t)dv);
+    }
     unsigned nq = 0, badq = 0;
     for (uint32_t d = 1u << 14; d < 1u << 16; d++, nq++) {
         if (fx_udiv30(d) != (1u << 30) / d) {
@@ -135,8 +170,9 @@ int main(void)
             }
         }
     }
-    printf("fx_smul64, fx_umul64, fx_mul64_32: %u products each, %u differ; fx_udiv30: %u quotients, %u differ; "
-           "fx_clz32: %u values, %u differ; fx_pixel_fill: %u runs, %u differ\n",
-           n, bad, nq, badq, nc, badc, nf, badf);
-    return bad != 0 || badq != 0 || badc != 0 || badf != 0;
+    printf("fx_smul64, fx_umul64, fx_mul64_32: %u products each, %u differ; fx_cross64, fx_floor_divmod: %u cases, "
+           "%u differ; fx_udiv30: %u quotients, %u differ; fx_clz32: %u values, %u differ; fx_pixel_fill: %u "
+           "runs, %u differ\n",
+           n, bad, nx, badx, nq, badq, nc, badc, nf, badf);
+    return bad != 0 || badx != 0 || badq != 0 || badc != 0 || badf != 0;
 }
