@@ -16,9 +16,14 @@ void fx_bins_build(fx_bins_t *bins, fx_frame_t *f, uint32_t *heads, int height, 
     bins->active = 0;
     for (int b = 0; b < bins->nbands; b++)
         heads[b] = 0;
+    /* a shift for a power-of-two band (no divide instruction on ARMv6-M) */
+    int sh = -1;
+    if ((band_lines & (band_lines - 1)) == 0)
+        for (sh = 0; (1 << sh) < band_lines; sh++) {
+        }
     /* Push from the last triangle down: each list ends up in ascending order. */
     for (uint32_t t = f->ntris; t-- > 0;) {
-        int b = f->tris[t].row_min / band_lines;
+        int b = sh >= 0 ? f->tris[t].row_min >> sh : f->tris[t].row_min / band_lines; /* row_min >= 0 */
         f->tris[t].next = heads[b];
         heads[b] = t + 1;
     }

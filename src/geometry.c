@@ -138,8 +138,11 @@ static q16_16_t centroid1(q16_16_t a, q16_16_t b, q16_16_t c)
 {
     int64_t d = (int64_t)b - a + ((int64_t)c - a);
     if (d >= INT32_MIN + 1 && d <= INT32_MAX - 1) {
-        int32_t d32 = (int32_t)d;
-        return (q16_16_t)(a + (d32 >= 0 ? (d32 + 1) / 3 : -((-d32 + 1) / 3)));
+        /* |d| + 1 <= 2^31 - 1: fx_udiv3 on ARMv6-M (no divide instruction) */
+        const int32_t d32 = (int32_t)d;
+        const uint32_t m = (uint32_t)(d32 >= 0 ? d32 : -d32) + 1u;
+        const int32_t q = (int32_t)(FX_ARMV6M ? fx_udiv3(m) : m / 3u);
+        return (q16_16_t)(a + (d32 >= 0 ? q : -q));
     }
     return (q16_16_t)(a + div_round(d, 3));
 }

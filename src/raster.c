@@ -13,13 +13,6 @@
 #include "fixel/raster.h"
 #include "fixel/shadow.h"
 
-/* Targets without a divide instruction or a 32 x 32 -> 64 product (a
- * 64-bit product is a library call there) */
-#if defined(__ARM_ARCH_6M__) || defined(__ARM_ARCH_8M_BASE__)
-#define FX_ARMV6M 1
-#else
-#define FX_ARMV6M 0
-#endif
 
 #define SUB_BITS FX_SUBPIXEL_BITS
 #define SUB_ONE ((int64_t)1 << SUB_BITS)

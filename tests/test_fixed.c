@@ -405,6 +405,28 @@ FX_TEST(fixed_floor_divmod_and_cross)
     CHECK_EQ(fx_mag32(INT32_MIN), 0x7FFFFFFFu);
 }
 
+/* fx_udiv3 (the centroid's division on ARMv6-M): every input in the
+ * exhaustive run, else the ends of the range, every n below 2^20 and
+ * random ones of every magnitude. */
+FX_TEST(fixed_udiv3_exact)
+{
+    long bad = 0;
+    uint32_t first = 0;
+    const uint64_t top = exhaustive() ? 0xFFFFFFFFull : (1u << 20) - 1;
+    for (uint64_t n = 0; n <= top; n++)
+        if (fx_udiv3((uint32_t)n) != (uint32_t)n / 3u && bad++ == 0)
+            first = (uint32_t)n;
+    rng_seed(33);
+    for (int i = 0; i < 1000000; i++) {
+        uint32_t n = i < 64 ? 0xFFFFFFFFu - (uint32_t)i : rng32_mag();
+        if (fx_udiv3(n) != n / 3u && bad++ == 0)
+            first = n;
+    }
+    CHECK_MSG(bad == 0, "fx_udiv3: %ld wrong, first n = %u", bad, first);
+    CHECK_EQ(fx_udiv3(0xFFFFFFFFu), 0x55555555u);
+    CHECK_EQ(fx_udiv3(2), 0u);
+}
+
 static double rsqrt_norm_err(uint32_t m)
 {
     double ref = ldexp(1.0, 47) / sqrt((double)m);

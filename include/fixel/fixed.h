@@ -85,6 +85,14 @@ static inline int64_t fx_rshift_round64(int64_t v, unsigned s)
     return fx_asr64(v + ((int64_t)1 << (s - 1)), s);
 }
 
+/* 1 on targets without a 32 x 32 -> 64 product (a 64-bit product is a
+ * library call there) and, ARMv6-M, without a divide instruction */
+#if defined(__ARM_ARCH_6M__) || defined(__ARM_ARCH_8M_BASE__)
+#define FX_ARMV6M 1
+#else
+#define FX_ARMV6M 0
+#endif
+
 /* a * b exactly (int32 x int32 -> int64). ARMv6-M (Cortex-M0, M0+, M1)
  * has no 32 x 32 -> 64 multiply: the compiler calls its 64 x 64 library
  * product there (~50 instructions); fx_smul64 is instead an out-of-line
@@ -96,6 +104,18 @@ uint64_t fx_umul64(uint32_t a, uint32_t b); /* the same unsigned */
 static inline int64_t fx_smul64(int32_t a, int32_t b) { return (int64_t)a * b; }
 static inline uint64_t fx_umul64(uint32_t a, uint32_t b) { return (uint64_t)a * b; }
 #endif
+
+/* floor(n / 3) for every uint32 n without a division (shifts, adds and
+ * one correction; exact, checked exhaustively): ARMv6-M has no divide
+ * instruction, its library call costs ~40 instructions. */
+static inline uint32_t fx_udiv3(uint32_t n)
+{
+    uint32_t q = (n >> 2) + (n >> 4);
+    q += q >> 4;
+    q += q >> 8;
+    q += q >> 16;
+    return q + ((n - q * 3u) * 11u >> 5); /* the remainder estimate is below 32 */
+}
 
 /* x for x >= 0, -x - 1 for x < 0: below 2^k exactly when x is in
  * [-2^k, 2^k) (an OR of several tests them all at once). */
