@@ -384,6 +384,84 @@ fx_vec4_t fx_mat4_apply(const fx_mat4_t *m, fx_vec3_t p)
     return v;
 }
 
+/* One row of fx_mat4_apply_rows: round(m0 x + m1 y + m2 z + m3 2^16) at
+ * 2^16, half up, saturated; |m_j| <= 2^31, |p_j| <= 2^29 (each product
+ * below 2^60, the sum below 2^62: one exact int64 sum). */
+#if defined(__ARM_ARCH_6M__)
+/* In Thumb-1: the three products as in fx_smul64 (src/fixed.c: four
+ * 16 x 16 products each, the cross ones added at 2^16), accumulated in
+ * r6 (low word) and r7 (high), then shifted and saturated. FX_ROW_MAC(OFF):
+ * r0 the row, r1 the point, OFF the byte offset of both factors. */
+#define FX_ROW_MAC(off)                                                          \
+    "    ldr r4, [r0, #" off "]\n"                                              \
+    "    ldr r5, [r1, #" off "]\n"                                              \
+    "    uxth r2, r4\n"                 /* al */                                \
+    "    asrs r4, r4, #16\n"            /* ah */                                \
+    "    uxth r3, r5\n"                 /* bl */                                \
+    "    asrs r5, r5, #16\n"            /* bh */                                \
+    "    mov ip, r2\n"                                                          \
+    "    muls r2, r5, r2\n"             /* al bh */                             \
+    "    muls r5, r4, r5\n"             /* ah bh */                             \
+    "    adds r7, r7, r5\n"                                                     \
+    "    muls r4, r3, r4\n"             /* ah bl */                             \
+    "    mov r5, ip\n"                                                          \
+    "    muls r5, r3, r5\n"             /* al bl, below 2^32 */                 \
+    "    movs r3, #0\n"                                                         \
+    "    adds r6, r6, r5\n"                                                     \
+    "    adcs r7, r7, r3\n"                                                     \
+    "    lsls r5, r4, #16\n"                                                    \
+    "    asrs r4, r4, #16\n"                                                    \
+    "    adds r6, r6, r5\n"                                                     \
+    "    adcs r7, r7, r4\n"                                                     \
+    "    lsls r5, r2, #16\n"                                                    \
+    "    asrs r2, r2, #16\n"                                                    \
+    "    adds r6, r6, r5\n"                                                     \
+    "    adcs r7, r7, r2\n"
+int32_t fx_mat4_row_q16(const int32_t row[4], const int32_t p[3]);
+__asm__(".pushsection .text.fx_mat4_row_q16,\"ax\",%progbits\n"
+        ".syntax unified\n"
+        ".code 16\n"
+        ".balign 2\n"
+        ".global fx_mat4_row_q16\n"
+        ".type fx_mat4_row_q16, %function\n"
+        ".thumb_func\n"
+        "fx_mat4_row_q16:\n"
+        "    push {r4, r5, r6, r7, lr}\n"
+        "    ldr r2, [r0, #12]\n"          /* m3 2^16 + 2^15 (the rounding) */
+        "    lsls r6, r2, #16\n"
+        "    asrs r7, r2, #16\n"
+        "    movs r3, #1\n"
+        "    lsls r3, r3, #15\n"
+        "    adds r6, r6, r3\n"
+        "    movs r3, #0\n"
+        "    adcs r7, r7, r3\n"
+        FX_ROW_MAC("0") FX_ROW_MAC("4") FX_ROW_MAC("8")
+        "    lsrs r0, r6, #16\n"           /* the sum / 2^16: r1 high, r0 low */
+        "    lsls r2, r7, #16\n"
+        "    orrs r0, r0, r2\n"
+        "    asrs r1, r7, #16\n"
+        "    asrs r2, r0, #31\n"
+        "    cmp r1, r2\n"
+        "    bne 1f\n"
+        "    pop {r4, r5, r6, r7, pc}\n"
+        "1:  movs r0, #1\n"                /* saturated: INT32_MAX or, negative, INT32_MIN */
+        "    lsls r0, r0, #31\n"
+        "    subs r0, r0, #1\n"
+        "    asrs r1, r1, #31\n"
+        "    eors r0, r0, r1\n"
+        "    pop {r4, r5, r6, r7, pc}\n"
+        ".size fx_mat4_row_q16, . - fx_mat4_row_q16\n"
+        ".popsection\n");
+#undef FX_ROW_MAC
+#else
+static inline int32_t fx_mat4_row_q16(const int32_t row[4], const int32_t p[3])
+{
+    int64_t sum = fx_smul64(row[0], p[0]) + fx_smul64(row[1], p[1]) + fx_smul64(row[2], p[2]) +
+                  (int64_t)row[3] * Q16_ONE;
+    return fx_sat32(fx_asr64(sum + (1 << 15), 16));
+}
+#endif
+
 fx_vec4_t fx_mat4_apply_rows(const fx_mat4_t *m, fx_vec3_t p, unsigned rows)
 {
     const int32_t lim = (int32_t)1 << 29;
@@ -398,13 +476,10 @@ fx_vec4_t fx_mat4_apply_rows(const fx_mat4_t *m, fx_vec3_t p, unsigned rows)
     /* |m_ij| <= 2^31, |p_j| <= 2^29: each product below 2^60, the sum with
      * the translation (below 2^47) below 2^62: one int64 sum, exact, then
      * fx_mat4_apply's rounding (half up, saturated) */
-    for (int i = 0; i < 4; i++) {
-        if (!(rows >> i & 1u))
-            continue;
-        int64_t sum = fx_smul64(m->m[i][0], p.x) + fx_smul64(m->m[i][1], p.y) + fx_smul64(m->m[i][2], p.z) +
-                      (int64_t)m->m[i][3] * Q16_ONE;
-        r[i] = fx_sat32(fx_asr64(sum + (1 << 15), 16));
-    }
+    const int32_t pv[3] = {p.x, p.y, p.z};
+    for (int i = 0; i < 4; i++)
+        if (rows >> i & 1u)
+            r[i] = fx_mat4_row_q16(m->m[i], pv);
     fx_vec4_t v = {r[0], r[1], r[2], r[3]};
     return v;
 }

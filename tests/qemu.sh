@@ -285,7 +285,8 @@ done
 
 # the arithmetic routines written for Cortex-M (fx_smul64: Thumb-1 on
 # ARMv6-M, and fx_umul64) against the compiler's own products, fx_cross64
-# against them, fx_floor_divmod against its definition, fx_udiv30
+# against them, fx_floor_divmod against its definition,
+# fx_mat4_apply_rows (its Thumb-1 row routine) against fx_mat4_apply, fx_udiv30
 # against the division, fx_clz32 against a bit count, fx_pixel_fill
 # against fx_pixel_put
 # (tests/fw/arith.c)
@@ -300,7 +301,7 @@ for cfg in $CPUS; do
         # shellcheck disable=SC2086
         (cd "$ar" && timeout "$TIMEOUT" "$QEMU" $QEMU_FLAGS -kernel arith.elf) >"$ar/out.txt" 2>&1
         rc=$?
-        if [ $rc -eq 0 ] && grep -q '^fx_smul64, fx_umul64, fx_mul64_32: [0-9]* products each, 0 differ; fx_cross64, fx_floor_divmod: 74641 cases, 0 differ; fx_udiv30: 49152 quotients, 0 differ; fx_clz32: 2112 values, 0 differ; fx_pixel_fill: 1288 runs, 0 differ$' "$ar/out.txt"; then
+        if [ $rc -eq 0 ] && grep -q '^fx_smul64, fx_umul64, fx_mul64_32: [0-9]* products each, 0 differ; fx_cross64, fx_floor_divmod, fx_mat4_apply_rows: 78641 cases, 0 differ; fx_udiv30: 49152 quotients, 0 differ; fx_clz32: 2112 values, 0 differ; fx_pixel_fill: 1288 runs, 0 differ$' "$ar/out.txt"; then
             ok "qemu       arithmetic $cfg: $(cat "$ar/out.txt")"
         else
             bad "qemu       arithmetic $cfg: FAILED (status $rc)"

@@ -7,12 +7,13 @@
  * half-word pattern and for pseudo-random operands of every magnitude.
  * fx_cross64 (32-bit products for small factors) the difference of the
  * compiler's products and fx_floor_divmod a floor division (n = q d + r,
- * 0 <= r < d), fx_udiv30 (no division on ARMv6-M) must equal the division
+ * 0 <= r < d), fx_mat4_apply_rows (a Thumb-1 row routine there)
+ * fx_mat4_apply, fx_udiv30 (no division on ARMv6-M) must equal the division
  * for every input, and fx_pixel_fill (word and STMIA stores there) the pixel-by-pixel
  * fx_pixel_put for every format, start alignment and run length up to 160,
  * and fx_clz32 (a portable search there) a bit-by-bit count. Prints
  * "fx_smul64, fx_umul64, fx_mul64_32: N products each, M differ; fx_cross64,
- * fx_floor_divmod: X cases, Y differ; fx_udiv30: Q quotients, D differ;
+ * fx_floor_divmod, fx_mat4_apply_rows: X cases, Y differ; fx_udiv30: Q quotients, D differ;
  * fx_clz32: C values, L differ; fx_pixel_fill: F runs, E differ"; exit
  * status 0 when M, Y, D, L and E are 0.
  */
@@ -21,6 +22,7 @@
 
 #include "fixel/fixed.h"
 #include "fixel/pixel.h"
+#include "fixel/vecmat.h"
 
 static uint32_t lcg(uint32_t *x)
 {
@@ -121,6 +123,25 @@ int main(void)
             printf("fx_floor_divmod(%08lx%08lx, %08lx%08lx) wrong\n", (unsigned long)((uint64_t)nv >> 32),
                    (unsigned long)(uint32_t)nv, (unsigned long)((uint64_t)dv >> 32), (unsigned long)(uint32_t)dv);
     }
+    /* fx_mat4_apply_rows (a Thumb-1 row routine on ARMv6-M) against
+     * fx_mat4_apply (the exact accumulator): random matrices of every
+     * magnitude (saturating rows included) and points up to 2^29 */
+    for (unsigned i = 0; i < 4000; i++, nx++) {
+        fx_mat4_t mat;
+        for (int r = 0; r < 4; r++)
+            for (int c = 0; c < 4; c++)
+                mat.m[r][c] = i < 16 ? (i & 1u ? INT32_MAX : INT32_MIN) : fx_asr32(s32(lcg(&x)), lcg(&x) % 32);
+        const int32_t lim = (int32_t)1 << 29;
+        int32_t pc[3];
+        for (int c = 0; c < 3; c++) {
+            pc[c] = fx_asr32(s32(lcg(&x)), 2 + lcg(&x) % 30);
+            pc[c] = i < 16 ? (i & 2u ? lim : -lim) : pc[c];
+        }
+        const fx_vec3_t pv = fx_vec3(pc[0], pc[1], pc[2]);
+        const fx_vec4_t a = fx_mat4_apply_rows(&mat, pv, 0xFu), b = fx_mat4_apply(&mat, pv);
+        if ((a.x != b.x || a.y != b.y || a.z != b.z || a.w != b.w) && badx++ < 8)
+            printf("fx_mat4_apply_rows: case %u differs from fx_mat4_apply\n", i);
+    }
     unsigned nq = 0, badq = 0;
     for (uint32_t d = 1u << 14; d < 1u << 16; d++, nq++) {
         if (fx_udiv30(d) != (1u << 30) / d) {
@@ -170,7 +191,8 @@ int main(void)
             }
         }
     }
-    printf("fx_smul64, fx_umul64, fx_mul64_32: %u products each, %u differ; fx_cross64, fx_floor_divmod: %u cases, "
+    printf("fx_smul64, fx_umul64, fx_mul64_32: %u products each, %u differ; fx_cross64, fx_floor_divmod, "
+           "fx_mat4_apply_rows: %u cases, "
            "%u differ; fx_udiv30: %u quotients, %u differ; fx_clz32: %u values, %u differ; fx_pixel_fill: %u "
            "runs, %u differ\n",
            n, bad, nx, badx, nq, badq, nc, badc, nf, badf);
