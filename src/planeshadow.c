@@ -334,7 +334,7 @@ static void mask_tri(fx_pshadow_t *ps, const fx_vert_t *p0, const fx_vert_t *p1,
         /* edge k from v[k+1] to v[k+2]: E = A x + B y + C > 0 inside;
          * coordinates within the guard band (< 2^21): |A|, |B| < 2^22,
          * |C| < 2^44 */
-        const fx_vert_t *a = v[(k + 1) % 3], *b = v[(k + 2) % 3];
+        const fx_vert_t *a = v[k == 2 ? 0 : k + 1], *b = v[k == 0 ? 2 : k - 1]; /* no division */
         A[k] = (int64_t)a->sy - b->sy;
         B[k] = (int64_t)b->sx - a->sx;
         C[k] = -(A[k] * a->sx + B[k] * a->sy);

@@ -1890,7 +1890,7 @@ static void edge_init(const fx_vert_t *const v[3], int k, int64_t r0, edge_walk_
 {
     /* Edge k is opposite vertex k, from v[k+1] to v[k+2]:
      * E(P) = A Px + B Py + C, positive inside, E(v[k]) = area2. */
-    const fx_vert_t *a = v[(k + 1) % 3], *b = v[(k + 2) % 3];
+    const fx_vert_t *a = v[k == 2 ? 0 : k + 1], *b = v[k == 0 ? 2 : k - 1]; /* no division */
     int64_t yc = r0 * SUB_ONE + SUB_HALF;
     int64_t A, B, bias, K;
     /* |A|, |B| < 2^22 and the coordinates < 2^21 (guard band; rows
