@@ -2002,10 +2002,79 @@ static FX_ALWAYS_INLINE void walk32_step(walk32_t *w)
     }
 }
 
+/* Rows the row loop takes at once: their bounds come from one walk at a
+ * time (its state in registers), then the spans. */
+#define WALK_ROWS 16
+
+/* The bounds of n rows (1 <= n <= WALK_ROWS) into out, the walk left at
+ * the row after them: one step beyond the edge's own vertical extent at
+ * most (the callers' stretches end there), within |dq| + 1 < 2^23 of its
+ * end point, so f stays far inside int32. */
+static FX_NOINLINE void walk32_rows(walk32_t *w, int32_t *out, int n)
+{
+    int32_t f = w->f, r = w->r;
+    const int32_t d = w->d, dq = w->dq, dr = w->dr;
+    for (int i = 0; i < n; i++) {
+        out[i] = f;
+        f += dq;
+        r += dr;
+        if (r >= d) {
+            f++;
+            r -= d;
+        }
+    }
+    w->f = f;
+    w->r = r;
+}
+
 /* Draw the band's rows of a triangle set up by tri_setup (st: its
  * band-dependent fields are set here). One copy per shading mode (tri_band
  * below): each mode's row loop gets its own registers (Cortex-M0 has eight low ones; the flat loop's code
  * reacted to the Gouraud loop's state when they shared a function). */
+#if FX_ENABLE_FLAT && !FX_TRACK_IDS
+/* Flat spans without the depth test (and without shadows) of n rows from
+ * row py, bounds lx[i] .. rx[i] before the clamp to the row: the row
+ * pointer stepped, the colour in registers, one copy per pixel format. */
+static FX_ALWAYS_INLINE void flat_rows_fmt(const setup_t *st, const fx_band_t *band, int32_t py,
+                                           const int32_t *lx, const int32_t *rx, int n, const fx_format_t fmt)
+{
+    const int bpp = fx_format_bpp(fmt);
+    const int32_t wmax = band->width - 1;
+    const size_t stride = (size_t)band->width * (size_t)bpp;
+    uint8_t *row = band->pixels + (size_t)(py - band->y0) * stride;
+    const uint8_t r = st->rgb[0], g = st->rgb[1], b = st->rgb[2];
+    for (int i = 0; i < n; i++, row += stride) {
+        const int32_t xl = lx[i] < 0 ? 0 : lx[i], xr = rx[i] > wmax ? wmax : rx[i];
+        if (xl > xr)
+            continue;
+        uint8_t *p = row + (size_t)xl * (size_t)bpp;
+        uint8_t *const e = row + (size_t)xr * (size_t)bpp;
+        for (;;) {
+            fx_pixel_put(p, fmt, r, g, b);
+            if (p == e)
+                break;
+            p += bpp;
+        }
+    }
+}
+
+static FX_NOINLINE void flat_rows(const setup_t *st, const fx_band_t *band, int32_t py, const int32_t *lx,
+                                  const int32_t *rx, int n)
+{
+#if FX_ENABLE_RGB888 && FX_ENABLE_RGB565
+    if (band->format == FX_FORMAT_RGB565)
+        flat_rows_fmt(st, band, py, lx, rx, n, FX_FORMAT_RGB565);
+    else
+        flat_rows_fmt(st, band, py, lx, rx, n, FX_FORMAT_RGB888);
+#else
+    flat_rows_fmt(st, band, py, lx, rx, n, FX_ENABLE_RGB565 ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888);
+#endif
+}
+#define FLAT_ROWS 1
+#else
+#define FLAT_ROWS 0
+#endif
+
 /* One row's span of a triangle, xl..xr inside the row. */
 static FX_ALWAYS_INLINE void band_row(setup_t *stp, const fx_band_t *band, const fx_shading_t shading,
                                       int32_t py, int32_t xl, int32_t xr, const int bpp)
@@ -2123,30 +2192,41 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
         /* the rows up to the end of this stretch (above the middle vertex,
          * below it, or the one row through it) take the same bounds */
         const int32_t last = sk == bt ? (rm - 1 < end ? rm - 1 : end) : sk >= 0 ? end : py;
-        const walk32_t *lw = kl > 0 ? &L : &S, *rw = kl > 0 ? &S : &L;
-        for (;;) {
-            int32_t xl, xr;
-            if (sk >= 0) {
-                xl = lw->f < 0 ? 0 : lw->f;
-                xr = rw->f > wmax ? wmax : rw->f;
-            } else if (!row_bounds3(v, py, band->width, &xl, &xr)) {
-                xl = 1; /* empty */
-                xr = 0;
+        if (sk >= 0) {
+            /* up to WALK_ROWS rows at a time: both walks' bounds, then the
+             * spans; the walks end at the row after the stretch */
+            int32_t xs[2][WALK_ROWS];
+            const int32_t *lx = xs[kl > 0 ? 0 : 1], *rx = xs[kl > 0 ? 1 : 0];
+            for (;;) {
+                const int n = last - py + 1 < WALK_ROWS ? (int)(last - py + 1) : WALK_ROWS;
+                walk32_rows(&L, xs[0], n);
+                walk32_rows(&S, xs[1], n);
+#if FLAT_ROWS
+                if (shading == FX_SHADE_FLAT && !SHADOWED(&st) && !st.ztest)
+                    flat_rows(stp, band, py, lx, rx, n);
+                else
+#endif
+                for (int i = 0; i < n; i++) {
+                    const int32_t xl = lx[i] < 0 ? 0 : lx[i], xr = rx[i] > wmax ? wmax : rx[i];
+                    if (xl <= xr) /* one call: the span loops are inlined here */
+                        band_row(stp, band, shading, py + i, xl, xr, bpp);
+                }
+                py += n;
+                if (py > last)
+                    break;
             }
-            if (xl <= xr) /* one call: the span loops are inlined here */
+        } else {
+            int32_t xl, xr;
+            if (row_bounds3(v, py, band->width, &xl, &xr))
                 band_row(stp, band, shading, py, xl, xr, bpp);
-            if (py == last)
-                break;
             py++;
             walk32_step(&L);
-            walk32_step(&S);
         }
-        if (py >= end && !cont)
+        /* py: the row after the stretch, L walked to it (S too if it goes on) */
+        if (py > end && !cont)
             break;
-        py++;
-        walk32_step(&L);
         if (sk == t || (sk >= 0 && py < rm)) {
-            walk32_step(&S);
+            /* S goes on: walked with L */
         } else if (py > rm || !exact) {
             walk32_init(v, t, py, &S);
             sk = t;

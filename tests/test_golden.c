@@ -62,7 +62,7 @@ FX_TEST(golden_shadow_plane) { golden("shadow/plane.scene", -1, "shadow-plane");
  * FX_SETUP_CACHE: more of them straddle a band edge than there are slots at
  * 1-3 lines; their row walks and, from the first band that tests depth,
  * their depth plane carried over) equals the one-band image (nothing kept)
- * byte for byte. */
+ * byte for byte, and in RGB565 that image truncated to 5/6/5 bits. */
 static void bands_equal_one_band(const char *scene)
 {
     char path[512], err[512];
@@ -87,6 +87,13 @@ static void bands_equal_one_band(const char *scene)
             CHECK_EQ(tu_render(&s, mode, bands[i], FX_FORMAT_RGB888, img, NULL), 0);
             CHECK_MSG(memcmp(one, img, n) == 0, "%s: mode %d, band %d differs from one band", scene, mode,
                       bands[i]);
+        }
+        if (FX_ENABLE_RGB565) { /* RGB565: the RGB888 image truncated to 5/6/5 bits (its own span loops) */
+            size_t bad = 0;
+            CHECK_EQ(tu_render(&s, mode, 16, FX_FORMAT_RGB565, img, NULL), 0);
+            for (size_t i = 0; i < n; i++)
+                bad += img[i] != (one[i] & (i % 3 == 1 ? 0xFC : 0xF8));
+            CHECK_MSG(bad == 0, "%s: mode %d, RGB565: %zu bytes differ from the RGB888 image", scene, mode, bad);
         }
     }
     free(one);
