@@ -101,11 +101,11 @@ fx_vec3_t fx_geometry_face_normal(fx_vec3_t a, fx_vec3_t b, fx_vec3_t c)
         vy = fx_asr64(vy, 1);
         vz = fx_asr64(vz, 1);
     }
-    /* |u|, |v| <= 2^30: int32 x int32 products (fx_smul64: no 64 x 64
-     * library product on Cortex-M0) */
-    n[0] = fx_smul64((int32_t)uy, (int32_t)vz) - fx_smul64((int32_t)uz, (int32_t)vy);
-    n[1] = fx_smul64((int32_t)uz, (int32_t)vx) - fx_smul64((int32_t)ux, (int32_t)vz);
-    n[2] = fx_smul64((int32_t)ux, (int32_t)vy) - fx_smul64((int32_t)uy, (int32_t)vx);
+    /* |u|, |v| <= 2^30: int32 x int32 products (fx_cross64: no 64 x 64
+     * library product on Cortex-M0, 32-bit ones for short edges) */
+    n[0] = fx_cross64((int32_t)uy, (int32_t)vz, (int32_t)uz, (int32_t)vy);
+    n[1] = fx_cross64((int32_t)uz, (int32_t)vx, (int32_t)ux, (int32_t)vz);
+    n[2] = fx_cross64((int32_t)ux, (int32_t)vy, (int32_t)uy, (int32_t)vx);
     /* Bring the largest component into [2^29, 2^30) for fx_vec3_normalize. */
     {
         uint64_t m = 0;
