@@ -2048,12 +2048,15 @@ static FX_ALWAYS_INLINE void flat_rows_fmt(const setup_t *st, const fx_band_t *b
         if (xl > xr)
             continue;
         uint8_t *p = row + (size_t)xl * (size_t)bpp;
-        uint8_t *const e = row + (size_t)xr * (size_t)bpp;
-        for (;;) {
+        uint32_t pairs = (uint32_t)(xr - xl + 1);
+        if (pairs & 1u) {
             fx_pixel_put(p, fmt, r, g, b);
-            if (p == e)
-                break;
             p += bpp;
+        }
+        /* two pixels an iteration */
+        for (pairs >>= 1; pairs; pairs--, p += 2 * bpp) {
+            fx_pixel_put(p, fmt, r, g, b);
+            fx_pixel_put(p + bpp, fmt, r, g, b);
         }
     }
 }
@@ -2202,16 +2205,19 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
                 walk32_rows(&L, xs[0], n);
                 walk32_rows(&S, xs[1], n);
 #if FLAT_ROWS
-                if (shading == FX_SHADE_FLAT && !SHADOWED(&st) && !st.ztest)
+                if (shading == FX_SHADE_FLAT && !SHADOWED(&st) && !st.ztest) {
                     flat_rows(stp, band, py, lx, rx, n);
-                else
+                    py += n;
+                } else
 #endif
-                for (int i = 0; i < n; i++) {
-                    const int32_t xl = lx[i] < 0 ? 0 : lx[i], xr = rx[i] > wmax ? wmax : rx[i];
-                    if (xl <= xr) /* one call: the span loops are inlined here */
-                        band_row(stp, band, shading, py + i, xl, xr, bpp);
+                {
+                    const int32_t pend = py + n;
+                    for (const int32_t *l = lx, *r = rx; py < pend; py++, l++, r++) {
+                        const int32_t xl = *l < 0 ? 0 : *l, xr = *r > wmax ? wmax : *r;
+                        if (xl <= xr) /* one call: the span loops are inlined here */
+                            band_row(stp, band, shading, py, xl, xr, bpp);
+                    }
                 }
-                py += n;
                 if (py > last)
                     break;
             }
