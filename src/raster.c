@@ -2310,12 +2310,13 @@ static void tri_band(setup_t *st, const fx_vert_t *const v[3], const fx_band_t *
  * (Cortex-M0: 656 bytes instead of 1,528). Set-ups are written and read
  * member by member, never copied whole. */
 typedef struct cache_slot {
-    uint32_t tag;
     setup_t st;
 } cache_slot_t;
 
 struct fx_raster_cache {
     size_t stride;              /* bytes from one slot to the next */
+    uint32_t tag[FX_SETUP_CACHE]; /* each slot's tag, apart from the slots: one scan of words */
+    int16_t last[FX_SETUP_CACHE]; /* the last row of each slot's triangle */
     cache_slot_t slot0;         /* the first of FX_SETUP_CACHE */
 };
 
@@ -2344,7 +2345,7 @@ void fx_raster_cache_init(fx_raster_cache_t *c, const fx_plan_t *plan)
 {
     c->stride = slot_stride(plan);
     for (int i = 0; i < FX_SETUP_CACHE; i++)
-        cache_slot(c, i)->tag = 0;
+        c->tag[i] = 0;
 }
 #else
 size_t fx_raster_cache_size(const fx_plan_t *plan)
@@ -2388,11 +2389,10 @@ static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_ve
         if (tri->row_min < band->y0) {
             /* begun above this band: perhaps kept */
             for (int i = 0; i < FX_SETUP_CACHE; i++) {
-                cache_slot_t *sl = cache_slot(rc, i);
-                if (sl->tag == t) {
-                    tri_band(&sl->st, v, band, r0, r1, shading, id);
+                if (rc->tag[i] == t) {
+                    tri_band(&cache_slot(rc, i)->st, v, band, r0, r1, shading, id);
                     if (tri->row_max < next)
-                        sl->tag = 0; /* its last band */
+                        rc->tag[i] = 0; /* its last band */
                     return;
                 }
             }
@@ -2400,11 +2400,10 @@ static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_ve
         if (tri->row_max >= next) {
             /* continues below: a slot that is empty or whose triangle ended above this band */
             for (int i = 0; i < FX_SETUP_CACHE; i++) {
-                cache_slot_t *sl = cache_slot(rc, i);
-                uint32_t tag = sl->tag;
-                if (tag == 0 || f->tris[tag - 1].row_max < band->y0) {
-                    sl->tag = t;
-                    stp = &sl->st;
+                if (rc->tag[i] == 0 || rc->last[i] < band->y0) {
+                    rc->tag[i] = t;
+                    rc->last[i] = tri->row_max;
+                    stp = &cache_slot(rc, i)->st;
                     break;
                 }
             }
