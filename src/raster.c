@@ -457,6 +457,7 @@ static FX_ALWAYS_INLINE int32_t newton32(int32_t r, int32_t p)
     return r + fx_asr32(r * fx_asr32(e, 12), 18);
 }
 
+#if FX_ENABLE_GOURAUD && FX_PERSPECTIVE
 /* The same step for a relative error below 1/8 (the first of two steps
  * when P changes by 1/64 .. 1/8 per pixel): |e| < 2^27, so e >> 13 is
  * below 2^14 and r (e >> 13) below 2^31; after it the relative error is
@@ -468,7 +469,6 @@ static FX_ALWAYS_INLINE int32_t newton32_wide(int32_t r, int32_t p)
     return r + fx_asr32(r * fx_asr32(e, 13), 17);
 }
 
-#if FX_ENABLE_GOURAUD && FX_PERSPECTIVE
 /* gouraud_span32 for spans whose P changes by 1/64 of itself per pixel or
  * more (steps 2: two Newton steps a pixel; 0: a reciprocal a pixel), with
  * the depth test and the shift's sign tested per pixel: out of line, as
@@ -502,7 +502,6 @@ static FX_NOINLINE void gouraud_span32_steep(const setup_t *st, uint8_t *px, fx_
         zb++;
     }
 }
-#endif
 
 /* The loop of gouraud_span32, one copy per depth-test flag (zt) and sign of
  * the colour shift (neg: a left shift by ush): the fewer live values the
@@ -578,6 +577,7 @@ static FX_ALWAYS_INLINE void gouraud_span32(const setup_t *st, uint8_t *px, fx_d
             gouraud_span32_loop(st, px, zb, n, fmt, z, dz, p, dp, ush, a0, da, 0, 0, 1);
     }
 }
+#endif
 
 /* A plane's step times m (0 <= m < 2048, a span's length): with
  * FX_ROW_STEP (no fast 64-bit product) from two 32-bit products of the

@@ -79,7 +79,9 @@ static inline uint32_t abs32(int32_t v) { return v < 0 ? 0u - (uint32_t)v : (uin
 /* The int64 of a two's-complement bit pattern. C leaves the conversion of
  * an out-of-range unsigned value implementation-defined; GCC and Clang
  * define it modulo 2^64 (the one place this file relies on it). */
+#if MUL_HALVES
 static inline int64_t u2s64(uint64_t u) { return (int64_t)u; }
+#endif
 
 /* a * b exactly. ARMv6-M: four 16 x 16 MULS on 32-bit words with the
  * carries by hand (~20 instructions; the library's 64 x 64 multiply is

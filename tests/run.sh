@@ -8,9 +8,9 @@
 # for Cortex-M0 and M3 with no soft-float routine referenced; the bundled
 # scenes under QEMU bit-exact with the host; a matrix of configurations
 # (4 sub-pixel bits, 32-bit depth, affine spans, minimal Gouraud, Gouraud
-# with shadow buffers, triangle IDs); the bad-input corpus (tests/bad/); a
-# bounded stress run. The fuzzers are not part of it: .ci/run runs them
-# after it (make fuzz).
+# with shadow buffers, triangle IDs, each optional feature off alone); the
+# bad-input corpus (tests/bad/); a bounded stress run. The fuzzers are not
+# part of it: .ci/run runs them after it (make fuzz).
 set -u
 MAKE=${MAKE:-make}
 JOBS=${JOBS:--j2}
@@ -138,20 +138,27 @@ stage panelfw env B=build sh tests/panelfw.sh
 #    (FX_SETUP_CACHE), rowstep takes a span's length times a step from
 #    32-bit halves as 32-bit targets do (FX_ROW_STEP), nodepthskip tests
 #    depth in every band (FX_ENABLE_DEPTH_SKIP=0): their images are the
-#    default's, golden images included.
+#    default's, golden images included. no-NAME is the full configuration
+#    with one switch off (FX_ENABLE_NAME=0, no-pcf FX_SHADOW_PCF=0; the
+#    names of tools/bench/configsize.sh): the tests of a feature compiled
+#    out check that it is refused (fixel/config.h). no-rgb888 is not among
+#    them: the tests' hand-computed pixels and band layouts are RGB888's.
 MIN_GOURAUD="-DFX_ENABLE_FLAT=0 -DFX_ENABLE_PHONG=0 -DFX_ENABLE_PLANE_SHADOWS=0 -DFX_ENABLE_SPOT=0 \
 -DFX_ENABLE_SPECULAR=0 -DFX_ENABLE_RGB565=0 -DFX_ENABLE_FRAMESTATE=0"
 for cfg in "sub4:-DFX_SUBPIXEL_BITS=4" "depth32:-DFX_DEPTH_BITS=32" "affine:-DFX_PERSPECTIVE=0" \
            "min-gouraud:$MIN_GOURAUD -DFX_ENABLE_SHADOWS=0" "gouraud-shadows:$MIN_GOURAUD" \
            "ids:-DFX_TRACK_IDS=1" "cache1:-DFX_SETUP_CACHE=1" "nocache:-DFX_SETUP_CACHE=0" "rowstep:-DFX_ROW_STEP=1" \
-           "nodepthskip:-DFX_ENABLE_DEPTH_SKIP=0"; do
+           "nodepthskip:-DFX_ENABLE_DEPTH_SKIP=0" "no-flat:-DFX_ENABLE_FLAT=0" "no-gouraud:-DFX_ENABLE_GOURAUD=0" \
+           "no-phong:-DFX_ENABLE_PHONG=0" "no-shadows:-DFX_ENABLE_SHADOWS=0" "no-pcf:-DFX_SHADOW_PCF=0" \
+           "no-plane-shadows:-DFX_ENABLE_PLANE_SHADOWS=0" "no-spot:-DFX_ENABLE_SPOT=0" \
+           "no-specular:-DFX_ENABLE_SPECULAR=0" "no-rgb565:-DFX_ENABLE_RGB565=0" \
+           "no-framestate:-DFX_ENABLE_FRAMESTATE=0"; do
     name=${cfg%%:*}
     flags=${cfg#*:}
     check "cfg-$name-build" $MAKE $JOBS B=build/cfg-$name CPPFLAGS="$flags" build/cfg-$name/fixel-tests
     [ -x build/cfg-$name/fixel-tests ] &&
         stage "cfg-$name" env FIXEL_TEST_DIR=tests FIXEL_CONFIG="$name" build/cfg-$name/fixel-tests \
-            $(case $name in gouraud-only | min-gouraud | gouraud-shadows) echo "--skip golden --skip span" ;;
-                            cache1 | nocache | rowstep | nodepthskip) ;; *) echo "--skip golden" ;; esac)
+            $(case $name in cache1 | nocache | rowstep | nodepthskip) ;; *) echo "--skip golden" ;; esac)
 done
 
 # 8. Stress: STRESS_CASES (default 3000) random scenes from seed 1

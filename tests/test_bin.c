@@ -83,7 +83,9 @@ FX_TEST(bin_depth_skip_sphere_orientations)
     for (int k = 0; k < 12; k++) {
         obj.rotate_deg = tu_vec(k * 37 % 360, k * 53 % 360, k * 11 % 360);
         obj.scale = tu_vec(0.6 + 0.1 * (k % 5), 0.7 + 0.05 * k, 1.0);
-        skipped += same_with_skip(&s, k % 3 == 0 ? -1 : FX_SHADE_GOURAUD, 1 + k * 5, FX_FORMAT_RGB888, "sphere");
+        skipped += same_with_skip(&s, k % 3 == 0 ? tu_own_or_enabled(FX_ENABLE_GOURAUD, FX_SHADE_GOURAUD)
+                                                 : tu_mode_or_enabled(FX_SHADE_GOURAUD),
+                                  1 + k * 5, FX_FORMAT_RGB888, "sphere");
     }
     /* FX_ENABLE_DEPTH_SKIP=0: every band tests depth */
     if (FX_ENABLE_DEPTH_SKIP)
@@ -106,6 +108,7 @@ FX_TEST(bin_depth_needed_decisions)
     n = (size_t)s.width * (size_t)s.height * 3;
     img = malloc(n);
     fx_render_opts_default(&o);
+    o.shading_override = tu_own_or_enabled(FX_ENABLE_GOURAUD, FX_SHADE_GOURAUD);
     o.stats = &rs;
     /* one band for the whole image: sphere, cube and grid overlap in it */
     CHECK_EQ(tu_render_opts(&s, &o, s.height, FX_FORMAT_RGB888, img, NULL), 0);

@@ -117,11 +117,13 @@ FX_TEST(explain_shadow_and_override)
 FX_TEST(explain_spot_misses)
 {
     lines_t l;
-    if (!FX_ENABLE_SHADOWS || !FX_ENABLE_SPOT || !FX_ENABLE_FLAT || !FX_ENABLE_PHONG) {
+    if (!FX_ENABLE_SHADOWS || !FX_ENABLE_SPOT) {
         CHECK(explain("demo.scene", -1, &l) < 0);
         return;
     }
-    if (explain("demo.scene", -1, &l) < 0)
+    /* a shading mode compiled out: every object Phong, or what the build has */
+    if (explain("demo.scene", tu_own_or_enabled(FX_ENABLE_FLAT && FX_ENABLE_GOURAUD && FX_ENABLE_PHONG,
+                                                FX_SHADE_PHONG), &l) < 0)
         return;
     HAS(&l, "object 0 (sphere): every light: run (no light is skipped for it)\n");
     HAS(&l, "object 1 (sphere): every light: run");

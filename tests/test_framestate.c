@@ -142,12 +142,13 @@ static const move_t cube_moves[] = {
 FX_TEST(framestate_trio_sequence_equals_full_redraw)
 {
     static const int bands[] = {1, 7, 16, 240};
+    const int shading = tu_own_or_enabled(FX_ENABLE_GOURAUD, FX_SHADE_GOURAUD); /* the trio: all Gouraud */
     anim_t a;
     if (anim_ready(&a, "peer/trio.scene", 1) < 0)
         return;
     for (size_t b = 0; b < sizeof bands / sizeof bands[0]; b++) {
         fx_format_t fmt = (b & 1 && FX_ENABLE_RGB565) || !FX_ENABLE_RGB888 ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888;
-        long sk = run_sequence(&a, cube_moves, 8, bands[b], fmt, -1);
+        long sk = run_sequence(&a, cube_moves, 8, bands[b], fmt, shading);
         memcpy(a.objs, a.base, (size_t)a.s.nobjects * sizeof *a.objs);
         a.s.camera.eye = a.eye0;
         if (bands[b] < a.s.height)
@@ -223,7 +224,13 @@ FX_TEST(framestate_errors_and_invalidation)
     CHECK_EQ(fx_framestate_init(NULL, fs, h, 16), -EINVAL);
     CHECK_EQ(fx_framestate_init(st, fs, h, 16), 0);
 
-    size_t ws = fx_render_work_size(&a.s);
+    fx_render_opts_t o;
+    fx_render_stats_t rs;
+    fx_render_opts_default(&o);
+    o.shading_override = tu_own_or_enabled(FX_ENABLE_GOURAUD, FX_SHADE_GOURAUD);
+    o.state = st;
+    o.stats = &rs;
+    size_t ws = fx_render_work_size_opts(&a.s, &o, h);
     void *work = malloc(ws);
     uint8_t *line = malloc((size_t)w * 16 * 3);
     fx_depth_t *depth = malloc((size_t)w * 16 * sizeof *depth);
@@ -235,11 +242,6 @@ FX_TEST(framestate_errors_and_invalidation)
 #if FX_TRACK_IDS
     t.id_buf = malloc((size_t)w * 16 * sizeof(uint32_t));
 #endif
-    fx_render_opts_t o;
-    fx_render_stats_t rs;
-    fx_render_opts_default(&o);
-    o.state = st;
-    o.stats = &rs;
     /* a flush fails half-way: the next frame sends every band again */
     CHECK_EQ(fx_render(&a.s, &o, work, ws, &t), -EIO);
     left = 1000;

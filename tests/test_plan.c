@@ -71,8 +71,10 @@ FX_TEST(plan_light_skip_masks)
     if (tu_load_bundled("demo.scene", &s, &mem) < 0)
         return;
     fx_render_opts_default(&o);
+    /* a shading mode compiled out: every object Phong, or what the build has */
+    o.shading_override = tu_own_or_enabled(FX_ENABLE_FLAT && FX_ENABLE_GOURAUD && FX_ENABLE_PHONG, FX_SHADE_PHONG);
     if (fx_plan_init(&p, &s, &o) < 0) {
-        CHECK(!FX_ENABLE_SPOT || !FX_ENABLE_FLAT || !FX_ENABLE_PHONG || !FX_ENABLE_SHADOWS);
+        CHECK(!FX_ENABLE_SPOT || !FX_ENABLE_SHADOWS);
         sim_scene_free(&mem);
         return;
     }

@@ -239,6 +239,13 @@ FX_TEST(pshadow_mask_point_hand_computed)
     /* the spot light projects as a point light from its position */
     WD.s.lights[0].type = FX_LIGHT_SPOT;
     WD.s.lights[0].dir = tu_vec(1, 0, -4);
+    if (!FX_ENABLE_SPOT) { /* compiled out: the scene is refused */
+        fx_plan_t plan;
+        fx_render_opts_t opts;
+        fx_render_opts_default(&opts);
+        CHECK_EQ(fx_plan_init(&plan, &WD.s, &opts), -ENOTSUP);
+        return;
+    }
     CHECK_EQ(mask_frame(H), 1);
     CHECK_EQ(mask_mismatches(0.5, 1.5, -0.5, 0.5, &inside), 0);
 }
@@ -338,8 +345,8 @@ FX_TEST(pshadow_nothing_outside_the_plane)
     add_quad(0.5, 0, 0, 1.5, 1);
     add_quad(6.0, 0, 0, -0.5, 1);
     light(FX_LIGHT_DIRECTIONAL, 1, 0, -1);
-    CHECK_EQ(render_base(FX_SHADE_GOURAUD), 0);
-    CHECK_EQ(render(FX_SHADE_GOURAUD, 5), 0);
+    CHECK_EQ(render_base(tu_mode_or_enabled(FX_SHADE_GOURAUD)), 0);
+    CHECK_EQ(render(tu_mode_or_enabled(FX_SHADE_GOURAUD), 5), 0);
     for (int py = 0; py < H; py++)
         for (int px = 0; px < W; px++) {
             double x = pix_x(px), y = pix_y(py);

@@ -181,7 +181,6 @@ FX_TEST(raster_fill_rule_random_vs_reference)
 #define MAXT 800
 static int point_in(const int64_t *X, const int64_t *Y, int64_t px, int64_t py)
 {
-    int64_t s = 0;
     int sign = 0;
     for (int k = 0; k < 3; k++) {
         int64_t xa = X[k], ya = Y[k], xb = X[(k + 1) % 3], yb = Y[(k + 1) % 3];
@@ -192,7 +191,6 @@ static int point_in(const int64_t *X, const int64_t *Y, int64_t px, int64_t py)
         if (sign && sg != sign)
             return 0;
         sign = sg;
-        s += e;
     }
     return 1;
 }
@@ -348,6 +346,13 @@ FX_TEST(raster_perspective_correct_gouraud)
 
     worst = gouraud_error(X, Y, q, col, &checked);
     CHECK(checked > 500);
+    if (!FX_ENABLE_GOURAUD) { /* compiled out: the triangle draws nothing (fixel/raster.h) */
+        int drawn = 0;
+        for (int i = 0; i < W * H; i++)
+            drawn += pixels[3 * i] != 0 || pixels[3 * i + 1] != 0 || pixels[3 * i + 2] != 0 || depth[i] != 0;
+        CHECK_EQ(drawn, 0);
+        return;
+    }
     CHECK_MSG(worst <= 1, "large triangle: max error %d LSB", worst);
     for (int i = 0; i < 400; i++) {
         int size = 1 + (i % 6) * 9; /* pixels */

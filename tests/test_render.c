@@ -31,7 +31,7 @@ static fx_object_t object_default(void)
 {
     fx_object_t o;
     memset(&o, 0, sizeof o);
-    o.shading = FX_SHADE_GOURAUD;
+    o.shading = (fx_shading_t)tu_mode_or_enabled(FX_SHADE_GOURAUD);
     o.scale = tu_vec(1, 1, 1);
     o.cull_back = 1;
     o.cast = 1;
@@ -106,14 +106,12 @@ FX_TEST(render_directional_diffuse_by_hand)
 
 /* Point light at the eye (0, 0, 2), atten 1 0 1: at the image centre
  * p = (0, 0, 0), d = 2, factor 1 / (1 + 4) = 0.2; diffuse 1 * 1 * 1 -> 0.2;
- * blinn: v = s = (0, 0, 1), h.m = 1, I_s rho_s = 0.4 -> 0.08; sum 0.28 -> 71.4 -> 71.
+ * blinn: v = s = (0, 0, 1), h.m = 1, I_s rho_s = 0.4 -> 0.08; sum 0.28 -> 71.4 -> 71
+ * (FX_ENABLE_SPECULAR=0: the diffuse term alone, 0.2 -> 51).
  * A 33 x 33 image puts pixel (16, 16)'s centre on the axis. */
 FX_TEST(render_point_light_attenuation_by_hand)
 {
-    if (!FX_ENABLE_PHONG) {
-        CHECK_EQ(tu_mode_enabled(FX_SHADE_PHONG), 0); /* nothing to draw with */
-        return;
-    }
+    const int centre = FX_ENABLE_SPECULAR ? 71 : 51;
     fx_scene_t s;
     tu_quad_mesh_t q;
     fx_material_t m = mat_plain(0, 1, 0.4);
@@ -131,14 +129,18 @@ FX_TEST(render_point_light_attenuation_by_hand)
     s.lights[0].specular = tu_rgb(1, 1, 1);
     s.lights[0].kc = Q16_ONE;
     s.lights[0].kq = Q16_ONE;
+    if (!FX_ENABLE_PHONG) { /* compiled out: refused */
+        CHECK_EQ(tu_render(&s, FX_SHADE_PHONG, 33, FX_FORMAT_RGB888, img, NULL), -EINVAL);
+        return;
+    }
     CHECK_EQ(tu_render(&s, FX_SHADE_PHONG, 33, FX_FORMAT_RGB888, img, NULL), 0);
-    CHECK_EQ(img[3 * (16 * 33 + 16)], 71);
+    CHECK_EQ(img[3 * (16 * 33 + 16)], centre);
     /* phong reflection model gives the same here: r = s, r.v = 1 */
     s.specular_model = FX_SPECULAR_PHONG;
     CHECK_EQ(tu_render(&s, FX_SHADE_PHONG, 33, FX_FORMAT_RGB888, img, NULL), 0);
-    CHECK_EQ(img[3 * (16 * 33 + 16)], 71);
+    CHECK_EQ(img[3 * (16 * 33 + 16)], centre);
     /* farther from the axis the light falls off: the corner is darker */
-    CHECK(img[0] < 71);
+    CHECK(img[0] < centre);
 }
 
 /* Spot light at the eye pointing at the quad, cutoff 10 degrees, exponent 0:
@@ -147,10 +149,6 @@ FX_TEST(render_point_light_attenuation_by_hand)
  * at z = 0, the view's half-width there is 2 tan 30 = 1.15): black. */
 FX_TEST(render_spot_cone_by_hand)
 {
-    if (!FX_ENABLE_PHONG) {
-        CHECK_EQ(tu_mode_enabled(FX_SHADE_PHONG), 0);
-        return;
-    }
     fx_scene_t s;
     tu_quad_mesh_t q;
     fx_material_t m = mat_plain(0, 1, 0);
@@ -168,6 +166,11 @@ FX_TEST(render_spot_cone_by_hand)
     s.lights[0].cutoff_deg = tu_q16(10);
     s.lights[0].diffuse = tu_rgb(0.4, 0.4, 0.4);
     s.lights[0].kc = Q16_ONE;
+    if (!FX_ENABLE_SPOT || !FX_ENABLE_PHONG) { /* compiled out: refused, spot lights first */
+        CHECK_EQ(tu_render(&s, FX_SHADE_PHONG, 4, FX_FORMAT_RGB888, img, NULL),
+                 !FX_ENABLE_SPOT ? -ENOTSUP : -EINVAL);
+        return;
+    }
     CHECK_EQ(tu_render(&s, FX_SHADE_PHONG, 4, FX_FORMAT_RGB888, img, NULL), 0);
     CHECK_EQ(img[3 * (16 * 33 + 16)], 102); /* 0.4 -> 102 */
     CHECK_EQ(img[0], 0);
@@ -194,7 +197,7 @@ FX_TEST(render_ground_plane_crossing_near)
     s.meshes = &q.mesh, s.nmeshes = 1;
     s.materials = &m, s.nmaterials = 1;
     s.objects = &o, s.nobjects = 1;
-    CHECK_EQ(tu_render(&s, FX_SHADE_GOURAUD, 7, FX_FORMAT_RGB888, img, NULL), 0);
+    CHECK_EQ(tu_render(&s, tu_mode_or_enabled(FX_SHADE_GOURAUD), 7, FX_FORMAT_RGB888, img, NULL), 0);
     /* The horizon of an infinite plane is the middle row; the plane ends at
      * z = -200, 1 / 200 of the half-height below it. */
     for (int y = 0; y < h; y++)
@@ -282,7 +285,7 @@ static void busy_scene(fx_scene_t *s, tu_quad_mesh_t *q, fx_material_t *m, fx_ob
     s->lights[1].kc = Q16_ONE;
     for (int i = 0; i < 4; i++) {
         o[i] = object_default();
-        o[i].shading = tu_mode_enabled(i % 3) ? (fx_shading_t)(i % 3) : FX_SHADE_GOURAUD;
+        o[i].shading = (fx_shading_t)tu_mode_or_enabled(i % 3);
         o[i].rotate_deg = tu_vec(20.0 * i - 30, 35.0 * i - 40, 10.0 * i);
         o[i].translate = tu_vec(-1.2 + 0.8 * i, 0.3 * i - 0.5, -0.4 * i);
         o[i].cull_back = 0;

@@ -209,7 +209,7 @@ static double find_edge(double x0, double x1, double z, double h)
     for (double x = x0; x0 < x1 ? x <= x1 : x >= x1; x += x0 < x1 ? h : -h)
         if ((lit_at(x, z, 0) > 0.5) != s0)
             return x;
-    return NAN;
+    return (double)NAN; /* NAN is a float */
 }
 
 /* ------------------------------------------------------------------ */

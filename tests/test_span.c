@@ -4,8 +4,10 @@
  * ways (fx_render_opts_t.shade_span) must agree within 1 LSB on every pixel,
  * in scenes that take each of its paths: the colour or the samples as
  * quadratics over triangles, runs along spans (three lights), large
- * triangles near a light, shininess 2 to 200, every band height.
+ * triangles near a light, shininess 2 to 200, every band height. Built
+ * without Phong (or a feature a scene needs), the scenes must be refused.
  */
+#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -14,9 +16,17 @@
 #include "harness.h"
 #include "testutil.h"
 
+/* fx_render's result for a Phong scene: -EINVAL with Phong compiled out. */
+#define PHONG_RC (FX_ENABLE_PHONG ? 0 : -EINVAL)
+/* ... for shadow/spot.scene: -ENOTSUP without spot lights or shadow buffers
+ * (refused before the shading mode is looked at). */
+#define SPOT_RC (!FX_ENABLE_SHADOWS || !FX_ENABLE_SPOT ? -ENOTSUP : PHONG_RC)
+
 /* Renders scene_rel (relative to tests/) both ways; returns the largest
- * channel difference and counts the pixels that differ at all. */
-static int span_vs_general(const char *scene_rel, int shading, int band, size_t *ndiff)
+ * channel difference and counts the pixels that differ at all. want: what
+ * fx_render returns in this build (0; or the refusal of a feature the scene
+ * needs compiled out, checked both ways: then 0, nothing differs). */
+static int span_vs_general(const char *scene_rel, int shading, int band, int want, size_t *ndiff)
 {
     char path[512], err[512];
     fx_scene_t s;
@@ -38,11 +48,11 @@ static int span_vs_general(const char *scene_rel, int shading, int band, size_t 
     b = calloc(n, 1);
     fx_render_opts_default(&o);
     o.shading_override = shading;
-    CHECK_EQ(tu_render_opts(&s, &o, band, FX_FORMAT_RGB888, a, NULL), 0);
+    CHECK_EQ(tu_render_opts(&s, &o, band, FX_FORMAT_RGB888, a, NULL), want);
     o.shade_span = 0;
-    CHECK_EQ(tu_render_opts(&s, &o, band, FX_FORMAT_RGB888, b, NULL), 0);
+    CHECK_EQ(tu_render_opts(&s, &o, band, FX_FORMAT_RGB888, b, NULL), want);
     maxd = 0;
-    for (size_t i = 0; i < n; i += 3) {
+    for (size_t i = 0; i < n && want == 0; i += 3) {
         int d = 0;
         for (int c = 0; c < 3; c++) {
             int e = abs((int)a[i + c] - (int)b[i + c]);
@@ -51,8 +61,9 @@ static int span_vs_general(const char *scene_rel, int shading, int band, size_t 
         *ndiff += d != 0;
         maxd = d > maxd ? d : maxd;
     }
-    printf("span vs general, %-28s band %2d: max %d LSB, %zu of %zu pixels differ\n", scene_rel, band,
-           maxd, *ndiff, n / 3);
+    if (want == 0)
+        printf("span vs general, %-28s band %2d: max %d LSB, %zu of %zu pixels differ\n", scene_rel, band,
+               maxd, *ndiff, n / 3);
     free(a);
     free(b);
     sim_scene_free(&mem);
@@ -62,18 +73,14 @@ static int span_vs_general(const char *scene_rel, int shading, int band, size_t 
 FX_TEST(span_sphere_phong)
 {
     size_t nd;
-    if (!FX_ENABLE_PHONG)
-        return;
-    CHECK(span_vs_general("../scenes/peer/sphere.scene", FX_SHADE_PHONG, 16, &nd) <= 1);
+    CHECK(span_vs_general("../scenes/peer/sphere.scene", FX_SHADE_PHONG, 16, PHONG_RC, &nd) <= 1);
     CHECK(nd * 10 < 240 * 240); /* both approximate the model: < 10 % off by one */
 }
 
 FX_TEST(span_two_lights)
 {
     size_t nd;
-    if (!FX_ENABLE_PHONG)
-        return;
-    CHECK(span_vs_general("data/span/two.scene", -1, 16, &nd) <= 1);
+    CHECK(span_vs_general("data/span/two.scene", -1, 16, PHONG_RC, &nd) <= 1);
     CHECK(nd * 10 < 200 * 150);
 }
 
@@ -83,10 +90,8 @@ FX_TEST(span_two_lights_every_band)
 {
     static const int bands[] = {1, 7, 150};
     size_t nd;
-    if (!FX_ENABLE_PHONG)
-        return;
     for (size_t i = 0; i < sizeof bands / sizeof bands[0]; i++) {
-        CHECK(span_vs_general("data/span/two.scene", -1, bands[i], &nd) <= 1);
+        CHECK(span_vs_general("data/span/two.scene", -1, bands[i], PHONG_RC, &nd) <= 1);
         CHECK(nd * 10 < 200 * 150);
     }
 }
@@ -103,20 +108,16 @@ FX_TEST(span_hard_cases)
         "data/span/fit4lsb.scene",        "data/span/graze1.scene",     "data/span/nolight.scene",
     };
     size_t nd;
-    if (!FX_ENABLE_PHONG)
-        return;
     for (size_t i = 0; i < sizeof scenes / sizeof scenes[0]; i++)
-        CHECK(span_vs_general(scenes[i], -1, 16, &nd) <= 1);
+        CHECK(span_vs_general(scenes[i], -1, 16, PHONG_RC, &nd) <= 1);
 }
 
 FX_TEST(span_three_lights_every_band)
 {
     static const int bands[] = {1, 7, 16, 150};
     size_t nd;
-    if (!FX_ENABLE_PHONG)
-        return;
     for (size_t i = 0; i < sizeof bands / sizeof bands[0]; i++) {
-        CHECK(span_vs_general("data/span/lights.scene", -1, bands[i], &nd) <= 1);
+        CHECK(span_vs_general("data/span/lights.scene", -1, bands[i], PHONG_RC, &nd) <= 1);
         CHECK(nd * 10 < 200 * 150);
     }
 }
@@ -126,8 +127,6 @@ FX_TEST(span_three_lights_every_band)
 FX_TEST(span_scene_not_covered)
 {
     size_t nd;
-    if (!FX_ENABLE_PHONG)
-        return;
-    CHECK_EQ(span_vs_general("../scenes/shadow/spot.scene", FX_SHADE_PHONG, 16, &nd), 0);
+    CHECK_EQ(span_vs_general("../scenes/shadow/spot.scene", FX_SHADE_PHONG, 16, SPOT_RC, &nd), 0);
     CHECK_EQ(nd, 0);
 }

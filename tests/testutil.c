@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "../sim/load.h"
+#include "fixel/plan.h"
 #include "harness.h"
 #include "testutil.h"
 
@@ -52,9 +53,15 @@ int tu_render_opts(const fx_scene_t *scene, const fx_render_opts_t *opts, int ba
                    fx_format_t format, uint8_t *rgb, tu_render_t *info)
 {
     /* exactly the bytes these options need; for invalid ones (0) the
-     * general size, so that fx_render says what is wrong */
+     * general size, and for a scene invalid as it is (0 too: a feature it
+     * needs compiled out, say) room for the plan, so that fx_render says
+     * what is wrong rather than -ENOMEM */
     size_t ws = fx_render_work_size_opts(scene, opts, band_lines);
-    return tu_render_opts_ws(scene, opts, band_lines, format, rgb, info, ws ? ws : fx_render_work_size(scene));
+    if (!ws)
+        ws = fx_render_work_size(scene);
+    if (!ws)
+        ws = (sizeof(fx_plan_t) + 7u) & ~(size_t)7u;
+    return tu_render_opts_ws(scene, opts, band_lines, format, rgb, info, ws);
 }
 
 int tu_render_opts_ws(const fx_scene_t *scene, const fx_render_opts_t *opts, int band_lines,

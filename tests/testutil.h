@@ -51,6 +51,25 @@ static inline int tu_mode_enabled(int mode)
     return mode == FX_SHADE_FLAT ? FX_ENABLE_FLAT : mode == FX_SHADE_GOURAUD ? FX_ENABLE_GOURAUD : FX_ENABLE_PHONG;
 }
 
+/* mode when it is compiled in, else the first that is of Gouraud, flat,
+ * Phong: for tests of something other than shading, which draw with
+ * whatever the build has. */
+static inline int tu_mode_or_enabled(int mode)
+{
+    if (tu_mode_enabled(mode))
+        return mode;
+    return FX_ENABLE_GOURAUD ? FX_SHADE_GOURAUD : FX_ENABLE_FLAT ? FX_SHADE_FLAT : FX_SHADE_PHONG;
+}
+
+/* The shading override for a loaded scene whose objects' modes may be
+ * compiled out: -1 (each object its own) when own_ok, the build having
+ * them all; else every object tu_mode_or_enabled(mode) (fx_render refuses
+ * a compiled-out mode with -EINVAL). */
+static inline int tu_own_or_enabled(int own_ok, int mode)
+{
+    return own_ok ? -1 : tu_mode_or_enabled(mode);
+}
+
 /* Load scenes/REL (the bundled scenes, from the tests/ directory); a load
  * error fails the running test. Returns 0 or -1; free with sim_scene_free. */
 struct sim_scene_mem;

@@ -112,8 +112,10 @@ typedef struct fx_render_opts {
 
 void fx_render_opts_default(fx_render_opts_t *opts);
 
-/* Bytes of geometry workspace the scene needs (0 when the scene is invalid),
- * for any band height. */
+/* Bytes of geometry workspace the scene needs (0 when the scene is invalid,
+ * or needs a feature compiled out: an object's shading mode too, which a
+ * shading override may replace: fx_render_work_size_opts then), for any
+ * band height. */
 size_t fx_render_work_size(const fx_scene_t *scene);
 
 /* The same for bands of at most band_lines lines: smaller when the scene
@@ -122,8 +124,9 @@ size_t fx_render_work_size_band(const fx_scene_t *scene, int band_lines);
 
 /* The bytes fx_render needs for these options (0 when the scene or the
  * options are invalid) and bands of at most band_lines lines: at most
- * fx_render_work_size_band's, which holds for any options; less when no
- * object is drawn Phong (the set-up cache then keeps smaller set-ups). */
+ * fx_render_work_size_band's (where that is not 0), which holds for any
+ * options; less when no object is drawn Phong (the set-up cache then keeps
+ * smaller set-ups). */
 size_t fx_render_work_size_opts(const fx_scene_t *scene, const fx_render_opts_t *opts, int band_lines);
 
 /* Render one frame. With opts->state, bands whose content equals the
