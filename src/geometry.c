@@ -78,11 +78,11 @@ static int centre_range(int32_t lo, int32_t hi, int n, int *first, int *last)
     return a <= b;
 }
 
-/* Geometric normal of a world-space triangle: the exact cross product of
- * its edges (Q32 in int64: edges < 2^31 each is not needed, scene edges are
- * far smaller; products are kept whole so tiny triangles keep their
- * direction), normalised to Q16.16. */
-fx_vec3_t fx_geometry_face_normal(fx_vec3_t a, fx_vec3_t b, fx_vec3_t c)
+/* Geometric normal direction of a world-space triangle: the exact cross
+ * product of its edges (Q32 in int64: edges < 2^31 each is not needed,
+ * scene edges are far smaller; products are kept whole so tiny triangles
+ * keep their direction), scaled into [2^29, 2^30). */
+fx_vec3_t fx_geometry_face_dir(fx_vec3_t a, fx_vec3_t b, fx_vec3_t c)
 {
     int64_t ux = (int64_t)b.x - a.x, uy = (int64_t)b.y - a.y, uz = (int64_t)b.z - a.z;
     int64_t vx = (int64_t)c.x - a.x, vy = (int64_t)c.y - a.y, vz = (int64_t)c.z - a.z;
@@ -128,7 +128,12 @@ fx_vec3_t fx_geometry_face_normal(fx_vec3_t a, fx_vec3_t b, fx_vec3_t c)
     for (int i = 0; i < 3; i++)
         n[i] = shift >= 0 ? fx_asr64(n[i], (unsigned)shift) : n[i] * ((int64_t)1 << -shift);
     out = fx_vec3((q16_16_t)n[0], (q16_16_t)n[1], (q16_16_t)n[2]);
-    return fx_vec3_normalize(out);
+    return out;
+}
+
+fx_vec3_t fx_geometry_face_normal(fx_vec3_t a, fx_vec3_t b, fx_vec3_t c)
+{
+    return fx_vec3_normalize(fx_geometry_face_dir(a, b, c));
 }
 
 /* round((a + b + c) / 3) = a + round((b - a + c - a) / 3): the difference
@@ -163,7 +168,7 @@ void fx_geometry_flat_parts(const fx_frame_t *f, const fx_object_t *obj, const f
                             uint32_t rest[3], uint32_t parts[][3])
 {
     fx_shade_point_parts_in(&f->plan->shade, &f->mats[obj->material], centroid3(w),
-                            fx_geometry_face_normal(w[0], w[1], w[2]), f->plan->shadow_split,
+                            fx_geometry_face_dir(w[0], w[1], w[2]), f->plan->shadow_split,
                             obj_lights(f, obj), rest, parts);
 }
 
@@ -174,7 +179,7 @@ static void flat_colour(const fx_frame_t *f, const fx_object_t *obj, const fx_ve
     fx_rgb_t c;
 
     centroid = centroid3(w);
-    n = fx_geometry_face_normal(w[0], w[1], w[2]);
+    n = fx_geometry_face_dir(w[0], w[1], w[2]); /* the shading normalises it */
     c = fx_shade_point_in(&f->plan->shade, &f->mats[obj->material], centroid, n, NULL,
                           obj_lights(f, obj));
     rgb[0] = fx_channel8(c.r);

@@ -107,6 +107,12 @@ void fx_geometry_flat_parts(const fx_frame_t *f, const fx_object_t *obj, const f
  * its edges, normalised); zero for a degenerate one. */
 fx_vec3_t fx_geometry_face_normal(fx_vec3_t a, fx_vec3_t b, fx_vec3_t c);
 
+/* Its direction before the normalisation: the cross product scaled by a
+ * power of two so that its largest component is in [2^29, 2^30) (not a
+ * unit vector; the shading normalises it, direction exact: the flat
+ * colour); zero for a degenerate triangle. */
+fx_vec3_t fx_geometry_face_dir(fx_vec3_t a, fx_vec3_t b, fx_vec3_t c);
+
 /* Doubled signed area of a projected triangle, (X1-X0)(Y2-Y0) - (X2-X0)(Y1-Y0)
  * in sub-pixel units (y down: negative for a front face); within the guard
  * band |X|, |Y| < 2^21, so |area2| < 2^44. */
