@@ -26,7 +26,7 @@ unsigned fx_plan_object_lights(const fx_plan_t *plan, const fx_scene_t *scene, i
 
 int fx_plan_init(fx_plan_t *plan, const fx_scene_t *scene, const fx_render_opts_t *opts)
 {
-    fx_mat4_t proj;
+    fx_mat4_t view, viewproj;
 
     if (!plan || !scene || !opts)
         return -EINVAL;
@@ -36,7 +36,7 @@ int fx_plan_init(fx_plan_t *plan, const fx_scene_t *scene, const fx_render_opts_
         return -EINVAL;
     if (opts->light_skip < 0 || opts->light_skip > 1)
         return -EINVAL;
-    if (fx_scene_validate(scene) < 0)
+    if (fx_scene_validate_views(scene, &view, &viewproj) < 0)
         return -EINVAL;
 
     memset(plan, 0, sizeof *plan);
@@ -46,12 +46,8 @@ int fx_plan_init(fx_plan_t *plan, const fx_scene_t *scene, const fx_render_opts_
     plan->far_z = scene->camera.far_z;
     plan->shading_override = opts->shading_override;
 
-    if (fx_mat4_look_at(&plan->view, scene->camera.eye, scene->camera.target, scene->camera.up) < 0)
-        return -EINVAL;
-    if (fx_mat4_perspective(&proj, scene->camera.fov_deg, scene->width, scene->height,
-                            scene->camera.near_z, scene->camera.far_z) < 0)
-        return -EINVAL;
-    fx_mat4_mul(&plan->viewproj, &proj, &plan->view);
+    plan->view = view; /* the validation's own (fx_mat4_look_at, fx_mat4_perspective) */
+    plan->viewproj = viewproj;
     fx_shade_frame_init(&plan->shade, scene);
     for (int li = 0; li < plan->shade.nlights && opts->light_skip; li++)
         if (plan->shade.lights[li].type == FX_LIGHT_SPOT)

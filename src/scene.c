@@ -185,7 +185,7 @@ static int object_ok(const fx_object_t *o, const fx_scene_t *s)
  * stay below 2^15 - 1, i.e. c max(H, W) < (2^15 - 1) s W (c, s <= 2^30,
  * H, W <= 2^11: both sides < 2^57). On success *vp is the view-projection.
  */
-static int camera_range(const fx_scene_t *sc, fx_mat4_t *vp)
+static int camera_range(const fx_scene_t *sc, fx_mat4_t *vp, fx_mat4_t *view_out)
 {
     const fx_camera_t *c = &sc->camera;
     fx_mat4_t view, proj;
@@ -213,6 +213,8 @@ static int camera_range(const fx_scene_t *sc, fx_mat4_t *vp)
             return FX_RANGE_ZOOM;
     }
     fx_mat4_mul(vp, &proj, &view);
+    if (view_out)
+        *view_out = view;
     return FX_RANGE_OK;
 }
 
@@ -339,7 +341,7 @@ int fx_scene_camera_range(const fx_scene_t *scene)
 {
     fx_mat4_t vp;
     FX_ASSERT(scene != NULL);
-    return camera_range(scene, &vp);
+    return camera_range(scene, &vp, NULL);
 }
 
 int fx_scene_object_range(const fx_scene_t *scene, int index)
@@ -347,11 +349,17 @@ int fx_scene_object_range(const fx_scene_t *scene, int index)
     fx_mat4_t vp;
     int rc;
     FX_ASSERT(scene != NULL && index >= 0 && index < scene->nobjects);
-    rc = camera_range(scene, &vp);
+    rc = camera_range(scene, &vp, NULL);
     return rc != FX_RANGE_OK ? rc : object_range(scene, &scene->objects[index], &vp);
 }
 
 int fx_scene_validate(const fx_scene_t *s)
+{
+    fx_mat4_t view, vp;
+    return fx_scene_validate_views(s, &view, &vp);
+}
+
+int fx_scene_validate_views(const fx_scene_t *s, fx_mat4_t *view, fx_mat4_t *viewproj)
 {
     fx_mat4_t vp;
     const fx_camera_t *c;
@@ -371,7 +379,7 @@ int fx_scene_validate(const fx_scene_t *s)
         return -EINVAL;
     if (view_degenerate(c))
         return -EINVAL;
-    if (camera_range(s, &vp) != FX_RANGE_OK)
+    if (!view || !viewproj || camera_range(s, &vp, view) != FX_RANGE_OK)
         return -EINVAL;
 
     if ((int)s->specular_model != (int)FX_SPECULAR_BLINN &&
@@ -413,6 +421,7 @@ int fx_scene_validate(const fx_scene_t *s)
     for (int i = 0; i < s->nobjects; i++)
         if (!object_ok(&s->objects[i], s) || object_range(s, &s->objects[i], &vp) != FX_RANGE_OK)
             return -EINVAL;
+    *viewproj = vp;
     return 0;
 }
 

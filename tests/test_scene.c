@@ -104,6 +104,27 @@ FX_TEST(scene_defaults)
     CHECK_EQ(fx_scene_validate(NULL), -EINVAL);
 }
 
+/* fx_scene_validate_views: the check's answer, and the camera's matrices
+ * as fx_mat4_look_at and fx_mat4_perspective give them (fx_plan_init takes
+ * them from here). */
+FX_TEST(scene_validate_views_matrices)
+{
+    fx_scene_t s;
+    fx_mat4_t view, vp, want_view, proj, want_vp;
+    good_scene(&s);
+    CHECK_EQ(fx_scene_validate_views(&s, &view, &vp), 0);
+    CHECK_EQ(fx_mat4_look_at(&want_view, s.camera.eye, s.camera.target, s.camera.up), 0);
+    CHECK_EQ(fx_mat4_perspective(&proj, s.camera.fov_deg, s.width, s.height, s.camera.near_z, s.camera.far_z), 0);
+    fx_mat4_mul(&want_vp, &proj, &want_view);
+    CHECK(memcmp(&view, &want_view, sizeof view) == 0);
+    CHECK(memcmp(&vp, &want_vp, sizeof vp) == 0);
+    CHECK_EQ(fx_scene_validate_views(&s, NULL, &vp), -EINVAL);
+    CHECK_EQ(fx_scene_validate_views(&s, &view, NULL), -EINVAL);
+    CHECK_EQ(fx_scene_validate_views(NULL, &view, &vp), -EINVAL);
+    s.width = 0;
+    CHECK_EQ(fx_scene_validate_views(&s, &view, &vp), -EINVAL);
+}
+
 FX_TEST(scene_validate_good)
 {
     fx_scene_t s;

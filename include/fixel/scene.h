@@ -156,6 +156,11 @@ void fx_scene_defaults(fx_scene_t *scene);
  * SCENE-FORMAT.md allows, every index valid. Returns 0 or -EINVAL. */
 int fx_scene_validate(const fx_scene_t *scene);
 
+/* The same, and on success the camera's view matrix (fx_mat4_look_at) and
+ * view-projection (fx_mat4_perspective times it), which the check computes
+ * anyway: what fx_plan_init takes. */
+int fx_scene_validate_views(const fx_scene_t *scene, fx_mat4_t *view, fx_mat4_t *viewproj);
+
 /* The range checks of fx_scene_validate, one at a time, for messages: the
  * camera (eye, target, view basis, projection) and object `index` (world
  * reach, clip coordinates; the camera must pass first). Return an
