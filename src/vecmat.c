@@ -389,11 +389,14 @@ fx_vec4_t fx_mat4_apply(const fx_mat4_t *m, fx_vec3_t p)
  * below 2^60, the sum below 2^62: one exact int64 sum). */
 #if defined(__ARM_ARCH_6M__)
 /* In Thumb-1: the three products as in fx_smul64 (src/fixed.c: four
- * 16 x 16 products each, the cross ones added at 2^16), accumulated in
+ * 16 x 16 products each, the cross ones added at 2^16; none for a zero
+ * entry, as a camera along an axis plane gives four), accumulated in
  * r6 (low word) and r7 (high), then shifted and saturated. FX_ROW_MAC(OFF):
  * r0 the row, r1 the point, OFF the byte offset of both factors. */
 #define FX_ROW_MAC(off)                                                          \
     "    ldr r4, [r0, #" off "]\n"                                              \
+    "    cmp r4, #0\n"                  /* a zero entry (axis-aligned views) */ \
+    "    beq 2f\n"                                                              \
     "    ldr r5, [r1, #" off "]\n"                                              \
     "    uxth r2, r4\n"                 /* al */                                \
     "    asrs r4, r4, #16\n"            /* ah */                                \
@@ -416,7 +419,8 @@ fx_vec4_t fx_mat4_apply(const fx_mat4_t *m, fx_vec3_t p)
     "    lsls r5, r2, #16\n"                                                    \
     "    asrs r2, r2, #16\n"                                                    \
     "    adds r6, r6, r5\n"                                                     \
-    "    adcs r7, r7, r2\n"
+    "    adcs r7, r7, r2\n"                                                     \
+    "2:\n"
 int32_t fx_mat4_row_q16(const int32_t row[4], const int32_t p[3]);
 __asm__(".pushsection .text.fx_mat4_row_q16,\"ax\",%progbits\n"
         ".syntax unified\n"

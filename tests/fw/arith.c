@@ -130,7 +130,9 @@ int main(void)
         fx_mat4_t mat;
         for (int r = 0; r < 4; r++)
             for (int c = 0; c < 4; c++)
-                mat.m[r][c] = i < 16 ? (i & 1u ? INT32_MAX : INT32_MIN) : fx_asr32(s32(lcg(&x)), lcg(&x) % 32);
+                mat.m[r][c] = i < 16 ? (i & 1u ? INT32_MAX : INT32_MIN)
+                              : i % 4 == 1 && (lcg(&x) & 1u) ? 0 /* zero entries: skipped products */
+                                                             : fx_asr32(s32(lcg(&x)), lcg(&x) % 32);
         const int32_t lim = (int32_t)1 << 29;
         int32_t pc[3];
         for (int c = 0; c < 3; c++) {
