@@ -84,51 +84,53 @@ static int centre_range(int32_t lo, int32_t hi, int n, int *first, int *last)
  * keep their direction), scaled into [2^29, 2^30). */
 fx_vec3_t fx_geometry_face_dir(fx_vec3_t a, fx_vec3_t b, fx_vec3_t c)
 {
-    int64_t ux = (int64_t)b.x - a.x, uy = (int64_t)b.y - a.y, uz = (int64_t)b.z - a.z;
-    int64_t vx = (int64_t)c.x - a.x, vy = (int64_t)c.y - a.y, vz = (int64_t)c.z - a.z;
+    int32_t u[3], w[3];
     int64_t n[3];
-    int shift = 0;
-    fx_vec3_t out;
+    int shift;
 
-    /* Keep |u|, |v| below 2^30 so each product fits in 2^61. */
-    while (ux > (1 << 30) || ux < -(1 << 30) || uy > (1 << 30) || uy < -(1 << 30) ||
-           uz > (1 << 30) || uz < -(1 << 30) || vx > (1 << 30) || vx < -(1 << 30) ||
-           vy > (1 << 30) || vy < -(1 << 30) || vz > (1 << 30) || vz < -(1 << 30)) {
-        ux = fx_asr64(ux, 1);
-        uy = fx_asr64(uy, 1);
-        uz = fx_asr64(uz, 1);
-        vx = fx_asr64(vx, 1);
-        vy = fx_asr64(vy, 1);
-        vz = fx_asr64(vz, 1);
+    if ((fx_mag32(a.x) | fx_mag32(a.y) | fx_mag32(a.z) | fx_mag32(b.x) | fx_mag32(b.y) | fx_mag32(b.z) |
+         fx_mag32(c.x) | fx_mag32(c.y) | fx_mag32(c.z)) < ((uint32_t)1 << 29)) {
+        /* coordinates in [-2^29, 2^29) (the world's range): edges below
+         * 2^30 in 32 bits */
+        u[0] = b.x - a.x, u[1] = b.y - a.y, u[2] = b.z - a.z;
+        w[0] = c.x - a.x, w[1] = c.y - a.y, w[2] = c.z - a.z;
+    } else {
+        int64_t ux = (int64_t)b.x - a.x, uy = (int64_t)b.y - a.y, uz = (int64_t)b.z - a.z;
+        int64_t vx = (int64_t)c.x - a.x, vy = (int64_t)c.y - a.y, vz = (int64_t)c.z - a.z;
+        /* Keep |u|, |v| below 2^30 so each product fits in 2^61. */
+        while (ux > (1 << 30) || ux < -(1 << 30) || uy > (1 << 30) || uy < -(1 << 30) ||
+               uz > (1 << 30) || uz < -(1 << 30) || vx > (1 << 30) || vx < -(1 << 30) ||
+               vy > (1 << 30) || vy < -(1 << 30) || vz > (1 << 30) || vz < -(1 << 30)) {
+            ux = fx_asr64(ux, 1);
+            uy = fx_asr64(uy, 1);
+            uz = fx_asr64(uz, 1);
+            vx = fx_asr64(vx, 1);
+            vy = fx_asr64(vy, 1);
+            vz = fx_asr64(vz, 1);
+        }
+        u[0] = (int32_t)ux, u[1] = (int32_t)uy, u[2] = (int32_t)uz;
+        w[0] = (int32_t)vx, w[1] = (int32_t)vy, w[2] = (int32_t)vz;
     }
-    /* |u|, |v| <= 2^30: int32 x int32 products (fx_cross64: no 64 x 64
+    /* |u|, |w| <= 2^30: int32 x int32 products (fx_cross64: no 64 x 64
      * library product on Cortex-M0, 32-bit ones for short edges) */
-    n[0] = fx_cross64((int32_t)uy, (int32_t)vz, (int32_t)uz, (int32_t)vy);
-    n[1] = fx_cross64((int32_t)uz, (int32_t)vx, (int32_t)ux, (int32_t)vz);
-    n[2] = fx_cross64((int32_t)ux, (int32_t)vy, (int32_t)uy, (int32_t)vx);
-    /* Bring the largest component into [2^29, 2^30) for fx_vec3_normalize. */
+    n[0] = fx_cross64(u[1], w[2], u[2], w[1]);
+    n[1] = fx_cross64(u[2], w[0], u[0], w[2]);
+    n[2] = fx_cross64(u[0], w[1], u[1], w[0]);
+    /* Bring the largest component into [2^29, 2^30): shift by its bit
+     * length - 30. */
     {
         uint64_t m = 0;
         for (int i = 0; i < 3; i++) {
-            uint64_t a64 = n[i] < 0 ? (uint64_t)-n[i] : (uint64_t)n[i];
-            if (a64 > m)
-                m = a64;
+            uint64_t a64 = n[i] < 0 ? 0u - (uint64_t)n[i] : (uint64_t)n[i];
+            m = a64 > m ? a64 : m;
         }
         if (m == 0)
             return fx_vec3(0, 0, 0);
-        while (m >= ((uint64_t)1 << 30)) {
-            m >>= 1;
-            shift++;
-        }
-        while (m < ((uint64_t)1 << 29)) {
-            m <<= 1;
-            shift--;
-        }
+        shift = 64 - fx_clz64(m) - 30;
     }
     for (int i = 0; i < 3; i++)
         n[i] = shift >= 0 ? fx_asr64(n[i], (unsigned)shift) : n[i] * ((int64_t)1 << -shift);
-    out = fx_vec3((q16_16_t)n[0], (q16_16_t)n[1], (q16_16_t)n[2]);
-    return out;
+    return fx_vec3((q16_16_t)n[0], (q16_16_t)n[1], (q16_16_t)n[2]);
 }
 
 fx_vec3_t fx_geometry_face_normal(fx_vec3_t a, fx_vec3_t b, fx_vec3_t c)
