@@ -12,6 +12,27 @@ unsigned fx_clip_outcode(const fx_plan_t *plan, const fx_vert_t *v)
     int64_t w = v->cw, gw = (int64_t)FX_GUARD * v->cw;
     unsigned oc = 0;
 
+    _Static_assert(FX_GUARD <= 4, "|FX_GUARD cw| < 2^31 for |cw| < 2^29");
+    if (v->cw > -((int32_t)1 << 29) && v->cw < ((int32_t)1 << 29)) {
+        /* the same tests in 32 bits (no 64-bit compares on Cortex-M0) */
+        const int32_t w32 = v->cw, g32 = FX_GUARD * v->cw;
+        if (w32 < plan->near_z)
+            oc |= FX_OUT_NEAR;
+        if (w32 > plan->far_z)
+            oc |= FX_OUT_FAR;
+        if (v->cx < -g32 || v->cx > g32 || v->cy < -g32 || v->cy > g32)
+            oc |= FX_OUT_GUARD;
+        if (v->cx < -w32)
+            oc |= FX_OUT_LEFT;
+        if (v->cx > w32)
+            oc |= FX_OUT_RIGHT;
+        if (v->cy < -w32)
+            oc |= FX_OUT_BOTTOM;
+        if (v->cy > w32)
+            oc |= FX_OUT_TOP;
+        return oc;
+    }
+
     if (v->cw < plan->near_z)
         oc |= FX_OUT_NEAR;
     if (v->cw > plan->far_z)

@@ -126,3 +126,45 @@ FX_TEST(clip_polygon_keeps_winding)
     /* counter-clockwise with y up (a -> b -> c here) = negative with y down */
     CHECK(area < 0);
 }
+
+/* fx_clip_outcode (32-bit tests where |cw| < 2^29, 64-bit beyond) against
+ * the definition in 64 bits, at the ends of that range, the int32 ends
+ * and random magnitudes. */
+static unsigned outcode_ref(const fx_plan_t *p, int32_t cx, int32_t cy, int32_t cw)
+{
+    const int64_t w = cw, g = (int64_t)FX_GUARD * cw;
+    return (cw < p->near_z ? FX_OUT_NEAR : 0u) | (cw > p->far_z ? FX_OUT_FAR : 0u) |
+           (cx < -g || cx > g || cy < -g || cy > g ? FX_OUT_GUARD : 0u) | (cx < -w ? FX_OUT_LEFT : 0u) |
+           (cx > w ? FX_OUT_RIGHT : 0u) | (cy < -w ? FX_OUT_BOTTOM : 0u) | (cy > w ? FX_OUT_TOP : 0u);
+}
+
+FX_TEST(clip_outcode_equals_definition)
+{
+    static const int32_t ends[] = {INT32_MIN, INT32_MIN + 1, -(1 << 29) - 1, -(1 << 29), -(1 << 29) + 1,
+                                   -536870911 / 4, -1, 0, 1, (1 << 29) / 4, (1 << 29) - 1, 1 << 29,
+                                   (1 << 29) + 1, INT32_MAX - 1, INT32_MAX};
+    const int ne = (int)(sizeof ends / sizeof ends[0]);
+    fx_plan_t p;
+    long bad = 0, n = 0;
+    uint32_t x = 12345;
+    plan_for(&p);
+    for (int i = 0; i < ne; i++)
+        for (int j = 0; j < ne; j++)
+            for (int k = 0; k < ne; k++, n++) {
+                fx_vert_t v = cv(0, 0, 1);
+                v.cx = ends[i], v.cy = ends[j], v.cw = ends[k];
+                bad += fx_clip_outcode(&p, &v) != outcode_ref(&p, v.cx, v.cy, v.cw);
+            }
+    for (int i = 0; i < 100000; i++, n++) {
+        fx_vert_t v = cv(0, 0, 1);
+        int32_t c[3];
+        for (int k = 0; k < 3; k++) {
+            x = x * 1664525u + 1013904223u;
+            const int32_t m = (int32_t)(x >> (1 + (x & 31u)));
+            c[k] = x & 0x20u ? -m : m;
+        }
+        v.cx = c[0], v.cy = c[1], v.cw = c[2];
+        bad += fx_clip_outcode(&p, &v) != outcode_ref(&p, v.cx, v.cy, v.cw);
+    }
+    CHECK_MSG(bad == 0, "fx_clip_outcode: %ld of %ld differ from the definition", bad, n);
+}
