@@ -504,10 +504,19 @@ int fx_mat4_is_translation(const fx_mat4_t *m)
 
 /* 2^16 p + 2^16 t rounded at 2^16 is p + t exactly; fx_mat4_apply
  * saturates it the same way */
+/* a + b saturated to int32, from a 32-bit sum: it overflowed when a and b
+ * have the same sign and the sum the other (no 64-bit sum on Cortex-M0) */
+static int32_t add_sat32(int32_t a, int32_t b)
+{
+    const uint32_t s = (uint32_t)a + (uint32_t)b;
+    if ((((uint32_t)a ^ s) & ((uint32_t)b ^ s)) >> 31)
+        return a < 0 ? INT32_MIN : INT32_MAX;
+    return (int32_t)s;
+}
+
 fx_vec3_t fx_mat4_move_point(const fx_mat4_t *m, fx_vec3_t p)
 {
-    return fx_vec3(fx_sat32((int64_t)p.x + m->m[0][3]), fx_sat32((int64_t)p.y + m->m[1][3]),
-                   fx_sat32((int64_t)p.z + m->m[2][3]));
+    return fx_vec3(add_sat32(p.x, m->m[0][3]), add_sat32(p.y, m->m[1][3]), add_sat32(p.z, m->m[2][3]));
 }
 
 fx_vec3_t fx_mat4_apply_dir(const fx_mat4_t *m, fx_vec3_t v)
