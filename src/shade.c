@@ -197,14 +197,16 @@ static int shade_sub(fx_vec3_t a, fx_vec3_t b, shade_v3_t *out)
 {
     /* wrapping 32-bit differences; a signed overflow shows as an operand sign
      * that differs from both the other operand's and the result's */
-    uint32_t ua[3] = { (uint32_t)a.x, (uint32_t)a.y, (uint32_t)a.z };
-    uint32_t ub[3] = { (uint32_t)b.x, (uint32_t)b.y, (uint32_t)b.z };
-    uint32_t ov = 0;
-    for (int i = 0; i < 3; i++) {
-        uint32_t d = ua[i] - ub[i];
-        ov |= (ua[i] ^ ub[i]) & (ua[i] ^ d);
-        out->c[i] = s32(d);
-    }
+    /* component by component, without arrays (Cortex-M0 -Os kept them on
+     * the stack) */
+    const uint32_t dx = (uint32_t)a.x - (uint32_t)b.x, dy = (uint32_t)a.y - (uint32_t)b.y,
+                   dz = (uint32_t)a.z - (uint32_t)b.z;
+    const uint32_t ov = (((uint32_t)a.x ^ (uint32_t)b.x) & ((uint32_t)a.x ^ dx)) |
+                        (((uint32_t)a.y ^ (uint32_t)b.y) & ((uint32_t)a.y ^ dy)) |
+                        (((uint32_t)a.z ^ (uint32_t)b.z) & ((uint32_t)a.z ^ dz));
+    out->c[0] = s32(dx);
+    out->c[1] = s32(dy);
+    out->c[2] = s32(dz);
     if (!(ov >> 31))
         return 0;
     out->c[0] = (int32_t)fx_asr64((int64_t)a.x - b.x, 1); /* rare: beyond +-16384 */
