@@ -20,13 +20,6 @@
 #define SUB_ONE32 ((int32_t)1 << SUB_BITS) /* the same in 32-bit arithmetic */
 #define SUB_HALF32 ((int32_t)1 << (SUB_BITS - 1))
 
-/* Unroll a short loop of a constant count (GCC and Clang). */
-#if defined(__GNUC__)
-#define FX_PRAGMA(x) _Pragma(#x)
-#define FX_UNROLL FX_PRAGMA(GCC unroll 16)
-#else
-#define FX_UNROLL
-#endif
 
 /* Lights whose samples the Phong span evaluator interpolates over whole
  * triangles (more take runs along spans): each costs 7 quadratics of 48

@@ -237,6 +237,7 @@ static int shade_unit(const shade_v3_t *a, shade_v3_t *u, shade_len_t *len)
         return 0;
     }
     s1 = fx_clz32(mx) - 2; /* 30 - bit length, -2..29 */
+    FX_UNROLL /* the components in registers, not a stack array (Cortex-M0 -Os) */
     for (int i = 0; i < 3; i++) {
         int32_t r;
         ap[i] = s1 >= 0 ? a->c[i] * ((int32_t)1 << s1) : asr(a->c[i], (unsigned)-s1);
@@ -246,6 +247,7 @@ static int shade_unit(const shade_v3_t *a, shade_v3_t *u, shade_len_t *len)
     j = q < (1u << 30);
     qn = q << (2 * j);
     r16 = rsqrt16(qn);
+    FX_UNROLL
     for (int i = 0; i < 3; i++)
         u->c[i] = smul16(ap[i] * (1 + j), r16);
     if (len) {
@@ -304,6 +306,7 @@ static void refine_unit(shade_v3_t *u)
 {
     uint32_t uu = 0;
     int32_t cross = 0, dl;
+    FX_UNROLL
     for (int i = 0; i < 3; i++) {
         int32_t uh = asr(u->c[i], 15), ul = (int32_t)((uint32_t)u->c[i] & 0x7FFFu);
         uu += (uint32_t)(uh * uh);
@@ -311,6 +314,7 @@ static void refine_unit(shade_v3_t *u)
     }
     /* uu + cross = |u|^2 in Q2.30 <= 2^30 (1 + 2^-12.5) */
     dl = asr((int32_t)(1u << 30) - ((int32_t)uu + cross), 1);
+    FX_UNROLL
     for (int i = 0; i < 3; i++)
         u->c[i] += asr(asr(u->c[i], 16) * dl, 14);
 }

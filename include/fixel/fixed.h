@@ -85,6 +85,14 @@ static inline int64_t fx_rshift_round64(int64_t v, unsigned s)
     return fx_asr64(v + ((int64_t)1 << (s - 1)), s);
 }
 
+/* Unroll a short loop of a constant count (GCC and Clang). */
+#if defined(__GNUC__)
+#define FX_PRAGMA(x) _Pragma(#x)
+#define FX_UNROLL FX_PRAGMA(GCC unroll 16)
+#else
+#define FX_UNROLL
+#endif
+
 /* 1 on targets without a 32 x 32 -> 64 product (a 64-bit product is a
  * library call there) and, ARMv6-M, without a divide instruction */
 #if defined(__ARM_ARCH_6M__) || defined(__ARM_ARCH_8M_BASE__)
