@@ -337,6 +337,7 @@ static uint32_t half_sq29(const int32_t w[3])
     sh = 17 - fx_clz32(mx); /* bit length - 15 */
     if (sh < 0)
         sh = 0;
+    FX_UNROLL
     for (int i = 0; i < 3; i++) {
         int32_t r = sh ? asr(w[i] + (1 << (sh - 1)), (unsigned)sh) : w[i];
         s += (uint32_t)(r * r);
@@ -358,6 +359,7 @@ static uint32_t half_sq29_fine(const int32_t w[3])
     if (mx == 0)
         return 0;
     sh = 3 - fx_clz32(mx); /* bit length - 29 */
+    FX_UNROLL
     for (int i = 0; i < 3; i++) {
         int32_t ws = sh > 0 ? asr(w[i] + (1 << (sh - 1)), (unsigned)sh)
                             : w[i] * ((int32_t)1 << -sh);
@@ -547,9 +549,11 @@ static void shade_atten(const fx_shade_light_t *L, const shade_len_t *len, int e
     e[1] = L->kl_e + ed + 2;
     m[2] = ((uint32_t)L->kq_m * (len->qn >> 16)) >> 2;
     e[2] = L->kq_e + 16 + 2 * ed + 2;
+    FX_UNROLL
     for (int i = 0; i < 3; i++)
         if (m[i] && e[i] > emax)
             emax = e[i];
+    FX_UNROLL
     for (int i = 0; i < 3; i++) {
         if (!m[i] || emax - e[i] >= 32)
             continue;
@@ -593,6 +597,7 @@ static int light_dir(fx_shade_light_t *out, const shade_v3_t *a)
     if (!shade_unit(a, &u, NULL))
         return 0;
     refine_unit(&u);
+    FX_UNROLL
     for (int i = 0; i < 3; i++)
         out->dir30[i] = u.c[i];
     out->dir.x = asr(u.c[0] + (1 << 13), 14);
@@ -779,6 +784,7 @@ static int unit15_fast(const int32_t a[3], int32_t u[3], shade_len_t *len)
         return 0;
     }
     sh = 17 - SPAN_CLZ(mx); /* bit length - 15 */
+    FX_UNROLL
     for (int i = 0; i < 3; i++) {
         int32_t t = sh > 0 ? fx_asr32(a[i], (unsigned)sh) : a[i] * ((int32_t)1 << -sh);
         if (sh > 0 && t < (1 << 15) - 1 && ((uint32_t)a[i] >> (sh - 1) & 1u))
@@ -789,6 +795,7 @@ static int unit15_fast(const int32_t a[3], int32_t u[3], shade_len_t *len)
     j = q < (1u << 30);
     qn = q << (2 * j);
     r16 = rsqrt16(qn);
+    FX_UNROLL
     for (int i = 0; i < 3; i++) /* |b r16| <= (2^15 - 1) 2^16, + half: rounded */
         u[i] = fx_asr32(b[i] * (int32_t)r16 + (1 << (15 - j)), (unsigned)(16 - j));
     if (len) {
@@ -802,6 +809,7 @@ static int unit15_fast(const int32_t a[3], int32_t u[3], shade_len_t *len)
 /* A Q2.30 unit vector rounded to Q1.15. */
 static void unit15(const shade_v3_t *u, int32_t *out)
 {
+    FX_UNROLL
     for (int i = 0; i < 3; i++)
         out[i] = q30_to_q15(u->c[i]);
 }
@@ -816,11 +824,13 @@ int fx_shade_unit15(const int32_t a[3], int32_t u[3])
 static void span_half30(const fx_shade_light_t *L, fx_vec3_t p, const int32_t e[3], shade_v3_t *w)
 {
     shade_v3_t ev, v30, s30;
+    FX_UNROLL
     for (int i = 0; i < 3; i++)
         ev.c[i] = e[i];
     (void)shade_unit(&ev, &v30, NULL);
     refine_unit(&v30);
     if (L->type == FX_LIGHT_DIRECTIONAL) {
+        FX_UNROLL
         for (int i = 0; i < 3; i++)
             s30.c[i] = L->dir30[i];
     } else {
@@ -829,6 +839,7 @@ static void span_half30(const fx_shade_light_t *L, fx_vec3_t p, const int32_t e[
         (void)shade_unit(&a, &s30, NULL);
         refine_unit(&s30);
     }
+    FX_UNROLL
     for (int i = 0; i < 3; i++)
         w->c[i] = asr(s30.c[i], 1) + asr(v30.c[i], 1);
 }
@@ -852,6 +863,7 @@ void fx_shade_sample(const fx_shade_frame_t *frame, fx_vec3_t p, int32_t *sample
         if (!L->active)
             continue;
         if (L->type == FX_LIGHT_DIRECTIONAL) {
+            FX_UNROLL
             for (int i = 0; i < 3; i++)
                 sample[i] = q30_to_q15(L->dir30[i]);
         } else {
@@ -875,11 +887,13 @@ void fx_shade_sample(const fx_shade_frame_t *frame, fx_vec3_t p, int32_t *sample
          * mirror angle s + v is short and a length error turns h (see
          * shade_sum). No view direction, or v = -s: h = -s, which makes
          * u = |m - h|^2 / 2 > 1 wherever s.m > 0, i.e. no specular term. */
+        FX_UNROLL
         for (int i = 0; i < 3; i++)
             w[i] = sample[i] + v[i];
         if (have_v) {
             shade_v3_t w30, h30;
             uint32_t ww = 0;
+            FX_UNROLL
             for (int i = 0; i < 3; i++) {
                 int32_t t = fx_asr32(w[i], 1); /* |w| <= 2^16 + 4 */
                 ww += (uint32_t)(t * t);
@@ -889,6 +903,7 @@ void fx_shade_sample(const fx_shade_frame_t *frame, fx_vec3_t p, int32_t *sample
                  * by up to 2^-15 / |s + v|; take both in Q2.30, refined */
                 span_half30(L, p, e.c, &w30);
             } else {
+                FX_UNROLL
                 for (int i = 0; i < 3; i++)
                     w30.c[i] = w[i] * (1 << 14); /* Q2.29 */
             }
@@ -898,6 +913,7 @@ void fx_shade_sample(const fx_shade_frame_t *frame, fx_vec3_t p, int32_t *sample
                 continue;
             }
         }
+        FX_UNROLL
         for (int i = 0; i < 3; i++)
             sample[3 + i] = -sample[i];
     }
@@ -908,6 +924,7 @@ void fx_shade_sample(const fx_shade_frame_t *frame, fx_vec3_t p, int32_t *sample
 static uint32_t dist2_15(const int32_t *a, const int32_t *b)
 {
     uint32_t s = 0;
+    FX_UNROLL
     for (int i = 0; i < 3; i++) {
         int32_t d = a[i] - b[i];
         if (d > (1 << 14) || d < -(1 << 14))
@@ -1010,6 +1027,7 @@ static void shade_sum(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat, 
             m_fine = 1;
         }
     }
+    FX_UNROLL
     for (int i = 0; i < 3; i++)
         m15[i] = q30_to_q15(m.c[i]);
 
@@ -1047,6 +1065,7 @@ static void shade_sum(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat, 
             sm = dot30(&s, &m);
         } else {
             int32_t s15[3];
+            FX_UNROLL
             for (int i = 0; i < 3; i++)
                 s15[i] = q30_to_q15(s.c[i]);
             sm = dot15(s15, m15);
@@ -1092,6 +1111,7 @@ static void shade_sum(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat, 
             spot_dir.c[0] = L->dir30[0];
             spot_dir.c[1] = L->dir30[1];
             spot_dir.c[2] = L->dir30[2];
+            FX_UNROLL
             for (int i = 0; i < 3; i++)
                 w[i] = asr(s.c[i], 1) + asr(L->dir30[i], 1);
             u = fine ? half_sq29_fine(w) : half_sq29(w);
@@ -1129,6 +1149,7 @@ static void shade_sum(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat, 
             uint32_t u = U32_MAX;
             if (phong) {
                 /* r - v = 2 (s.m) m - s - v, in Q2.29: (s.m) m_i - (s_i + v_i) / 2 */
+                FX_UNROLL
                 for (int i = 0; i < 3; i++)
                     w[i] = mul30(sm, m.c[i]) - (asr(s.c[i], 1) + asr(v.c[i], 1));
                 u = fine ? half_sq29_fine(w) : half_sq29(w);
@@ -1138,11 +1159,13 @@ static void shade_sum(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat, 
                     refine_unit(&s);
                     s_fine = 1;
                 }
+                FX_UNROLL
                 for (int i = 0; i < 3; i++)
                     g.c[i] = asr(s.c[i], 1) + asr(v.c[i], 1);
                 if (shade_unit(&g, &h, NULL)) {
                     if (fine)
                         refine_unit(&h);
+                    FX_UNROLL
                     for (int i = 0; i < 3; i++)
                         w[i] = asr(h.c[i], 1) - asr(m.c[i], 1);
                     u = fine ? half_sq29_fine(w) : half_sq29(w);
@@ -1172,6 +1195,7 @@ static void shade_sum(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat, 
         }
         if (lit && dst == acc && lit[li] < (1u << 16)) {
             /* a term < 2^18 times a fraction <= 2^16 */
+            FX_UNROLL
             for (int i = 0; i < 3; i++)
                 t[i] = (uint32_t)(((uint64_t)t[i] * lit[li] + (1u << 15)) >> 16);
         }
