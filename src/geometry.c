@@ -120,6 +120,7 @@ fx_vec3_t fx_geometry_face_dir(fx_vec3_t a, fx_vec3_t b, fx_vec3_t c)
      * length - 30. */
     {
         uint64_t m = 0;
+        FX_UNROLL
         for (int i = 0; i < 3; i++) {
             uint64_t a64 = n[i] < 0 ? 0u - (uint64_t)n[i] : (uint64_t)n[i];
             m = a64 > m ? a64 : m;
@@ -128,6 +129,7 @@ fx_vec3_t fx_geometry_face_dir(fx_vec3_t a, fx_vec3_t b, fx_vec3_t c)
             return fx_vec3(0, 0, 0);
         shift = 64 - fx_clz64(m) - 30;
     }
+    FX_UNROLL
     for (int i = 0; i < 3; i++)
         n[i] = shift >= 0 ? fx_asr64(n[i], (unsigned)shift) : n[i] * ((int64_t)1 << -shift);
     return fx_vec3((q16_16_t)n[0], (q16_16_t)n[1], (q16_16_t)n[2]);
@@ -254,6 +256,7 @@ static void light_vertex(fx_frame_t *f, const fx_object_t *obj, const fx_mat4_t 
         v->attr[3] = p.x;
         v->attr[4] = p.y;
         v->attr[5] = p.z;
+        FX_UNROLL
         for (int c = 0; c < 3; c++) {
             v->attr[c] = (int32_t)rest[c];
             for (int j = 0; j < f->plan->nshadow; j++)

@@ -31,15 +31,18 @@ void fx_quad_persp(const fx_vert_t *const v[3], const uint8_t b[3], int na, int3
     /* a corner (of a projected vertex): the vertex's own values exactly
      * (the weights below come within a few units of them: the rounded
      * reciprocal) and without the products */
+    FX_UNROLL
     for (int i = 0; i < 3; i++)
         if (b[i] == 6 && v[i]->q != 0) {
             for (int j = 0; j < na; j++)
                 out[j] = v[i]->attr[j];
             return;
         }
+    FX_UNROLL
     for (int i = 0; i < 3; i++)
         qmax = v[i]->q > qmax ? v[i]->q : qmax;
     up = fx_clz32(qmax | 1u) - 5; /* bit length 27 */
+    FX_UNROLL
     for (int i = 0; i < 3; i++) {
         qw[i] = up >= 0 ? v[i]->q << up : v[i]->q >> -up;
         if (!FX_PERSPECTIVE)
@@ -137,6 +140,7 @@ void fx_quad_coeffs(const int64_t f[FX_QUAD_FIT], const fx_quad_frame_t *g, int 
     const int32_t wu[3] = {(int32_t)u0s, (int32_t)uxs, (int32_t)uys};
     const int32_t wv[3] = {(int32_t)v0s, (int32_t)vxs, (int32_t)vys};
     int64_t mu[3], mv[3]; /* M w_i */
+    FX_UNROLL
     for (int i = 0; i < 3; i++) {
         mu[i] = fx_smul64((int32_t)b11, wu[i]) + fx_smul64(h, wv[i]);
         mv[i] = fx_smul64(h, wu[i]) + fx_smul64((int32_t)b22, wv[i]);
