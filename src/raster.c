@@ -615,6 +615,7 @@ static FX_ALWAYS_INLINE int gouraud_span32_init(const setup_t *st, span32_t *g, 
         const plane_t *pl = &st->pl[Q_P];
         int32_t p = (int32_t)(pl->ref + (uint32_t)pl->step * q.X + (uint32_t)pl->ystep * q.Y);
         pend = (int32_t)((uint32_t)p + (uint32_t)pl->step * (uint32_t)(n - 1));
+        FX_UNROLL
         for (int j = 0; j < 3; j++) {
             const plane_t *pa = &st->pl[Q_A + j];
             g->a[j] = (int32_t)(pa->ref + (uint32_t)pa->step * q.X + (uint32_t)pa->ystep * q.Y);
@@ -646,6 +647,7 @@ static FX_ALWAYS_INLINE int gouraud_span32_init(const setup_t *st, span32_t *g, 
         return 0;
     g->p = (int32_t)sp.p;
     g->dp = n > 1 ? (int32_t)sp.dp : 0; /* |dp| (n - 1) = |pe - p| */
+    FX_UNROLL
     for (int j = 0; j < 3; j++) {
         g->a[j] = sp.a[j];
         g->da[j] = sp.da[j];
@@ -692,6 +694,7 @@ static int quad_frame_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
  * col[k] (255 c in Q16) on every channel. */
 static int col_fits(const int64_t col[][3], int k, int64_t tol)
 {
+    FX_UNROLL
     for (int c = 0; c < 3; c++) {
         int64_t f[FX_QUAD_FIT], e;
         for (int i = 0; i < FX_QUAD_FIT; i++)
@@ -723,7 +726,9 @@ static int col_inside(const int64_t f[FX_QUAD_FIT])
 static int col_gentle(const int64_t col[][3], int64_t lim)
 {
     static const uint8_t ends[3][2] = {{0, 1}, {1, 2}, {0, 2}}; /* nodes 3, 4, 5 */
+    FX_UNROLL
     for (int e = 0; e < 3; e++)
+        FX_UNROLL
         for (int c = 0; c < 3; c++) {
             int64_t d = 2 * col[3 + e][c] - col[ends[e][0]][c] - col[ends[e][1]][c];
             if (d > 2 * lim || d < -2 * lim)
@@ -1176,9 +1181,11 @@ static int phong_fast_steps(const fx_vert_t *const v[3])
 {
     int64_t lo = INT64_MAX, hi = INT64_MIN;
     const int64_t one = (int64_t)1 << 32;
+    FX_UNROLL
     for (int i = 0; i < 3; i++)
         for (int j = i; j < 3; j++) {
             int64_t d = 0;
+            FX_UNROLL
             for (int c = 0; c < 3; c++)
                 d += (int64_t)v[i]->attr[3 + c] * v[j]->attr[3 + c]; /* Q32, < 2^63 / 3 */
             lo = d < lo ? d : lo;
@@ -1204,6 +1211,7 @@ static int phong_fast_steps(const fx_vert_t *const v[3])
 static uint64_t dist2q(const int32_t *a, const int32_t *b)
 {
     uint64_t s = 0;
+    FX_UNROLL
     for (int i = 0; i < 3; i++) {
         int32_t d = a[i] - b[i]; /* |a_i|, |b_i| <= 2^15 + 2: no overflow */
         s += (uint64_t)fx_smul64(d, d);
@@ -1247,6 +1255,7 @@ static int col_no_highlight(const setup_t *st, const int32_t nrm[][3], const int
     uint64_t m2 = 0;
     uint32_t spread_m;
 
+    FX_UNROLL
     for (int i = 0; i < 3; i++)
         for (int j = i + 1; j < 3; j++) {
             uint64_t d = dist2q(nrm[i], nrm[j]);
@@ -1272,6 +1281,7 @@ static int col_no_highlight(const setup_t *st, const int32_t nrm[][3], const int
         if (sp * sp * (uint32_t)st->mat->shininess <=
             (uint64_t)FX_PHONG_COL_LOBE * FX_PHONG_COL_LOBE * ((uint64_t)1 << 42))
             continue;
+        FX_UNROLL
         for (int k = 0; k < 3; k++) {
             uint64_t d = dist2q(nrm[k], smp[k] + o);
             k2 = d < k2 ? d : k2;
@@ -1328,6 +1338,7 @@ static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
         for (int q = 0; q < ns; q++)
             s64[q] = (int64_t)smp[k][q] * ((int64_t)1 << SF);
         fx_shade_span_sum(st->mat, nl, nrm[k], s64, acc);
+        FX_UNROLL
         for (int c = 0; c < 3; c++)
             col[k][c] = (int64_t)acc[c] * 255; /* < 2^29 */
         for (int li = 0; li < nl; li++) {
@@ -1358,6 +1369,7 @@ static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
     }
     ok = ok && col_gentle(col, COL_BEND) && col_no_highlight(st, nrm, smp, unlit);
     for (int k = 0; k < FX_QUAD_NODES && ok; k++)
+        FX_UNROLL
         for (int c = 0; c < 3; c++)
             ok = ok && col[k][c] <= COL_MAX;
     if (ok && col_quads(st, col))
@@ -1403,6 +1415,7 @@ static void span_plane_flat(const setup_t *st, uint8_t *px, fx_depth_t *zb, int 
     const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
     uint8_t col[2][3]; /* [1]: in shadow */
 
+    FX_UNROLL
     for (int c = 0; c < 3; c++) {
         int64_t rest = (int64_t)sh->rest[c] * 255, lit = rest + (int64_t)sh->parts[0][c] * 255;
         col[0][c] = channel(lit > 255 * 65536 ? 255 * 65536 : (int32_t)lit);
@@ -1486,6 +1499,7 @@ static void span_shadowed(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
                 fx_pixel_put(px, fmt, fx_channel8(c.r), fx_channel8(c.g), fx_channel8(c.b));
             } else {
                 uint8_t ch[3];
+                FX_UNROLL
                 for (int c = 0; c < 3; c++) {
                     /* 255 c in Q16: rest + sum lit_j part_j; < 2^21 * 255 * 9 */
                     int64_t v = mode == FX_SHADE_FLAT ? (int64_t)sh->rest[c] * 255
@@ -1642,6 +1656,7 @@ static void setup_group(setup_t *st, const fx_vert_t *const v[3], const int64_t 
     for (int i = 0; i < count; i++) {
         int j = j0 + i;
         st->base[j] = relative ? v[0]->attr[j] : 0;
+        FX_UNROLL
         for (int k = 0; k < 3; k++) {
             val[k][i] = (int64_t)v[k]->attr[j] - st->base[j];
             m |= val[k][i] < 0 ? (uint64_t)-val[k][i] : (uint64_t)val[k][i];
@@ -1653,6 +1668,7 @@ static void setup_group(setup_t *st, const fx_vert_t *const v[3], const int64_t 
     for (int i = 0; i < count; i++) {
         /* |v| < 2^sh, P <= 2^30: |A| < 2^30; |v P| < 2^63 */
         int64_t A[3];
+        FX_UNROLL
         for (int k = 0; k < 3; k++)
             A[k] = fx_asr64(FX_ARMV6M && val[k][i] >= INT32_MIN && val[k][i] <= INT32_MAX
                                 ? fx_smul64((int32_t)val[k][i], (int32_t)P[k]) /* no 64 x 64 product */
@@ -1677,6 +1693,7 @@ static int64_t tri_order(const fx_vert_t *v[3], int *swapped)
      * (|X|, |Y| < 2^21, fixel/plan.h); a triangle beyond it (only a direct
      * fx_raster_vertices call can pass one) is not drawn */
     const int32_t g = (int32_t)1 << 21;
+    FX_UNROLL
     for (int i = 0; i < 3; i++)
         if (v[i]->sx <= -g || v[i]->sx >= g || v[i]->sy <= -g || v[i]->sy >= g)
             return 0;
@@ -1723,6 +1740,7 @@ static FX_NOINLINE void z_setup(setup_t *st, const fx_vert_t *const v[3])
     /* twice the area as tri_order gave it (v in its order: positive) */
     const inv_area_t ia = inv_area(area2_of(v));
     int64_t z[3];
+    FX_UNROLL
     for (int i = 0; i < 3; i++)
         z[i] = (int64_t)v[i]->q << 1 < Z_MIN ? Z_MIN : (int64_t)v[i]->q << 1;
     plane_init(&st->pl[Q_Z], v, &ia, z[0], z[1], z[2]);
