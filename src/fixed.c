@@ -87,27 +87,10 @@ static uint32_t mulhi_round_sz(uint32_t a, uint32_t b)
     return mulhi_round(a, b);
 }
 
-/* Leading zeros; the portable path is a 5-step binary search (M0 has no
- * CLZ): three halving steps and a nibble table. FX_CLZ_PORTABLE forces it;
- * tests/fw/arith.c checks it on Cortex-M0 under QEMU. */
-static FX_INLINE int clz32(uint32_t x)
-{
-#if defined(__GNUC__) && !defined(FX_CLZ_PORTABLE) &&                          \
-    (defined(__ARM_FEATURE_CLZ) || defined(__x86_64__) || defined(__i386__) || \
-     defined(__aarch64__))
-    return x ? __builtin_clz(x) : 32;
-#else
-    /* leading zeros of a nibble (0 for 0: x = 0 is the 32 below) */
-    static const uint8_t nib[16] = {4, 3, 2, 2, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0};
-    int n = 0;
-    if (x == 0)
-        return 32;
-    if (x >> 16 == 0) { n += 16; x <<= 16; }
-    if (x >> 24 == 0) { n += 8; x <<= 8; }
-    if (x >> 28 == 0) { n += 4; x <<= 4; }
-    return n + nib[x >> 28];
-#endif
-}
+/* fx_clz32's nibble table (fixel/fixed.h) */
+const uint8_t fx_clz_nib[16] = {4, 3, 2, 2, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0};
+
+static FX_INLINE int clz32(uint32_t x) { return fx_clz32(x); }
 
 #if defined(__ARM_ARCH_6M__)
 /* fx_smul64 and fx_umul64 in Thumb-1 (fixel/fixed.h). With a = ah 2^16 +
@@ -150,11 +133,6 @@ __asm__(".pushsection .text\n"
         ".syntax unified\n"
         ".code 16\n" FX_MUL64_ASM("fx_smul64", "asrs") FX_MUL64_ASM("fx_umul64", "lsrs") ".popsection\n");
 #endif
-
-int fx_clz32(uint32_t x)
-{
-    return clz32(x);
-}
 
 int fx_clz64(uint64_t x)
 {

@@ -65,6 +65,10 @@ static void walk_init(edge_walk_t *w, int64_t off, int64_t m, int64_t d, int64_t
 
 static int bitlen64(uint64_t x) { return 64 - fx_clz64(x); }
 
+/* fx_clz32 out of line, for the Gouraud row set-up on Cortex-M0: the
+ * inlined search there costs the row loop registers (+1.2 % a frame) */
+static FX_NOINLINE int clz32_call(uint32_t x) { return fx_clz32(x); }
+
 /*
  * Interpolated quantities. Each is an affine function of the screen
  * position, set up once per triangle as a plane: its value at vertex 0 and
@@ -627,7 +631,7 @@ static FX_ALWAYS_INLINE int gouraud_span32_init(const setup_t *st, span32_t *g, 
             pmin = 1;
         if (p < 1)
             p = 1;
-        k = fx_clz32((uint32_t)pmin) - 2;
+        k = (FX_ARMV6M ? clz32_call((uint32_t)pmin) : fx_clz32((uint32_t)pmin)) - 2;
         if (k < 0)
             k = 0;
         if (pmax > (INT32_MAX >> k))

@@ -759,11 +759,7 @@ void fx_shade_material_init(fx_shade_mat_t *mat, const fx_shade_frame_t *frame,
     mat->pow_ready = 0; /* fx_shade_material_span_init, for phong objects */
 }
 
-#if defined(__GNUC__)
-#define SPAN_CLZ(x) __builtin_clz(x) /* x != 0 */
-#else
-#define SPAN_CLZ(x) fx_clz32(x)
-#endif
+#define SPAN_CLZ(x) fx_clz32(x) /* inline; no library call on Cortex-M0 */
 
 /* a / |a| in Q1.15 for int32 components of any scale, for the span
  * evaluator's samples (which need ~2^-14, not shade_unit's 2^-29 direction):

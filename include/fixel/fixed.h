@@ -193,7 +193,35 @@ static inline q16_16_t fx_from_int(int32_t n) { return fx_sat32((int64_t)n * 655
 static inline int32_t fx_round_int(q16_16_t x) { return (int32_t)fx_rshift_round64(x, 16); }
 
 /* Count of leading zero bits of x; 32 for x == 0. */
-int fx_clz32(uint32_t x);
+/* Inline: on Cortex-M0 (no CLZ instruction) a 5-step binary search,
+ * three halving steps and a nibble table; FX_CLZ_PORTABLE forces it;
+ * tests/fw/arith.c checks it on Cortex-M0 under QEMU. */
+extern const uint8_t fx_clz_nib[16];
+static inline int fx_clz32(uint32_t x)
+{
+#if defined(__GNUC__) && !defined(FX_CLZ_PORTABLE) &&                          \
+    (defined(__ARM_FEATURE_CLZ) || defined(__x86_64__) || defined(__i386__) || \
+     defined(__aarch64__))
+    return x ? __builtin_clz(x) : 32;
+#else
+    int n = 0;
+    if (x == 0)
+        return 32;
+    if (x >> 16 == 0) {
+        n += 16;
+        x <<= 16;
+    }
+    if (x >> 24 == 0) {
+        n += 8;
+        x <<= 8;
+    }
+    if (x >> 28 == 0) {
+        n += 4;
+        x <<= 4;
+    }
+    return n + fx_clz_nib[x >> 28];
+#endif
+}
 int fx_clz64(uint64_t x);
 
 /* a / b in Q16.16, rounded to nearest (ties away from zero), saturated.
