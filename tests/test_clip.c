@@ -160,7 +160,7 @@ FX_TEST(clip_outcode_equals_definition)
         int32_t c[3];
         for (int k = 0; k < 3; k++) {
             x = x * 1664525u + 1013904223u;
-            const int32_t m = (int32_t)(x >> (1 + (x & 31u)));
+            const int32_t m = (int32_t)((x >> 1) >> (x & 31u));
             c[k] = x & 0x20u ? -m : m;
         }
         v.cx = c[0], v.cy = c[1], v.cw = c[2];

@@ -364,6 +364,8 @@ FX_TEST(fixed_udiv30_exact)
     CHECK_EQ(fx_udiv30(3u << 14), 21845u);
 }
 
+__extension__ typedef __int128 i128; /* host tests: GCC and Clang */
+
 /* fx_floor_divmod against its definition (n = q d + r, 0 <= r < d) for
  * 32- and 64-bit operands of every magnitude and sign, and fx_cross64 and
  * fx_mag32 against the wide products (their ARMv6-M path: tests/fw/arith.c
@@ -379,8 +381,9 @@ FX_TEST(fixed_floor_divmod_and_cross)
         if (d == 0)
             d = 1;
         int64_t r = -1, q = fx_floor_divmod(num, d, &r);
-        /* |q d| <= |n| + d < 2^63 */
-        if ((q * d + r != num || r < 0 || r >= d || fx_floor_divmod(num, d, NULL) != q) && bad++ < 4)
+        /* q d + r in 128 bits (q d can pass 2^63 for a wrong q) */
+        const i128 back = (i128)q * d + r;
+        if ((back != num || r < 0 || r >= d || fx_floor_divmod(num, d, NULL) != q) && bad++ < 4)
             CHECK_MSG(0, "fx_floor_divmod(%lld, %lld) = %lld rem %lld", (long long)num, (long long)d, (long long)q,
                       (long long)r);
     }

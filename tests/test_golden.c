@@ -55,6 +55,8 @@ FX_TEST(golden_sphere_gouraud) { golden("peer/sphere.scene", FX_SHADE_GOURAUD, "
 FX_TEST(golden_sphere_phong) { golden("peer/sphere.scene", FX_SHADE_PHONG, "sphere-phong"); }
 FX_TEST(golden_trio) { golden("peer/trio.scene", -1, "trio"); }
 FX_TEST(golden_demo) { golden("demo.scene", -1, "demo"); }
+/* every object flat: the face colours of several objects and lights */
+FX_TEST(golden_demo_flat) { golden("demo.scene", FX_SHADE_FLAT, "demo-flat"); }
 FX_TEST(golden_shadow_plane) { golden("shadow/plane.scene", -1, "shadow-plane"); }
 
 /* A scene in each mode, drawn in bands of 1, 3, 16 and 17 lines

@@ -65,19 +65,35 @@ static fx_vert_t vert(int32_t sx, int32_t sy)
     return v;
 }
 
-/* Rasterize one flat triangle alone and add its pixels to count[]. */
-static void cover(fx_vert_t a, fx_vert_t b, fx_vert_t c)
+/* Rasterize one flat triangle alone in bands of `lines` lines, with or
+ * without the depth test, in a pixel format, and add its pixels to count[]
+ * (white: every byte 0xFF in both formats). */
+static void cover_bands(fx_vert_t a, fx_vert_t b, fx_vert_t c, int lines, int ztest, fx_format_t fmt)
 {
     static const uint8_t white[3] = {255, 255, 255};
+    const int bpp = fx_format_bpp(fmt);
     fx_plan_t plan;
-    fx_band_t band = full_band();
     memset(&plan, 0, sizeof plan);
     memset(pixels, 0, sizeof pixels);
     memset(depth, 0, sizeof depth);
-    fx_raster_vertices(&plan, &band, &a, &b, &c, COVER_MODE, white, NULL);
+    for (int y0 = 0; y0 < H; y0 += lines) {
+        fx_band_t band = full_band();
+        band.y0 = y0;
+        band.lines = y0 + lines > H ? H - y0 : lines;
+        band.format = fmt;
+        band.pixels = pixels + (size_t)y0 * W * (size_t)bpp;
+        band.depth = depth + (size_t)y0 * W;
+#if FX_TRACK_IDS
+        band.ids = ids + (size_t)y0 * W;
+#endif
+        band.ztest = ztest;
+        fx_raster_vertices(&plan, &band, &a, &b, &c, COVER_MODE, white, NULL);
+    }
     for (int i = 0; i < W * H; i++)
-        count[i] += pixels[3 * i] == 255;
+        count[i] += pixels[bpp * i] == 255 && pixels[bpp * i + 1] == 255;
 }
+
+static void cover(fx_vert_t a, fx_vert_t b, fx_vert_t c) { cover_bands(a, b, c, H, 1, FX_FORMAT_RGB888); }
 
 /* Brute-force reference of the rule in raster.h: per pixel centre, each edge
  * function > 0, or == 0 on a top or left edge. */
@@ -101,18 +117,23 @@ static int ref_inside(const int64_t X[3], const int64_t Y[3], int64_t px, int64_
     return 1;
 }
 
-static int check_against_ref(const int32_t X[3], const int32_t Y[3])
+static int check_against_ref_in(const int32_t X[3], const int32_t Y[3], int lines, int ztest, fx_format_t fmt)
 {
     int64_t x64[3] = {X[0], X[1], X[2]}, y64[3] = {Y[0], Y[1], Y[2]};
     int bad = 0;
     memset(count, 0, sizeof count);
-    cover(vert(X[0], Y[0]), vert(X[1], Y[1]), vert(X[2], Y[2]));
+    cover_bands(vert(X[0], Y[0]), vert(X[1], Y[1]), vert(X[2], Y[2]), lines, ztest, fmt);
     for (int y = 0; y < H; y++)
         for (int x = 0; x < W; x++) {
             int64_t cx = (int64_t)x * ONE + ONE / 2, cy = (int64_t)y * ONE + ONE / 2;
             bad += count[y * W + x] != ref_inside(x64, y64, cx, cy);
         }
     return bad;
+}
+
+static int check_against_ref(const int32_t X[3], const int32_t Y[3])
+{
+    return check_against_ref_in(X, Y, H, 1, FX_FORMAT_RGB888);
 }
 
 /* Pixel-centre aligned square from (1.5, 1.5) to (4.5, 4.5): left and top
@@ -173,6 +194,41 @@ FX_TEST(raster_fill_rule_random_vs_reference)
         bad += check_against_ref(X, Y) != 0;
     }
     CHECK_EQ(bad, 0);
+}
+
+/* The same rule through the row loop's other paths: bands of 1, 3, 16
+ * and 17 lines (walks carried from band to band), no depth test (the flat
+ * rows without it), RGB565; triangles with vertices on the pixel-centre
+ * grid and edges of slopes p/q, whose bounds land exactly on pixel centres
+ * on rows reached by stepping (the walk's remainder reaches its divisor). */
+FX_TEST(raster_fill_rule_bands_formats_exact_steps)
+{
+    static const int bands[] = {1, 3, 16, 17};
+    int bad = 0, cases = 0;
+    for (int i = 0; i < 2000; i++) {
+        int32_t X[3], Y[3];
+        X[0] = rng_range(-4, W + 4) * ONE + ONE / 2;
+        Y[0] = rng_range(-4, H / 2) * ONE + ONE / 2;
+        for (int k = 1; k < 3; k++) {
+            /* from vertex 0 by a multiple of a small step: centres on the edge every q rows */
+            int32_t p = rng_range(-5, 5), q = rng_range(1, 6), m = rng_range(1, 8);
+            X[k] = X[0] + p * m * ONE * (k == 1 ? 1 : -1);
+            Y[k] = Y[0] + q * m * ONE;
+        }
+        /* half of them one sub-pixel unit off the grid: centres one unit
+         * from an edge, where a walk's remainder meets its divisor */
+        if (i % 8 >= 4)
+            for (int k = 0; k < 3; k++) {
+                X[k] += rng_range(-1, 1);
+                Y[k] += rng_range(-1, 1);
+            }
+        for (int f = 0; f < (FX_ENABLE_RGB565 && FX_ENABLE_RGB888 ? 2 : 1); f++) {
+            const fx_format_t fmt = FX_ENABLE_RGB888 && f == 0 ? FX_FORMAT_RGB888 : FX_FORMAT_RGB565;
+            bad += check_against_ref_in(X, Y, bands[i % 4], (i / 4) % 2, fmt) != 0;
+            cases++;
+        }
+    }
+    CHECK_MSG(bad == 0, "%d of %d triangles differ from the fill rule", bad, cases);
 }
 
 /* A triangulation of a square larger than the image, refined by splitting
