@@ -2210,38 +2210,45 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
         /* the rows up to the end of this stretch (above the middle vertex,
          * below it, or the one row through it) take the same bounds */
         const int32_t last = sk == bt ? (rm - 1 < end ? rm - 1 : end) : sk >= 0 ? end : py;
-        if (sk >= 0) {
-            /* up to WALK_ROWS rows at a time: both walks' bounds, then the
-             * spans; the walks end at the row after the stretch */
-            int32_t xs[2][WALK_ROWS];
-            const int32_t *lx = xs[kl > 0 ? 0 : 1], *rx = xs[kl > 0 ? 1 : 0];
-            for (;;) {
-                const int n = last - py + 1 < WALK_ROWS ? (int)(last - py + 1) : WALK_ROWS;
+        /* up to WALK_ROWS rows at a time: both walks' bounds, then the
+         * spans (the walks end at the row after the stretch); the row
+         * through the middle vertex alone from all three edges. One call
+         * of band_row: the span loops are inlined there. */
+        int32_t xs[2][WALK_ROWS];
+        for (;;) {
+            const int32_t *lx = xs[0], *rx = xs[1];
+            int n = 1;
+            if (sk >= 0) {
+                n = last - py + 1 < WALK_ROWS ? (int)(last - py + 1) : WALK_ROWS;
                 walk32_rows(&L, xs[0], n);
                 walk32_rows(&S, xs[1], n);
-#if FLAT_ROWS
-                if (shading == FX_SHADE_FLAT && !SHADOWED(&st) && !st.ztest) {
-                    flat_rows(stp, band, py, lx, rx, n);
-                    py += n;
-                } else
-#endif
-                {
-                    const int32_t pend = py + n;
-                    for (const int32_t *l = lx, *r = rx; py < pend; py++, l++, r++) {
-                        const int32_t xl = *l < 0 ? 0 : *l, xr = *r > wmax ? wmax : *r;
-                        if (xl <= xr) /* one call: the span loops are inlined here */
-                            band_row(stp, band, shading, py, xl, xr, bpp);
-                    }
+                if (kl <= 0) {
+                    lx = xs[1];
+                    rx = xs[0];
                 }
-                if (py > last)
-                    break;
+            } else {
+                if (!row_bounds3(v, py, band->width, &xs[0][0], &xs[1][0])) {
+                    xs[0][0] = 1; /* empty */
+                    xs[1][0] = 0;
+                }
+                walk32_step(&L);
             }
-        } else {
-            int32_t xl, xr;
-            if (row_bounds3(v, py, band->width, &xl, &xr))
-                band_row(stp, band, shading, py, xl, xr, bpp);
-            py++;
-            walk32_step(&L);
+#if FLAT_ROWS
+            if (shading == FX_SHADE_FLAT && !SHADOWED(&st) && !st.ztest) {
+                flat_rows(stp, band, py, lx, rx, n);
+                py += n;
+            } else
+#endif
+            {
+                const int32_t pend = py + n;
+                for (; py < pend; py++, lx++, rx++) {
+                    const int32_t xl = *lx < 0 ? 0 : *lx, xr = *rx > wmax ? wmax : *rx;
+                    if (xl <= xr)
+                        band_row(stp, band, shading, py, xl, xr, bpp);
+                }
+            }
+            if (py > last)
+                break;
         }
         /* py: the row after the stretch, L walked to it (S too if it goes on) */
         if (py > end && !cont)
