@@ -95,12 +95,17 @@ static FX_NOINLINE int clz32_call(uint32_t x) { return fx_clz32(x); }
 #define NQ (3 + FX_MAX_ATTR)       /* Z, P, attributes */
 
 typedef struct plane {
-    int32_t step, ystep;        /* per pixel and per row, integer units (rounded, saturated) */
-    uint32_t ref;               /* value at the reference pixel (rx, ry), integer units, mod 2^32 */
-    int exact;                  /* step and ystep not saturated */
     uint64_t v0;                /* value at vertex 0, Q.PLANE_F */
     int64_t gx, gy;             /* per sub-pixel unit, Q.PLANE_F */
 } plane_t;
+
+/* A plane's 32-bit values, the ones every span reads: kept apart from
+ * plane_t, near the start of setup_t (a Cortex-M0 load reaches 124 bytes
+ * past its base register in one instruction; the Gouraud planes' fit). */
+typedef struct planev {
+    int32_t step, ystep;        /* per pixel and per row, integer units (rounded, saturated) */
+    uint32_t ref;               /* value at the reference pixel (rx, ry), integer units, mod 2^32 */
+} planev_t;
 
 /* An edge's walk in 32 bits, for rows within its own vertical extent: there
  * its bound lies between its end points (|x| < 2^13 pixels, guard band). */
@@ -128,12 +133,14 @@ typedef struct setup {
     const fx_raster_shadow_t *shadow; /* NULL: the triangle takes no shadow test */
     fx_vec3_t face_n;           /* flat and gouraud: the receiver's normal for the test */
 #endif
+    int p32;                    /* every plane's steps fit 32 bits: plane32 holds */
+    planev_t pv[NQ];            /* the planes' 32-bit values (pl: the rest) */
+    uint16_t exact;             /* bit j: plane j's step and ystep not saturated */
 #if FX_TRACK_IDS
     uint32_t *ids, id;          /* id band and this triangle's id */
     const fx_depth_t *zbase;    /* depth band start: pixel index = zb - zbase */
 #endif
     int32_t rx, ry;             /* the planes' reference pixel (plane32) */
-    int p32;                    /* every plane's steps fit 32 bits: plane32 holds */
     /* the row walks where the last band left them (tri_band_mode): row
      * wrow (-1: none), the long edge, the short one (edge wsk, -1 none) and
      * the long edge's kind, for a kept set-up's next band */
@@ -212,8 +219,9 @@ _Static_assert(((int64_t)(FX_GUARD + 1) * FX_SCENE_MAX_SIZE << FX_SUBPIXEL_BITS)
  * assume. */
 _Static_assert(FX_SCENE_MAX_SIZE <= 2048, "span drift budget assumes spans of at most 2048 pixels");
 
-static void plane_init(plane_t *pl, const fx_vert_t *const v[3], const inv_area_t *area2,
-                       int64_t f0, int64_t f1, int64_t f2)
+/* Returns 1 when its steps fit 32 bits (not saturated). */
+static int plane_init(plane_t *pl, planev_t *pv, const fx_vert_t *const v[3], const inv_area_t *area2,
+                      int64_t f0, int64_t f1, int64_t f2)
 {
     int64_t d1 = f1 - f0, d2 = f2 - f0;
     int64_t x1 = (int64_t)v[1]->sx - v[0]->sx, y1 = (int64_t)v[1]->sy - v[0]->sy;
@@ -227,12 +235,18 @@ static void plane_init(plane_t *pl, const fx_vert_t *const v[3], const inv_area_
     pl->gy = grad(fx_mul64x32(d2, (int32_t)x1) - fx_mul64x32(d1, (int32_t)x2), area2);
     g = pl->gx > lim ? lim : pl->gx < -lim ? -lim : pl->gx;
     g = fx_rshift_round64(g * ((int64_t)1 << FX_SUBPIXEL_BITS), PLANE_F);
-    pl->step = fx_sat32(g);
-    pl->exact = g == pl->step;
+    pv->step = fx_sat32(g);
+    int exact = g == pv->step;
     g = pl->gy > lim ? lim : pl->gy < -lim ? -lim : pl->gy;
     g = fx_rshift_round64(g * ((int64_t)1 << FX_SUBPIXEL_BITS), PLANE_F);
-    pl->ystep = fx_sat32(g);
-    pl->exact &= g == pl->ystep;
+    pv->ystep = fx_sat32(g);
+    return exact && g == pv->ystep;
+}
+
+/* Record plane j's exactness (plane_init's result) in st->exact. */
+static void plane_exact(setup_t *st, int j, int exact)
+{
+    st->exact = (uint16_t)(exact ? st->exact | 1u << j : st->exact & ~(1u << j));
 }
 
 /* A plane's raw value (Q.PLANE_F, wrapping) rounded to an integer. */
@@ -298,7 +312,7 @@ static FX_ALWAYS_INLINE uint32_t plane32_at(const setup_t *st, int j, const plan
 {
     if (!(j == Q_Z ? st->z32 : st->p32)) /* steps beyond 32 bits (slivers, tiny triangles): exact */
         return plane_at32(&st->pl[j], q->dx, q->dy);
-    const plane_t *pl = &st->pl[j];
+    const planev_t *pl = &st->pv[j];
     return pl->ref + (uint32_t)pl->step * q->X + (uint32_t)pl->ystep * q->Y;
 }
 
@@ -574,13 +588,13 @@ static FX_ALWAYS_INLINE int64_t span_persp_init(const setup_t *st, span_persp_t 
                                                 int64_t dx, int64_t dy)
 {
     const plane_xy_t q = plane_xy(st, dx, dy);
-    int64_t p = (int32_t)plane32_at(st, Q_P, &q), dp = st->pl[Q_P].step;
-    int64_t pend = p + step_times(st->pl[Q_P].step, n - 1), pmin = p < pend ? p : pend;
+    int64_t p = (int32_t)plane32_at(st, Q_P, &q), dp = st->pv[Q_P].step;
+    int64_t pend = p + step_times(st->pv[Q_P].step, n - 1), pmin = p < pend ? p : pend;
     int k;
 
     for (int j = j0; j < na; j++) {
         sp->a[j] = (int32_t)plane32_at(st, Q_A + j, &q);
-        sp->da[j] = st->pl[Q_A + j].step;
+        sp->da[j] = st->pv[Q_A + j].step;
     }
     if (pmin < 1)
         pmin = 1;
@@ -616,12 +630,12 @@ static FX_ALWAYS_INLINE int gouraud_span32_init(const setup_t *st, span32_t *g, 
         uint32_t adp;
         int k;
         const plane_xy_t q = plane_xy(st, dx, dy);
-        const plane_t *pl = &st->pl[Q_P];
+        const planev_t *pl = &st->pv[Q_P];
         int32_t p = (int32_t)(pl->ref + (uint32_t)pl->step * q.X + (uint32_t)pl->ystep * q.Y);
         pend = (int32_t)((uint32_t)p + (uint32_t)pl->step * (uint32_t)(n - 1));
         FX_UNROLL
         for (int j = 0; j < 3; j++) {
-            const plane_t *pa = &st->pl[Q_A + j];
+            const planev_t *pa = &st->pv[Q_A + j];
             g->a[j] = (int32_t)(pa->ref + (uint32_t)pa->step * q.X + (uint32_t)pa->ystep * q.Y);
             g->da[j] = pa->step;
         }
@@ -873,7 +887,7 @@ static FX_ALWAYS_INLINE void span_quad_col_loop(const setup_t *st, uint8_t *px, 
 {
     const int bpp = fx_format_bpp(fmt);
     uint32_t z = plane32(st, Q_Z, dx, dy);
-    const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
+    const uint32_t dz = (uint32_t)st->pv[Q_Z].step;
     /* quad32: exact steps mod 2^32 (the rounding added to the value) */
     uint32_t val[3], d[3], dd[3];
     quads_at(st, (const int32_t (*)[6])st->lc, 3, dx, dy, val, d, dd);
@@ -1025,7 +1039,7 @@ static FX_ALWAYS_INLINE void span_phong_tri_loop(const setup_t *st, uint8_t *px,
     const int ns = FX_SHADE_SAMPLE_N * nl;
     const int fast = st->fast; /* pixel stores may alias *st */
     uint32_t z = plane32(st, Q_Z, dx, dy);
-    const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
+    const uint32_t dz = (uint32_t)st->pv[Q_Z].step;
     int32_t *a = sp->a;
     uint32_t val[SAMPLE_TRI], d[SAMPLE_TRI], dd[SAMPLE_TRI]; /* quad32, Q1.30, exact steps mod 2^32 */
     int64_t p = sp->p, r = 0;
@@ -1108,7 +1122,7 @@ static FX_NOINLINE void span_phong_runs(const setup_t *st, uint8_t *px, fx_depth
     const fx_shade_frame_t *fr = &st->plan->shade;
     const int ns = FX_SHADE_SAMPLE_N * fr->nlights;
     uint32_t z = plane32(st, Q_Z, dx, dy);
-    const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
+    const uint32_t dz = (uint32_t)st->pv[Q_Z].step;
     span_persp_t sp;
     int32_t *a = sp.a;
     int64_t p, r;
@@ -1416,7 +1430,7 @@ static void span_plane_flat(const setup_t *st, uint8_t *px, fx_depth_t *zb, int 
     const fx_raster_shadow_t *sh = st->shadow;
     const int bpp = fx_format_bpp(fmt);
     uint32_t z = plane32(st, Q_Z, dx, dy);
-    const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
+    const uint32_t dz = (uint32_t)st->pv[Q_Z].step;
     uint8_t col[2][3]; /* [1]: in shadow */
 
     FX_UNROLL
@@ -1447,7 +1461,7 @@ static void span_shadowed(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
     const fx_raster_shadow_t *sh = st->shadow;
     const int bpp = fx_format_bpp(fmt), na = st->nq - Q_A, ns = st->plan->nshadow;
     uint32_t z = plane32(st, Q_Z, dx, dy);
-    const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
+    const uint32_t dz = (uint32_t)st->pv[Q_Z].step;
     span_persp_t sp;
     int32_t *a = sp.a;
     const int32_t *da = sp.da;
@@ -1556,7 +1570,7 @@ static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb
 {
     const int bpp = fx_format_bpp(fmt);
 #define SPAN_Z() plane32(st, Q_Z, dx, dy)
-    const uint32_t dz = (uint32_t)st->pl[Q_Z].step;
+    const uint32_t dz = (uint32_t)st->pv[Q_Z].step;
 
     if (mode == FX_SHADE_FLAT) {
         if (st->ztest)
@@ -1678,7 +1692,7 @@ static void setup_group(setup_t *st, const fx_vert_t *const v[3], const int64_t 
                                 ? fx_smul64((int32_t)val[k][i], (int32_t)P[k]) /* no 64 x 64 product */
                                 : val[k][i] * P[k],
                             (unsigned)sh);
-        plane_init(&st->pl[Q_A + j0 + i], v, area2, A[0], A[1], A[2]);
+        plane_exact(st, Q_A + j0 + i, plane_init(&st->pl[Q_A + j0 + i], &st->pv[Q_A + j0 + i], v, area2, A[0], A[1], A[2]));
     }
 }
 
@@ -1733,7 +1747,7 @@ static void tri_rows(const fx_vert_t *const v[3], const fx_band_t *band, int64_t
 /* Plane j's value at the reference pixel (st->rx, st->ry), for plane32. */
 static void plane_ref(setup_t *st, int j)
 {
-    st->pl[j].ref = (uint32_t)plane_at(&st->pl[j], (int64_t)st->rx * SUB_ONE + SUB_HALF - st->x0,
+    st->pv[j].ref = (uint32_t)plane_at(&st->pl[j], (int64_t)st->rx * SUB_ONE + SUB_HALF - st->x0,
                                        (int64_t)st->ry * SUB_ONE + SUB_HALF - st->y0);
 }
 
@@ -1747,11 +1761,11 @@ static FX_NOINLINE void z_setup(setup_t *st, const fx_vert_t *const v[3])
     FX_UNROLL
     for (int i = 0; i < 3; i++)
         z[i] = (int64_t)v[i]->q << 1 < Z_MIN ? Z_MIN : (int64_t)v[i]->q << 1;
-    plane_init(&st->pl[Q_Z], v, &ia, z[0], z[1], z[2]);
+    plane_exact(st, Q_Z, plane_init(&st->pl[Q_Z], &st->pv[Q_Z], v, &ia, z[0], z[1], z[2]));
     /* as when p32 covered every plane: a triangle whose other planes need
      * plane_at takes it for Z too (one whose Z steps saturate while the
      * others fit keeps plane32 for those: its Z is not known before) */
-    st->z32 = (uint8_t)(st->pl[Q_Z].exact && st->p32);
+    st->z32 = (uint8_t)((st->exact & 1u) && st->p32);
     plane_ref(st, Q_Z);
     st->z_ready = 1;
 }
@@ -1787,8 +1801,8 @@ static void tri_setup(setup_t *st_, const fx_plan_t *plan, const fx_vert_t *cons
      * span values are defined and unused */
     st.z_ready = 0;
     st.z32 = 1;
-    st.pl[Q_Z].step = st.pl[Q_Z].ystep = 0;
-    st.pl[Q_Z].ref = 0;
+    st.pv[Q_Z].step = st.pv[Q_Z].ystep = 0;
+    st.pv[Q_Z].ref = 0;
     /* flat on the ground plane needs only the depth (span_plane_flat) */
     if (shading != FX_SHADE_FLAT || (SHADOWED(&st) && !plan->shadow_plane)) {
         ia = inv_area(area2);
@@ -1811,7 +1825,7 @@ static void tri_setup(setup_t *st_, const fx_plan_t *plan, const fx_vert_t *cons
         for (int i = 0; i < 3; i++)
             P[i] = (int64_t)1 << 29;
 #endif
-        plane_init(&st.pl[Q_P], v, &ia, P[0], P[1], P[2]);
+        plane_exact(st_, Q_P, plane_init(&st.pl[Q_P], &st.pv[Q_P], v, &ia, P[0], P[1], P[2]));
         if (shading == FX_SHADE_GOURAUD) {
             /* colours scaled by 255: the channel is their rounded Q16 value */
             fx_vert_t c[3];
@@ -1890,7 +1904,7 @@ static void tri_setup(setup_t *st_, const fx_plan_t *plan, const fx_vert_t *cons
         st.wrow = -1;
         st.p32 = 1;
         for (int j = Q_P; j < st.nq; j++) {
-            st.p32 &= st.pl[j].exact;
+            st.p32 &= st.exact >> j & 1u;
             plane_ref(&st, j);
         }
     }
