@@ -65,9 +65,11 @@ static void walk_init(edge_walk_t *w, int64_t off, int64_t m, int64_t d, int64_t
 
 static int bitlen64(uint64_t x) { return 64 - fx_clz64(x); }
 
+#if FX_ENABLE_GOURAUD && FX_PERSPECTIVE
 /* fx_clz32 out of line, for the Gouraud row set-up on Cortex-M0: the
  * inlined search there costs the row loop registers (+1.2 % a frame) */
 static FX_NOINLINE int clz32_call(uint32_t x) { return fx_clz32(x); }
+#endif
 
 /*
  * Interpolated quantities. Each is an affine function of the screen

@@ -138,7 +138,8 @@ stage panelfw env B=build sh tests/panelfw.sh
 #    (FX_SETUP_CACHE), rowstep takes a span's length times a step from
 #    32-bit halves as 32-bit targets do (FX_ROW_STEP), nodepthskip tests
 #    depth in every band (FX_ENABLE_DEPTH_SKIP=0): their images are the
-#    default's, golden images included. no-NAME is the full configuration
+#    default's, golden images included.
+#    Every configuration builds with -Werror, as the default one does. no-NAME is the full configuration
 #    with one switch off (FX_ENABLE_NAME=0, no-pcf FX_SHADOW_PCF=0; the
 #    names of tools/bench/configsize.sh): the tests of a feature compiled
 #    out check that it is refused (fixel/config.h). no-rgb888 is not among
@@ -155,7 +156,7 @@ for cfg in "sub4:-DFX_SUBPIXEL_BITS=4" "depth32:-DFX_DEPTH_BITS=32" "affine:-DFX
            "no-framestate:-DFX_ENABLE_FRAMESTATE=0"; do
     name=${cfg%%:*}
     flags=${cfg#*:}
-    check "cfg-$name-build" $MAKE $JOBS B=build/cfg-$name CPPFLAGS="$flags" build/cfg-$name/fixel-tests
+    check "cfg-$name-build" $MAKE $JOBS B=build/cfg-$name CFLAGS="-Werror" CPPFLAGS="$flags" build/cfg-$name/fixel-tests
     [ -x build/cfg-$name/fixel-tests ] &&
         stage "cfg-$name" env FIXEL_TEST_DIR=tests FIXEL_CONFIG="$name" build/cfg-$name/fixel-tests \
             $(case $name in cache1 | nocache | rowstep | nodepthskip) ;; *) echo "--skip golden" ;; esac)
