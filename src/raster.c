@@ -2120,6 +2120,7 @@ static FX_ALWAYS_INLINE void band_row(setup_t *stp, const fx_band_t *band, const
     uint8_t *px = band->pixels + off * (size_t)bpp;
     int n = (int)(xr - xl + 1);
 
+#if !FLAT_ROWS /* else flat_rows draws these (tri_band_mode) */
     if (shading == FX_SHADE_FLAT && !SHADOWED(&st) && !st.ztest) {
         /* span()'s flat span without the depth test, before the offsets
          * (the depth band is not touched: its start stands for zb) */
@@ -2134,6 +2135,7 @@ static FX_ALWAYS_INLINE void band_row(setup_t *stp, const fx_band_t *band, const
 #endif
         return;
     }
+#endif
     fx_depth_t *zb = band->depth + off;
     /* xl..xr inside the row: 32 bits */
     int32_t dx = xl * SUB_ONE32 + SUB_HALF32 - st.x0, dy = py * SUB_ONE32 + SUB_HALF32 - st.y0;
