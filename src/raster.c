@@ -2074,12 +2074,23 @@ static FX_ALWAYS_INLINE void flat_rows_fmt(const setup_t *st, const fx_band_t *b
     const size_t stride = (size_t)band->width * (size_t)bpp;
     uint8_t *row = band->pixels + (size_t)(py - band->y0) * stride;
     const uint8_t r = st->rgb[0], g = st->rgb[1], b = st->rgb[2];
+#if !FX_ARMV6M
+    /* four pixels as one copy of 12 (RGB888) or 8 bytes: wide stores where
+     * the target has unaligned ones; on ARMv6-M a copy is a library call */
+    uint8_t four[12];
+    for (int k = 0; k < 4; k++)
+        fx_pixel_put(four + k * bpp, fmt, r, g, b);
+#endif
     for (int i = 0; i < n; i++, row += stride) {
         const int32_t xl = lx[i] < 0 ? 0 : lx[i], xr = rx[i] > wmax ? wmax : rx[i];
         if (xl > xr)
             continue;
         uint8_t *p = row + (size_t)xl * (size_t)bpp;
         uint32_t pairs = (uint32_t)(xr - xl + 1);
+#if !FX_ARMV6M
+        for (; pairs >= 4; pairs -= 4, p += 4 * bpp)
+            memcpy(p, four, 4 * (size_t)bpp);
+#endif
         if (pairs & 1u) {
             fx_pixel_put(p, fmt, r, g, b);
             p += bpp;
