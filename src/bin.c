@@ -17,10 +17,7 @@ void fx_bins_build(fx_bins_t *bins, fx_frame_t *f, uint32_t *heads, int height, 
     for (int b = 0; b < bins->nbands; b++)
         heads[b] = 0;
     /* a shift for a power-of-two band (no divide instruction on ARMv6-M) */
-    int sh = -1;
-    if ((band_lines & (band_lines - 1)) == 0)
-        for (sh = 0; (1 << sh) < band_lines; sh++) {
-        }
+    const int sh = (band_lines & (band_lines - 1)) == 0 ? 31 - fx_clz32((uint32_t)band_lines) : -1;
     /* Push from the last triangle down: each list ends up in ascending order. */
     for (uint32_t t = f->ntris; t-- > 0;) {
         int b = sh >= 0 ? f->tris[t].row_min >> sh : f->tris[t].row_min / band_lines; /* row_min >= 0 */

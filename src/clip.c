@@ -12,14 +12,14 @@ unsigned fx_clip_outcode(const fx_plan_t *plan, const fx_vert_t *v)
     int64_t w = v->cw, gw = (int64_t)FX_GUARD * v->cw;
     unsigned oc = 0;
 
+    if (v->cw < plan->near_z)
+        oc |= FX_OUT_NEAR;
+    if (v->cw > plan->far_z)
+        oc |= FX_OUT_FAR;
     _Static_assert(FX_GUARD <= 4, "|FX_GUARD cw| < 2^31 for |cw| < 2^29");
     if (v->cw > -((int32_t)1 << 29) && v->cw < ((int32_t)1 << 29)) {
-        /* the same tests in 32 bits (no 64-bit compares on Cortex-M0) */
+        /* the side tests in 32 bits (no 64-bit compares on Cortex-M0) */
         const int32_t w32 = v->cw, g32 = FX_GUARD * v->cw;
-        if (w32 < plan->near_z)
-            oc |= FX_OUT_NEAR;
-        if (w32 > plan->far_z)
-            oc |= FX_OUT_FAR;
         if (v->cx < -g32 || v->cx > g32 || v->cy < -g32 || v->cy > g32)
             oc |= FX_OUT_GUARD;
         if (v->cx < -w32)
@@ -33,10 +33,6 @@ unsigned fx_clip_outcode(const fx_plan_t *plan, const fx_vert_t *v)
         return oc;
     }
 
-    if (v->cw < plan->near_z)
-        oc |= FX_OUT_NEAR;
-    if (v->cw > plan->far_z)
-        oc |= FX_OUT_FAR;
     if (v->cx < -gw || v->cx > gw || v->cy < -gw || v->cy > gw)
         oc |= FX_OUT_GUARD;
     if (v->cx < -w)

@@ -90,6 +90,8 @@ static uint32_t mulhi_round_sz(uint32_t a, uint32_t b)
 /* fx_clz32's nibble table (fixel/fixed.h) */
 const uint8_t fx_clz_nib[16] = {4, 3, 2, 2, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0};
 
+/* fx_clz32 always inlined here (plain inline is a hint -Os may decline:
+ * the reciprocals and square roots below call it on hot paths) */
 static FX_INLINE int clz32(uint32_t x) { return fx_clz32(x); }
 
 #if defined(__ARM_ARCH_6M__)

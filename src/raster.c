@@ -1575,10 +1575,8 @@ static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb
     const uint32_t dz = (uint32_t)st->pv[Q_Z].step;
 
     if (mode == FX_SHADE_FLAT) {
-        if (st->ztest)
-            flat_loop(st, px, zb, n, fmt, SPAN_Z(), dz, 1);
-        else
-            flat_loop(st, px, zb, n, fmt, 0, 0, 0); /* no depth: Z unused */
+        /* with the depth test: without it flat_rows or band_row draw it */
+        flat_loop(st, px, zb, n, fmt, SPAN_Z(), dz, 1);
         return;
     }
     uint32_t z = SPAN_Z();
