@@ -615,52 +615,51 @@ static FX_ALWAYS_INLINE int64_t span_persp_init(const setup_t *st, span_persp_t 
  * (its smallest value on the span in [2^29, 2^31)), its step, the
  * attributes and their steps, and the Newton steps a pixel (persp_steps). */
 typedef struct span32 {
-    int32_t p, dp, a[3], da[3];
+    int32_t da[3], b[3], dp, n, r, p, a[3];
+    uint32_t ush;
     int k, steps;
 } span32_t;
+/* (the first fourteen words in the order gspan888 loads them; b, n, r and
+ * ush are set only for it) */
 
 /* span_persp_init and persp_steps in 32 bits where the planes' steps fit
  * (st->p32): P < 2^30 at the vertices and within 2^11 of the exact plane
  * on the triangle's pixels, so P and its value on the span's last pixel fit
- * int32; else from span_persp_init. The same values either way. Returns 0
- * when the scaled P does not fit 31 bits (the 64-bit loop then draws). */
+ * int32; gouraud_span32_fin from P and the attributes at the span's first
+ * pixel (g->a and g->da set by the caller, gouraud_rows), gouraud_span32_init from
+ * span_persp_init where they do not fit (the same values either way).
+ * Both return 0 when the scaled P does not fit 31 bits (the 64-bit loop
+ * then draws). */
+static FX_ALWAYS_INLINE int gouraud_span32_fin(const setup_t *st, span32_t *g, int n, int32_t p)
+{
+    const int32_t step = st->pv[Q_P].step;
+    const int32_t pend = (int32_t)((uint32_t)p + (uint32_t)step * (uint32_t)(n - 1));
+    int32_t pmin = p < pend ? p : pend, pmax = p < pend ? pend : p;
+    uint32_t adp;
+    int k;
+
+    if (pmin < 1)
+        pmin = 1;
+    if (p < 1)
+        p = 1;
+    k = (FX_ARMV6M ? clz32_call((uint32_t)pmin) : fx_clz32((uint32_t)pmin)) - 2;
+    if (k < 0)
+        k = 0;
+    if (pmax > (INT32_MAX >> k))
+        return 0;
+    /* |step| (n - 1) = |pend - p| < 2^(31 - k); n = 1 never steps */
+    g->dp = n > 1 ? step * (1 << k) : 0;
+    g->p = p * (1 << k);
+    g->k = k;
+    /* persp_steps: |dp| 64 < pmin (both scaled by 2^k) */
+    adp = step < 0 ? 0u - (uint32_t)step : (uint32_t)step;
+    g->steps = adp <= (uint32_t)(pmin - 1) >> 6 ? 1 : adp <= (uint32_t)(pmin - 1) >> 3 ? 2 : 0;
+    return 1;
+}
+
 static FX_ALWAYS_INLINE int gouraud_span32_init(const setup_t *st, span32_t *g, int n, int64_t dx,
                                                 int64_t dy)
 {
-    if (st->p32) {
-        int32_t pend, pmin, pmax;
-        uint32_t adp;
-        int k;
-        const plane_xy_t q = plane_xy(st, dx, dy);
-        const planev_t *pl = &st->pv[Q_P];
-        int32_t p = (int32_t)(pl->ref + (uint32_t)pl->step * q.X + (uint32_t)pl->ystep * q.Y);
-        pend = (int32_t)((uint32_t)p + (uint32_t)pl->step * (uint32_t)(n - 1));
-        FX_UNROLL
-        for (int j = 0; j < 3; j++) {
-            const planev_t *pa = &st->pv[Q_A + j];
-            g->a[j] = (int32_t)(pa->ref + (uint32_t)pa->step * q.X + (uint32_t)pa->ystep * q.Y);
-            g->da[j] = pa->step;
-        }
-        pmin = p < pend ? p : pend;
-        pmax = p < pend ? pend : p;
-        if (pmin < 1)
-            pmin = 1;
-        if (p < 1)
-            p = 1;
-        k = (FX_ARMV6M ? clz32_call((uint32_t)pmin) : fx_clz32((uint32_t)pmin)) - 2;
-        if (k < 0)
-            k = 0;
-        if (pmax > (INT32_MAX >> k))
-            return 0;
-        /* |step| (n - 1) = |pend - p| < 2^(31 - k); n = 1 never steps */
-        g->dp = n > 1 ? pl->step * (1 << k) : 0;
-        g->p = p * (1 << k);
-        g->k = k;
-        /* persp_steps: |dp| 64 < pmin (both scaled by 2^k) */
-        adp = pl->step < 0 ? 0u - (uint32_t)pl->step : (uint32_t)pl->step;
-        g->steps = adp <= (uint32_t)(pmin - 1) >> 6 ? 1 : adp <= (uint32_t)(pmin - 1) >> 3 ? 2 : 0;
-        return 1;
-    }
     span_persp_t sp;
     int64_t pe = span_persp_init(st, &sp, 0, 3, n, dx, dy);
     if (pe >= ((int64_t)1 << 31) || sp.p >= ((int64_t)1 << 31))
@@ -675,6 +674,104 @@ static FX_ALWAYS_INLINE int gouraud_span32_init(const setup_t *st, span32_t *g, 
     g->k = sp.k;
     g->steps = persp_steps(&sp);
     return 1;
+}
+#endif
+
+#if FX_ENABLE_GOURAUD && FX_PERSPECTIVE
+#if FX_ARMV6M && FX_ENABLE_RGB888
+/* gouraud_span32_loop's common case on Cortex-M0 (no depth test, right
+ * shift, no clamp, RGB888) by hand: GCC keeps only some of its sixteen
+ * values in registers and reloads the rest every pixel (43 instructions a
+ * pixel against these 35). The same arithmetic to the bit:
+ *   r0 px, r1 scratch, r2 r, r3 P, r4..r6 the attributes, r7 the shift;
+ *   r8..r10 the bases (with channel()'s 2^15), r11, ip, lr their steps;
+ *   [sp] P's step, [sp, #4] the end. n >= 1.
+ * Newton (newton32): e = 2^30 - (P >> 15) r wraps to -4 ((P >> 15) r) when
+ * scaled by 4 (exact while |e| < 2^29; newton32 needs |e| < 2^25), so
+ * e >> 12 = (-4 (P >> 15) r) >> 14 and no register holds 2^30. */
+void fx_gspan888(uint8_t *px, const span32_t *g);
+#define FX_GSPAN_CH(a, b, off)                                                   \
+    "    asrs r1, " a ", #15\n"                                                 \
+    "    muls r1, r2, r1\n"                                                     \
+    "    asrs r1, r1, r7\n"                                                     \
+    "    add r1, " b "\n"                                                       \
+    "    lsrs r1, r1, #16\n"                                                    \
+    "    strb r1, [r0, #" off "]\n"
+__asm__(".pushsection .text.fx_gspan888,\"ax\",%progbits\n"
+        ".syntax unified\n"
+        ".code 16\n"
+        ".balign 2\n"
+        ".global fx_gspan888\n"
+        ".type fx_gspan888, %function\n"
+        ".thumb_func\n"
+        "fx_gspan888:\n"
+        "    push {r4, r5, r6, r7, lr}\n"
+        "    mov r4, r8\n"
+        "    mov r5, r9\n"
+        "    mov r6, r10\n"
+        "    mov r7, r11\n"
+        "    push {r4, r5, r6, r7}\n"
+        "    ldmia r1!, {r2, r3, r4, r5, r6, r7}\n" /* da0..2, b0..2 */
+        "    mov r11, r2\n"
+        "    mov ip, r3\n"
+        "    mov lr, r4\n"
+        "    mov r8, r5\n"
+        "    mov r9, r6\n"
+        "    mov r10, r7\n"
+        "    ldmia r1!, {r2, r3}\n"                 /* dp, n */
+        "    lsls r4, r3, #1\n"
+        "    adds r3, r3, r4\n"
+        "    adds r3, r3, r0\n"                     /* end = px + 3 n */
+        "    push {r2, r3}\n"
+        "    ldmia r1!, {r2, r3, r4, r5, r6, r7}\n" /* r, P, a0..2, shift */
+        "    b 2f\n"
+        "1:  add r4, r11\n"
+        "    add r5, ip\n"
+        "    add r6, lr\n"
+        "    ldr r1, [sp, #0]\n"
+        "    adds r3, r3, r1\n"
+        "    lsrs r1, r3, #15\n"
+        "    muls r1, r2, r1\n"
+        "    lsls r1, r1, #2\n"
+        "    rsbs r1, r1, #0\n"
+        "    asrs r1, r1, #14\n"
+        "    muls r1, r2, r1\n"
+        "    asrs r1, r1, #18\n"
+        "    adds r2, r2, r1\n"
+        "2:\n"
+        FX_GSPAN_CH("r4", "r8", "0") FX_GSPAN_CH("r5", "r9", "1") FX_GSPAN_CH("r6", "r10", "2")
+        "    adds r0, r0, #3\n"
+        "    ldr r1, [sp, #4]\n"
+        "    cmp r0, r1\n"
+        "    bne 1b\n"
+        "    add sp, #8\n"
+        "    pop {r4, r5, r6, r7}\n"
+        "    mov r8, r4\n"
+        "    mov r9, r5\n"
+        "    mov r10, r6\n"
+        "    mov r11, r7\n"
+        "    pop {r4, r5, r6, r7, pc}\n"
+        ".size fx_gspan888, . - fx_gspan888\n"
+        ".popsection\n");
+#undef FX_GSPAN_CH
+#endif
+
+/* gouraud_span32 for a span from gouraud_span32_init or _fin (one Newton
+ * step a pixel; g->b set by the caller: gouraud_rows). */
+static FX_ALWAYS_INLINE void gouraud_span32_g(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
+                                              const fx_format_t fmt, uint32_t z, uint32_t dz, span32_t *g)
+{
+#if FX_ARMV6M && FX_ENABLE_RGB888
+    const int s = 30 - st->sh[0] - g->k;
+    if (fmt == FX_FORMAT_RGB888 && !st->ztest && !FX_TRACK_IDS && s >= 0 && st->col_inside) {
+        g->n = n;
+        g->r = recip30_16(g->p);
+        g->ush = (uint32_t)s;
+        fx_gspan888(px, g);
+        return;
+    }
+#endif
+    gouraud_span32(st, px, zb, n, fmt, z, dz, g->p, g->dp, g->k, g->a, g->da);
 }
 #endif
 
@@ -1567,53 +1664,13 @@ static FX_ALWAYS_INLINE void flat_loop(const setup_t *st, uint8_t *px, fx_depth_
 }
 
 /* A span of n pixels from (dx, dy). */
-static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
-                                  const fx_format_t fmt, int64_t dx, int64_t dy, const int mode)
+/* Gouraud and Phong: perspective-correct attributes from the 64-bit planes
+ * (span()'s general loop; gouraud_rows' where the 32-bit one cannot draw). */
+static FX_ALWAYS_INLINE void span_persp64(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
+                                          const fx_format_t fmt, uint32_t z, uint32_t dz, int64_t dx,
+                                          int64_t dy, const int mode)
 {
     const int bpp = fx_format_bpp(fmt);
-#define SPAN_Z() plane32(st, Q_Z, dx, dy)
-    const uint32_t dz = (uint32_t)st->pv[Q_Z].step;
-
-    if (mode == FX_SHADE_FLAT) {
-        /* with the depth test: without it flat_rows or band_row draw it */
-        flat_loop(st, px, zb, n, fmt, SPAN_Z(), dz, 1);
-        return;
-    }
-    uint32_t z = SPAN_Z();
-#undef SPAN_Z
-
-#if FX_QUAD_PATHS
-    if ((mode == FX_SHADE_PHONG || FX_GOURAUD_QUAD) && st->tri_col) {
-        span_quad_col(st, px, zb, n, fmt, dx, dy);
-        return;
-    }
-#endif
-#if FX_ENABLE_PHONG && FX_SHADE_SPAN
-    if (mode == FX_SHADE_PHONG && st->fast) {
-        /* the triangle paths for one light or two, the count a constant */
-        if (st->tri_lit && st->plan->shade.nlights == 1)
-            span_phong_tri(st, px, zb, n, fmt, dx, dy, 1);
-        else if (st->tri_lit)
-            span_phong_tri(st, px, zb, n, fmt, dx, dy, 2);
-        else
-            span_phong_runs(st, px, zb, n, fmt, dx, dy);
-        return;
-    }
-#endif
-#if FX_ENABLE_GOURAUD && FX_PERSPECTIVE
-    if (mode == FX_SHADE_GOURAUD) {
-        span32_t g;
-        if (gouraud_span32_init(st, &g, n, dx, dy)) {
-            if (g.steps == 1)
-                gouraud_span32(st, px, zb, n, fmt, z, dz, g.p, g.dp, g.k, g.a, g.da);
-            else
-                gouraud_span32_steep(st, px, zb, n, fmt, z, dz, g.p, g.dp, 30 - st->sh[0] - g.k, g.a,
-                                     g.da, g.steps);
-            return;
-        }
-    }
-#endif
-    /* Gouraud and Phong: perspective-correct attributes. */
     const int na = mode == FX_SHADE_GOURAUD ? 3 : 6;
     span_persp_t sp;
     int32_t *a = sp.a;
@@ -1660,6 +1717,41 @@ static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb
         px += bpp;
         zb++;
     }
+}
+
+static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
+                                  const fx_format_t fmt, int64_t dx, int64_t dy, const int mode)
+{
+#define SPAN_Z() plane32(st, Q_Z, dx, dy)
+    const uint32_t dz = (uint32_t)st->pv[Q_Z].step;
+
+    if (mode == FX_SHADE_FLAT) {
+        /* with the depth test: without it flat_rows or band_row draw it */
+        flat_loop(st, px, zb, n, fmt, SPAN_Z(), dz, 1);
+        return;
+    }
+    uint32_t z = SPAN_Z();
+#undef SPAN_Z
+
+#if FX_QUAD_PATHS
+    if ((mode == FX_SHADE_PHONG || FX_GOURAUD_QUAD) && st->tri_col) {
+        span_quad_col(st, px, zb, n, fmt, dx, dy);
+        return;
+    }
+#endif
+#if FX_ENABLE_PHONG && FX_SHADE_SPAN
+    if (mode == FX_SHADE_PHONG && st->fast) {
+        /* the triangle paths for one light or two, the count a constant */
+        if (st->tri_lit && st->plan->shade.nlights == 1)
+            span_phong_tri(st, px, zb, n, fmt, dx, dy, 1);
+        else if (st->tri_lit)
+            span_phong_tri(st, px, zb, n, fmt, dx, dy, 2);
+        else
+            span_phong_runs(st, px, zb, n, fmt, dx, dy);
+        return;
+    }
+#endif
+    span_persp64(st, px, zb, n, fmt, z, dz, dx, dy, mode);
 }
 
 /* Attribute group j0 .. j0+count-1: A = v * P * 2^-sh with sh the bit
@@ -2118,6 +2210,93 @@ static FX_NOINLINE void flat_rows(const setup_t *st, const fx_band_t *band, int3
 #define FLAT_ROWS 0
 #endif
 
+#if FX_ENABLE_GOURAUD && FX_PERSPECTIVE
+/* Gouraud spans without shadows of n rows from row py, bounds lx[i] ..
+ * rx[i] before the clamp to the row. Where the planes' steps fit 32 bits
+ * (st->p32), P's and the attributes' values at the reference column are
+ * carried from row to row: one product a plane and span instead of two
+ * (the same values mod 2^32 as plane32). One copy per pixel format. */
+static FX_ALWAYS_INLINE void gouraud_rows_fmt(const setup_t *st, const fx_band_t *band, int32_t py,
+                                              const int32_t *lx, const int32_t *rx, int nr,
+                                              const fx_format_t fmt)
+{
+    const int bpp = fx_format_bpp(fmt);
+    const int32_t wmax = band->width - 1;
+    const uint32_t dz = (uint32_t)st->pv[Q_Z].step;
+    const uint32_t Y = (uint32_t)(py - st->ry);
+    uint32_t col[4]; /* P, A0..A2 at column rx of row py */
+    span32_t g;      /* the steps and the bases (with channel()'s 2^15) once */
+
+    FX_UNROLL
+    for (int j = 0; j < 4; j++)
+        col[j] = st->pv[Q_P + j].ref + (uint32_t)st->pv[Q_P + j].ystep * Y;
+    FX_UNROLL
+    for (int j = 0; j < 3; j++) {
+        g.da[j] = st->pv[Q_A + j].step;
+        g.b[j] = st->base[j] + 32768;
+    }
+    for (int i = 0; i < nr; i++, py++) {
+        const int32_t xl = lx[i] < 0 ? 0 : lx[i], xr = rx[i] > wmax ? wmax : rx[i];
+        if (xl <= xr) {
+            const size_t off = (size_t)(py - band->y0) * (size_t)band->width + (size_t)xl;
+            uint8_t *px = band->pixels + off * (size_t)bpp;
+            fx_depth_t *zb = band->depth + off;
+            const int n = (int)(xr - xl + 1);
+#define DX() (xl * SUB_ONE32 + SUB_HALF32 - st->x0)
+#define DY() (py * SUB_ONE32 + SUB_HALF32 - st->y0)
+            const uint32_t z = st->ztest ? plane32(st, Q_Z, DX(), DY()) : 0;
+            int ok;
+#if FX_QUAD_PATHS
+            if (FX_GOURAUD_QUAD && st->tri_col) {
+                span_quad_col(st, px, zb, n, fmt, DX(), DY());
+                goto next;
+            }
+#endif
+            if (st->p32) {
+                const uint32_t X = (uint32_t)(xl - st->rx);
+                FX_UNROLL
+                for (int j = 0; j < 3; j++)
+                    g.a[j] = (int32_t)(col[1 + j] + (uint32_t)st->pv[Q_A + j].step * X);
+                ok = gouraud_span32_fin(st, &g, n, (int32_t)(col[0] + (uint32_t)st->pv[Q_P].step * X));
+            } else {
+                ok = gouraud_span32_init(st, &g, n, DX(), DY());
+            }
+            if (!ok)
+                span_persp64(st, px, zb, n, fmt, z, dz, DX(), DY(), FX_SHADE_GOURAUD);
+            else if (g.steps == 1)
+                gouraud_span32_g(st, px, zb, n, fmt, z, dz, &g);
+            else
+                gouraud_span32_steep(st, px, zb, n, fmt, z, dz, g.p, g.dp, 30 - st->sh[0] - g.k, g.a, g.da,
+                                     g.steps);
+#undef DX
+#undef DY
+        }
+#if FX_QUAD_PATHS
+    next:
+#endif
+        FX_UNROLL
+        for (int j = 0; j < 4; j++)
+            col[j] += (uint32_t)st->pv[Q_P + j].ystep;
+    }
+}
+
+static FX_NOINLINE void gouraud_rows(const setup_t *st, const fx_band_t *band, int32_t py, const int32_t *lx,
+                                     const int32_t *rx, int n)
+{
+#if FX_ENABLE_RGB888 && FX_ENABLE_RGB565
+    if (band->format == FX_FORMAT_RGB565)
+        gouraud_rows_fmt(st, band, py, lx, rx, n, FX_FORMAT_RGB565);
+    else
+        gouraud_rows_fmt(st, band, py, lx, rx, n, FX_FORMAT_RGB888);
+#else
+    gouraud_rows_fmt(st, band, py, lx, rx, n, FX_ENABLE_RGB565 ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888);
+#endif
+}
+#define GOURAUD_ROWS 1
+#else
+#define GOURAUD_ROWS 0
+#endif
+
 /* One row's span of a triangle, xl..xr inside the row. */
 static FX_ALWAYS_INLINE void band_row(setup_t *stp, const fx_band_t *band, const fx_shading_t shading,
                                       int32_t py, int32_t xl, int32_t xr, const int bpp)
@@ -2157,6 +2336,10 @@ static FX_ALWAYS_INLINE void band_row(setup_t *stp, const fx_band_t *band, const
             span_shadowed(&st, px, zb, n, band->format, dx, dy, shading);
         return;
     }
+#endif
+#if GOURAUD_ROWS
+    if (shading == FX_SHADE_GOURAUD)
+        return; /* without shadows gouraud_rows draws them (tri_band_mode) */
 #endif
     /* One specialised span loop per shading mode (this copy's) and
      * pixel format compiled in (FX_ENABLE_RGB888, FX_ENABLE_RGB565). */
@@ -2263,6 +2446,12 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
 #if FLAT_ROWS
             if (shading == FX_SHADE_FLAT && !SHADOWED(&st) && !st.ztest) {
                 flat_rows(stp, band, py, lx, rx, n);
+                py += n;
+            } else
+#endif
+#if GOURAUD_ROWS
+            if (shading == FX_SHADE_GOURAUD && !SHADOWED(&st)) {
+                gouraud_rows(stp, band, py, lx, rx, n);
                 py += n;
             } else
 #endif
