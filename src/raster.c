@@ -2166,7 +2166,9 @@ static FX_ALWAYS_INLINE void flat_rows_fmt(const setup_t *st, const fx_band_t *b
     const uint8_t r = st->rgb[0], g = st->rgb[1], b = st->rgb[2];
 #if !FX_ARMV6M
     /* four pixels as one copy of 12 (RGB888) or 8 bytes: wide stores where
-     * the target has unaligned ones; on ARMv6-M a copy is a library call */
+     * the target has unaligned ones (on ARMv6-M a copy is a library call);
+     * a span of four or more pixels ends with a copy of its last four, which
+     * may overlap the one before (the same bytes at every pixel) */
     uint8_t four[12];
     for (int k = 0; k < 4; k++)
         fx_pixel_put(four + k * bpp, fmt, r, g, b);
@@ -2178,8 +2180,13 @@ static FX_ALWAYS_INLINE void flat_rows_fmt(const setup_t *st, const fx_band_t *b
         uint8_t *p = row + (size_t)xl * (size_t)bpp;
         uint32_t pairs = (uint32_t)(xr - xl + 1);
 #if !FX_ARMV6M
-        for (; pairs >= 4; pairs -= 4, p += 4 * bpp)
-            memcpy(p, four, 4 * (size_t)bpp);
+        if (pairs >= 4) {
+            uint8_t *const last = row + (size_t)(xr - 3) * (size_t)bpp;
+            for (; p < last; p += 4 * bpp)
+                memcpy(p, four, 4 * (size_t)bpp);
+            memcpy(last, four, 4 * (size_t)bpp);
+            continue;
+        }
 #endif
         if (pairs & 1u) {
             fx_pixel_put(p, fmt, r, g, b);
