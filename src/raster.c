@@ -2213,8 +2213,78 @@ static FX_NOINLINE void flat_rows(const setup_t *st, const fx_band_t *band, int3
 #endif
 }
 #define FLAT_ROWS 1
+#if !FX_ARMV6M
+/* flat_rows' spans with their bounds from the two walks (wl the left one),
+ * stepped here row by row (walk32_rows' steps) and left at the row after
+ * the n rows: where the registers hold both walks and the span loop
+ * (Cortex-M0's eight low ones do not: it takes walk32_rows' arrays). */
+static FX_ALWAYS_INLINE void flat_walks_fmt(const setup_t *st, const fx_band_t *band, int32_t py,
+                                            walk32_t *wl, walk32_t *wr, int n, const fx_format_t fmt)
+{
+    const int bpp = fx_format_bpp(fmt);
+    const int32_t wmax = band->width - 1;
+    const size_t stride = (size_t)band->width * (size_t)bpp;
+    uint8_t *row = band->pixels + (size_t)(py - band->y0) * stride;
+    const uint8_t r = st->rgb[0], g = st->rgb[1], b = st->rgb[2];
+    int32_t fl = wl->f, rl = wl->r, fr = wr->f, rr = wr->r;
+    const int32_t dl = wl->d, dql = wl->dq, drl = wl->dr, dr_ = wr->d, dqr = wr->dq, drr = wr->dr;
+    uint8_t four[12];
+
+    for (int k = 0; k < 4; k++)
+        fx_pixel_put(four + k * bpp, fmt, r, g, b);
+    for (int i = 0; i < n; i++, row += stride) {
+        const int32_t xl = fl < 0 ? 0 : fl, xr = fr > wmax ? wmax : fr;
+        fl += dql;
+        rl += drl;
+        if (rl >= dl) {
+            fl++;
+            rl -= dl;
+        }
+        fr += dqr;
+        rr += drr;
+        if (rr >= dr_) {
+            fr++;
+            rr -= dr_;
+        }
+        if (xl > xr)
+            continue;
+        uint8_t *p = row + (size_t)xl * (size_t)bpp;
+        const uint32_t m = (uint32_t)(xr - xl + 1);
+        if (m >= 4) {
+            uint8_t *const last = row + (size_t)(xr - 3) * (size_t)bpp;
+            for (; p < last; p += 4 * bpp)
+                memcpy(p, four, 4 * (size_t)bpp);
+            memcpy(last, four, 4 * (size_t)bpp);
+        } else {
+            for (uint32_t j = 0; j < m; j++, p += bpp)
+                fx_pixel_put(p, fmt, r, g, b);
+        }
+    }
+    wl->f = fl;
+    wl->r = rl;
+    wr->f = fr;
+    wr->r = rr;
+}
+
+static FX_NOINLINE void flat_walks(const setup_t *st, const fx_band_t *band, int32_t py, walk32_t *wl,
+                                   walk32_t *wr, int n)
+{
+#if FX_ENABLE_RGB888 && FX_ENABLE_RGB565
+    if (band->format == FX_FORMAT_RGB565)
+        flat_walks_fmt(st, band, py, wl, wr, n, FX_FORMAT_RGB565);
+    else
+        flat_walks_fmt(st, band, py, wl, wr, n, FX_FORMAT_RGB888);
+#else
+    flat_walks_fmt(st, band, py, wl, wr, n, FX_ENABLE_RGB565 ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888);
+#endif
+}
+#define FLAT_WALKS 1
+#else
+#define FLAT_WALKS 0
+#endif
 #else
 #define FLAT_ROWS 0
+#define FLAT_WALKS 0
 #endif
 
 #if FX_ENABLE_GOURAUD && FX_PERSPECTIVE
@@ -2436,6 +2506,14 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
             const int32_t *lx = xs[0], *rx = xs[1];
             int n = 1;
             if (sk >= 0) {
+#if FLAT_WALKS
+                if (shading == FX_SHADE_FLAT && !SHADOWED(&st) && !st.ztest) {
+                    /* the whole stretch at once */
+                    flat_walks(stp, band, py, kl > 0 ? &L : &S, kl > 0 ? &S : &L, (int)(last - py + 1));
+                    py = last + 1;
+                    break;
+                }
+#endif
                 n = last - py + 1 < WALK_ROWS ? (int)(last - py + 1) : WALK_ROWS;
                 walk32_rows(&L, xs[0], n);
                 walk32_rows(&S, xs[1], n);
