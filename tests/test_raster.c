@@ -224,7 +224,8 @@ FX_TEST(raster_fill_rule_bands_formats_exact_steps)
             }
         for (int f = 0; f < (FX_ENABLE_RGB565 && FX_ENABLE_RGB888 ? 2 : 1); f++) {
             const fx_format_t fmt = FX_ENABLE_RGB888 && f == 0 ? FX_FORMAT_RGB888 : FX_FORMAT_RGB565;
-            bad += check_against_ref_in(X, Y, bands[i % 4], (i / 4) % 2, fmt) != 0;
+            /* (i / 8: every combination of the grid offset and the depth test) */
+            bad += check_against_ref_in(X, Y, bands[i % 4], (i / 8) % 2, fmt) != 0;
             cases++;
         }
     }
