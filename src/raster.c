@@ -619,8 +619,11 @@ typedef struct span32 {
     uint32_t ush;
     int k, steps;
 } span32_t;
-/* (the first fourteen words in the order gspan888 loads them; b, n, r and
- * ush are set only for it) */
+/* (the first fourteen words in the order fx_gspan888 loads them; b, n, r
+ * and ush are set only for it; tests/fw/gspan.c calls it with them) */
+_Static_assert(offsetof(span32_t, b) == 12 && offsetof(span32_t, dp) == 24 && offsetof(span32_t, r) == 32 &&
+                   offsetof(span32_t, a) == 40 && offsetof(span32_t, ush) == 52,
+               "fx_gspan888 loads span32_t's words in this order");
 
 /* span_persp_init and persp_steps in 32 bits where the planes' steps fit
  * (st->p32): P < 2^30 at the vertices and within 2^11 of the exact plane
@@ -679,10 +682,11 @@ static FX_ALWAYS_INLINE int gouraud_span32_init(const setup_t *st, span32_t *g, 
 
 #if FX_ENABLE_GOURAUD && FX_PERSPECTIVE
 #if FX_ARMV6M && FX_ENABLE_RGB888
-/* gouraud_span32_loop's common case on Cortex-M0 (no depth test, right
- * shift, no clamp, RGB888) by hand: GCC keeps only some of its sixteen
- * values in registers and reloads the rest every pixel (43 instructions a
- * pixel against these 35). The same arithmetic to the bit:
+/* gouraud_span32_loop's common cases on Cortex-M0 (no depth test, right
+ * shift, RGB888; fx_gspan888c with the clamp) by hand: GCC keeps only some
+ * of its sixteen values in registers and reloads the rest every pixel (43
+ * instructions a pixel against these 35, 41 with the clamp). The same
+ * arithmetic to the bit:
  *   r0 px, r1 scratch, r2 r, r3 P, r4..r6 the attributes, r7 the shift;
  *   r8..r10 the bases (with channel()'s 2^15), r11, ip, lr their steps;
  *   [sp] P's step, [sp, #4] the end. n >= 1.
@@ -690,6 +694,9 @@ static FX_ALWAYS_INLINE int gouraud_span32_init(const setup_t *st, span32_t *g, 
  * scaled by 4 (exact while |e| < 2^29; newton32 needs |e| < 2^25), so
  * e >> 12 = (-4 (P >> 15) r) >> 14 and no register holds 2^30. */
 void fx_gspan888(uint8_t *px, const span32_t *g);
+void fx_gspan888c(uint8_t *px, const span32_t *g);
+/* one channel: (a >> 15) r >> shift + base, its byte; clamped (channel_r)
+ * in fx_gspan888c (a triangle with a corner outside [1, 254]) */
 #define FX_GSPAN_CH(a, b, off)                                                   \
     "    asrs r1, " a ", #15\n"                                                 \
     "    muls r1, r2, r1\n"                                                     \
@@ -697,63 +704,79 @@ void fx_gspan888(uint8_t *px, const span32_t *g);
     "    add r1, " b "\n"                                                       \
     "    lsrs r1, r1, #16\n"                                                    \
     "    strb r1, [r0, #" off "]\n"
+#define FX_GSPAN_CHC(a, b, off)                                                  \
+    "    asrs r1, " a ", #15\n"                                                 \
+    "    muls r1, r2, r1\n"                                                     \
+    "    asrs r1, r1, r7\n"                                                     \
+    "    add r1, " b "\n"                                                       \
+    "    asrs r1, r1, #16\n"                                                    \
+    "    cmp r1, #255\n"                                                        \
+    "    bls 3f\n"                                                              \
+    "    mvns r1, r1\n"                 /* < 0: 0, > 255: 255 (the low byte) */ \
+    "    asrs r1, r1, #31\n"                                                    \
+    "3:  strb r1, [r0, #" off "]\n"
+#define FX_GSPAN(name, CH)                                                       \
+    ".global " name "\n"                                                        \
+    ".type " name ", %function\n"                                               \
+    ".thumb_func\n"                                                             \
+    name ":\n"                                                                  \
+    "    push {r4, r5, r6, r7, lr}\n"                                           \
+    "    mov r4, r8\n"                                                          \
+    "    mov r5, r9\n"                                                          \
+    "    mov r6, r10\n"                                                         \
+    "    mov r7, r11\n"                                                         \
+    "    push {r4, r5, r6, r7}\n"                                               \
+    "    ldmia r1!, {r2, r3, r4, r5, r6, r7}\n" /* da0..2, b0..2 */             \
+    "    mov r11, r2\n"                                                         \
+    "    mov ip, r3\n"                                                          \
+    "    mov lr, r4\n"                                                          \
+    "    mov r8, r5\n"                                                          \
+    "    mov r9, r6\n"                                                          \
+    "    mov r10, r7\n"                                                         \
+    "    ldmia r1!, {r2, r3}\n"                 /* dp, n */                     \
+    "    lsls r4, r3, #1\n"                                                     \
+    "    adds r3, r3, r4\n"                                                     \
+    "    adds r3, r3, r0\n"                     /* end = px + 3 n */            \
+    "    push {r2, r3}\n"                                                       \
+    "    ldmia r1!, {r2, r3, r4, r5, r6, r7}\n" /* r, P, a0..2, shift */        \
+    "    b 2f\n"                                                                \
+    "1:  add r4, r11\n"                                                         \
+    "    add r5, ip\n"                                                          \
+    "    add r6, lr\n"                                                          \
+    "    ldr r1, [sp, #0]\n"                                                    \
+    "    adds r3, r3, r1\n"                                                     \
+    "    lsrs r1, r3, #15\n"                                                    \
+    "    muls r1, r2, r1\n"                                                     \
+    "    lsls r1, r1, #2\n"                                                     \
+    "    rsbs r1, r1, #0\n"                                                     \
+    "    asrs r1, r1, #14\n"                                                    \
+    "    muls r1, r2, r1\n"                                                     \
+    "    asrs r1, r1, #18\n"                                                    \
+    "    adds r2, r2, r1\n"                                                     \
+    "2:\n"                                                                      \
+    CH("r4", "r8", "0") CH("r5", "r9", "1") CH("r6", "r10", "2")               \
+    "    adds r0, r0, #3\n"                                                     \
+    "    ldr r1, [sp, #4]\n"                                                    \
+    "    cmp r0, r1\n"                                                          \
+    "    bne 1b\n"                                                              \
+    "    add sp, #8\n"                                                          \
+    "    pop {r4, r5, r6, r7}\n"                                                \
+    "    mov r8, r4\n"                                                          \
+    "    mov r9, r5\n"                                                          \
+    "    mov r10, r6\n"                                                         \
+    "    mov r11, r7\n"                                                         \
+    "    pop {r4, r5, r6, r7, pc}\n"                                            \
+    ".size " name ", . - " name "\n"
 __asm__(".pushsection .text.fx_gspan888,\"ax\",%progbits\n"
         ".syntax unified\n"
         ".code 16\n"
         ".balign 2\n"
-        ".global fx_gspan888\n"
-        ".type fx_gspan888, %function\n"
-        ".thumb_func\n"
-        "fx_gspan888:\n"
-        "    push {r4, r5, r6, r7, lr}\n"
-        "    mov r4, r8\n"
-        "    mov r5, r9\n"
-        "    mov r6, r10\n"
-        "    mov r7, r11\n"
-        "    push {r4, r5, r6, r7}\n"
-        "    ldmia r1!, {r2, r3, r4, r5, r6, r7}\n" /* da0..2, b0..2 */
-        "    mov r11, r2\n"
-        "    mov ip, r3\n"
-        "    mov lr, r4\n"
-        "    mov r8, r5\n"
-        "    mov r9, r6\n"
-        "    mov r10, r7\n"
-        "    ldmia r1!, {r2, r3}\n"                 /* dp, n */
-        "    lsls r4, r3, #1\n"
-        "    adds r3, r3, r4\n"
-        "    adds r3, r3, r0\n"                     /* end = px + 3 n */
-        "    push {r2, r3}\n"
-        "    ldmia r1!, {r2, r3, r4, r5, r6, r7}\n" /* r, P, a0..2, shift */
-        "    b 2f\n"
-        "1:  add r4, r11\n"
-        "    add r5, ip\n"
-        "    add r6, lr\n"
-        "    ldr r1, [sp, #0]\n"
-        "    adds r3, r3, r1\n"
-        "    lsrs r1, r3, #15\n"
-        "    muls r1, r2, r1\n"
-        "    lsls r1, r1, #2\n"
-        "    rsbs r1, r1, #0\n"
-        "    asrs r1, r1, #14\n"
-        "    muls r1, r2, r1\n"
-        "    asrs r1, r1, #18\n"
-        "    adds r2, r2, r1\n"
-        "2:\n"
-        FX_GSPAN_CH("r4", "r8", "0") FX_GSPAN_CH("r5", "r9", "1") FX_GSPAN_CH("r6", "r10", "2")
-        "    adds r0, r0, #3\n"
-        "    ldr r1, [sp, #4]\n"
-        "    cmp r0, r1\n"
-        "    bne 1b\n"
-        "    add sp, #8\n"
-        "    pop {r4, r5, r6, r7}\n"
-        "    mov r8, r4\n"
-        "    mov r9, r5\n"
-        "    mov r10, r6\n"
-        "    mov r11, r7\n"
-        "    pop {r4, r5, r6, r7, pc}\n"
-        ".size fx_gspan888, . - fx_gspan888\n"
+        FX_GSPAN("fx_gspan888", FX_GSPAN_CH)
+        FX_GSPAN("fx_gspan888c", FX_GSPAN_CHC)
         ".popsection\n");
+#undef FX_GSPAN
 #undef FX_GSPAN_CH
+#undef FX_GSPAN_CHC
 #endif
 
 /* gouraud_span32 for a span from gouraud_span32_init or _fin (one Newton
@@ -763,11 +786,11 @@ static FX_ALWAYS_INLINE void gouraud_span32_g(const setup_t *st, uint8_t *px, fx
 {
 #if FX_ARMV6M && FX_ENABLE_RGB888
     const int s = 30 - st->sh[0] - g->k;
-    if (fmt == FX_FORMAT_RGB888 && !st->ztest && !FX_TRACK_IDS && s >= 0 && st->col_inside) {
+    if (fmt == FX_FORMAT_RGB888 && !st->ztest && !FX_TRACK_IDS && s >= 0) {
         g->n = n;
         g->r = recip30_16(g->p);
         g->ush = (uint32_t)s;
-        fx_gspan888(px, g);
+        (st->col_inside ? fx_gspan888 : fx_gspan888c)(px, g);
         return;
     }
 #endif
@@ -2293,13 +2316,111 @@ static FX_NOINLINE void flat_walks(const setup_t *st, const fx_band_t *band, int
  * (st->p32), P's and the attributes' values at the reference column are
  * carried from row to row: one product a plane and span instead of two
  * (the same values mod 2^32 as plane32). One copy per pixel format. */
+/* One span xl..xr of row py (inside the row); col: P and the attributes at
+ * column rx of the row where st->p32 (else the 64-bit planes), g: the steps
+ * and bases (gouraud_rows_fmt). */
+static FX_ALWAYS_INLINE void gouraud_row_span(const setup_t *st, const fx_band_t *band, int32_t py, int32_t xl,
+                                              int32_t xr, const uint32_t col[4], span32_t *g,
+                                              const fx_format_t fmt)
+{
+    const int bpp = fx_format_bpp(fmt);
+    const uint32_t dz = (uint32_t)st->pv[Q_Z].step;
+    const size_t off = (size_t)(py - band->y0) * (size_t)band->width + (size_t)xl;
+    uint8_t *px = band->pixels + off * (size_t)bpp;
+    fx_depth_t *zb = band->depth + off;
+    const int n = (int)(xr - xl + 1);
+#define DX() (xl * SUB_ONE32 + SUB_HALF32 - st->x0)
+#define DY() (py * SUB_ONE32 + SUB_HALF32 - st->y0)
+    const uint32_t z = st->ztest ? plane32(st, Q_Z, DX(), DY()) : 0;
+    int ok;
+#if FX_QUAD_PATHS
+    if (FX_GOURAUD_QUAD && st->tri_col) {
+        span_quad_col(st, px, zb, n, fmt, DX(), DY());
+        return;
+    }
+#endif
+    if (st->p32) {
+        const uint32_t X = (uint32_t)(xl - st->rx);
+        FX_UNROLL
+        for (int j = 0; j < 3; j++)
+            g->a[j] = (int32_t)(col[1 + j] + (uint32_t)st->pv[Q_A + j].step * X);
+        ok = gouraud_span32_fin(st, g, n, (int32_t)(col[0] + (uint32_t)st->pv[Q_P].step * X));
+    } else {
+        ok = gouraud_span32_init(st, g, n, DX(), DY());
+    }
+    if (!ok)
+        span_persp64(st, px, zb, n, fmt, z, dz, DX(), DY(), FX_SHADE_GOURAUD);
+    else if (g->steps == 1)
+        gouraud_span32_g(st, px, zb, n, fmt, z, dz, g);
+    else
+        gouraud_span32_steep(st, px, zb, n, fmt, z, dz, g->p, g->dp, 30 - st->sh[0] - g->k, g->a, g->da,
+                             g->steps);
+#undef DX
+#undef DY
+}
+
+#if FX_ARMV6M && FX_ENABLE_RGB888
+/* On Cortex-M0 the RGB888 span out of line (its one copy: the rows below
+ * call it for what fx_gspan888 does not draw) ... */
+static FX_NOINLINE void gouraud_row_span888(const setup_t *st, const fx_band_t *band, int32_t py, int32_t xl,
+                                            int32_t xr, const uint32_t col[4], span32_t *g)
+{
+    gouraud_row_span(st, band, py, xl, xr, col, g, FX_FORMAT_RGB888);
+}
+#define GOURAUD_ROW_SPAN(fmt, st, band, py, xl, xr, col, g)                                   \
+    ((fmt) == FX_FORMAT_RGB888 ? gouraud_row_span888(st, band, py, xl, xr, col, g)        \
+                               : gouraud_row_span(st, band, py, xl, xr, col, g, fmt))
+
+/* ... and the rows of a triangle whose spans fx_gspan888 or _c draw (no
+ * depth test, p32) with only what they need
+ * in the loop: a span whose P changes by 1/64 or more per pixel goes to
+ * gouraud_span32_steep, one whose colour shift is a left shift or whose P
+ * does not fit to gouraud_row_span888. */
+static FX_NOINLINE void gouraud_rows_gspan(const setup_t *st, const fx_band_t *band, int32_t py,
+                                           const int32_t *lx, const int32_t *rx, int nr, uint32_t col[4],
+                                           span32_t *g)
+{
+    const int32_t wmax = band->width - 1;
+    const int s0 = 30 - st->sh[0];
+    const size_t stride = (size_t)band->width * 3;
+    uint8_t *row = band->pixels + (size_t)(py - band->y0) * stride;
+
+    for (int i = 0; i < nr; i++, py++, row += stride) {
+        const int32_t xl = lx[i] < 0 ? 0 : lx[i], xr = rx[i] > wmax ? wmax : rx[i];
+        if (xl <= xr) {
+            const uint32_t X = (uint32_t)(xl - st->rx);
+            const int n = (int)(xr - xl + 1);
+            FX_UNROLL
+            for (int j = 0; j < 3; j++)
+                g->a[j] = (int32_t)(col[1 + j] + (uint32_t)st->pv[Q_A + j].step * X);
+            if (!gouraud_span32_fin(st, g, n, (int32_t)(col[0] + (uint32_t)st->pv[Q_P].step * X)) ||
+                s0 < g->k) {
+                gouraud_row_span888(st, band, py, xl, xr, col, g);
+            } else if (g->steps != 1) {
+                /* (no depth test, no ids: the depth band is not touched) */
+                gouraud_span32_steep(st, row + (size_t)xl * 3, band->depth, n, FX_FORMAT_RGB888, 0, 0, g->p,
+                                     g->dp, s0 - g->k, g->a, g->da, g->steps);
+            } else {
+                g->n = n;
+                g->r = recip30_16(g->p);
+                g->ush = (uint32_t)(s0 - g->k);
+                (st->col_inside ? fx_gspan888 : fx_gspan888c)(row + (size_t)xl * 3, g);
+            }
+        }
+        FX_UNROLL
+        for (int j = 0; j < 4; j++)
+            col[j] += (uint32_t)st->pv[Q_P + j].ystep;
+    }
+}
+#else
+#define GOURAUD_ROW_SPAN(fmt, st, band, py, xl, xr, col, g) gouraud_row_span(st, band, py, xl, xr, col, g, fmt)
+#endif
+
 static FX_ALWAYS_INLINE void gouraud_rows_fmt(const setup_t *st, const fx_band_t *band, int32_t py,
                                               const int32_t *lx, const int32_t *rx, int nr,
                                               const fx_format_t fmt)
 {
-    const int bpp = fx_format_bpp(fmt);
     const int32_t wmax = band->width - 1;
-    const uint32_t dz = (uint32_t)st->pv[Q_Z].step;
     const uint32_t Y = (uint32_t)(py - st->ry);
     uint32_t col[4]; /* P, A0..A2 at column rx of row py */
     span32_t g;      /* the steps and the bases (with channel()'s 2^15) once */
@@ -2312,45 +2433,17 @@ static FX_ALWAYS_INLINE void gouraud_rows_fmt(const setup_t *st, const fx_band_t
         g.da[j] = st->pv[Q_A + j].step;
         g.b[j] = st->base[j] + 32768;
     }
+#if FX_ARMV6M && FX_ENABLE_RGB888
+    if (fmt == FX_FORMAT_RGB888 && !st->ztest && !FX_TRACK_IDS && st->p32 &&
+        !(FX_QUAD_PATHS && FX_GOURAUD_QUAD && st->tri_col)) {
+        gouraud_rows_gspan(st, band, py, lx, rx, nr, col, &g);
+        return;
+    }
+#endif
     for (int i = 0; i < nr; i++, py++) {
         const int32_t xl = lx[i] < 0 ? 0 : lx[i], xr = rx[i] > wmax ? wmax : rx[i];
-        if (xl <= xr) {
-            const size_t off = (size_t)(py - band->y0) * (size_t)band->width + (size_t)xl;
-            uint8_t *px = band->pixels + off * (size_t)bpp;
-            fx_depth_t *zb = band->depth + off;
-            const int n = (int)(xr - xl + 1);
-#define DX() (xl * SUB_ONE32 + SUB_HALF32 - st->x0)
-#define DY() (py * SUB_ONE32 + SUB_HALF32 - st->y0)
-            const uint32_t z = st->ztest ? plane32(st, Q_Z, DX(), DY()) : 0;
-            int ok;
-#if FX_QUAD_PATHS
-            if (FX_GOURAUD_QUAD && st->tri_col) {
-                span_quad_col(st, px, zb, n, fmt, DX(), DY());
-                goto next;
-            }
-#endif
-            if (st->p32) {
-                const uint32_t X = (uint32_t)(xl - st->rx);
-                FX_UNROLL
-                for (int j = 0; j < 3; j++)
-                    g.a[j] = (int32_t)(col[1 + j] + (uint32_t)st->pv[Q_A + j].step * X);
-                ok = gouraud_span32_fin(st, &g, n, (int32_t)(col[0] + (uint32_t)st->pv[Q_P].step * X));
-            } else {
-                ok = gouraud_span32_init(st, &g, n, DX(), DY());
-            }
-            if (!ok)
-                span_persp64(st, px, zb, n, fmt, z, dz, DX(), DY(), FX_SHADE_GOURAUD);
-            else if (g.steps == 1)
-                gouraud_span32_g(st, px, zb, n, fmt, z, dz, &g);
-            else
-                gouraud_span32_steep(st, px, zb, n, fmt, z, dz, g.p, g.dp, 30 - st->sh[0] - g.k, g.a, g.da,
-                                     g.steps);
-#undef DX
-#undef DY
-        }
-#if FX_QUAD_PATHS
-    next:
-#endif
+        if (xl <= xr)
+            GOURAUD_ROW_SPAN(fmt, st, band, py, xl, xr, col, &g);
         FX_UNROLL
         for (int j = 0; j < 4; j++)
             col[j] += (uint32_t)st->pv[Q_P + j].ystep;

@@ -17,6 +17,8 @@
 # 5. The Cortex-M arithmetic routines (tests/fw/arith.c: fx_smul64,
 #    fx_umul64)
 #    equal the compiler's products on QEMU, per CPU.
+# 6. The Thumb-1 Gouraud span loops (tests/fw/gspan.c: fx_gspan888 and
+#    fx_gspan888c, Cortex-M0) equal a C model of the loop they replace.
 # One line per case, then "N passed, N failed"; exit status 1 on any failure.
 #
 # Environment: B (build dir, default build), MAKE, JOBS, QEMU, ARM_CC,
@@ -312,6 +314,30 @@ for cfg in $CPUS; do
         cat "$ar/link.log"
     fi
 done
+
+# the Thumb-1 Gouraud span loops (Cortex-M0 only) against a C model of the
+# loop they replace (tests/fw/gspan.c)
+cfg=cortex-m0
+gs=$T/gspan-$cfg
+mkdir -p "$gs"
+if "$ARM_CC" -mcpu=$cfg -mthumb -O2 -std=c11 -Wall -Wextra -Werror -Iinclude -Iport/cortex-m \
+    -c tests/fw/gspan.c -o "$gs/gspan.o" >"$gs/link.log" 2>&1 &&
+    "$ARM_CC" -mcpu=$cfg -mthumb -nostartfiles -T port/cortex-m/mps2-an385.ld \
+        --specs=nano.specs --specs=rdimon.specs -Wl,--gc-sections "$gs/gspan.o" \
+        "$B/fw/$cfg/port/startup.o" "$B/fw/$cfg/libfixel.a" -o "$gs/gspan.elf" >>"$gs/link.log" 2>&1; then
+    # shellcheck disable=SC2086
+    (cd "$gs" && timeout "$TIMEOUT" "$QEMU" $QEMU_FLAGS -kernel gspan.elf) >"$gs/out.txt" 2>&1
+    rc=$?
+    if [ $rc -eq 0 ] && grep -q '^fx_gspan888, fx_gspan888c: 20000 spans each, 0 differ$' "$gs/out.txt"; then
+        ok "qemu       gouraud spans $cfg: $(cat "$gs/out.txt")"
+    else
+        bad "qemu       gouraud spans $cfg: FAILED (status $rc)"
+        head -n 8 "$gs/out.txt"
+    fi
+else
+    bad "qemu       gouraud spans $cfg: could not build"
+    cat "$gs/link.log"
+fi
 
 # a render error (workspace too small) must end QEMU with a non-zero status
 first=$(echo $SCENES | awk '{print $1}')
