@@ -1822,14 +1822,6 @@ static int64_t area2_of(const fx_vert_t *const v[3])
 
 static int64_t tri_order(const fx_vert_t *v[3], int *swapped)
 {
-    /* the rasterizer's 32-bit arithmetic holds inside the guard band
-     * (|X|, |Y| < 2^21, fixel/plan.h); a triangle beyond it (only a direct
-     * fx_raster_vertices call can pass one) is not drawn */
-    const int32_t g = (int32_t)1 << 21;
-    FX_UNROLL
-    for (int i = 0; i < 3; i++)
-        if (v[i]->sx <= -g || v[i]->sx >= g || v[i]->sy <= -g || v[i]->sy >= g)
-            return 0;
     int64_t area2 = area2_of(v);
     *swapped = 0;
     if (area2 < 0) {
@@ -2240,7 +2232,9 @@ static FX_NOINLINE void flat_rows(const setup_t *st, const fx_band_t *band, int3
 /* flat_rows' spans with their bounds from the two walks (wl the left one),
  * stepped here row by row (walk32_rows' steps) and left at the row after
  * the n rows: where the registers hold both walks and the span loop
- * (Cortex-M0's eight low ones do not: it takes walk32_rows' arrays). */
+ * (Cortex-M0's eight low ones do not: it takes walk32_rows' arrays). The
+ * pixels go as copies of eight (24 or 16 bytes) or four and a last one that
+ * may overlap the copy before. */
 static FX_ALWAYS_INLINE void flat_walks_fmt(const setup_t *st, const fx_band_t *band, int32_t py,
                                             walk32_t *wl, walk32_t *wr, int n, const fx_format_t fmt)
 {
@@ -2251,10 +2245,13 @@ static FX_ALWAYS_INLINE void flat_walks_fmt(const setup_t *st, const fx_band_t *
     const uint8_t r = st->rgb[0], g = st->rgb[1], b = st->rgb[2];
     int32_t fl = wl->f, rl = wl->r, fr = wr->f, rr = wr->r;
     const int32_t dl = wl->d, dql = wl->dq, drl = wl->dr, dr_ = wr->d, dqr = wr->dq, drr = wr->dr;
-    uint8_t four[12];
+    /* (copies of eight where registers are 64-bit: on 32-bit targets a
+     * 24-byte copy costs more than two of 12) */
+    const int wide = UINTPTR_MAX > UINT32_MAX;
+    uint8_t eight[24];
 
-    for (int k = 0; k < 4; k++)
-        fx_pixel_put(four + k * bpp, fmt, r, g, b);
+    for (int k = 0; k < (wide ? 8 : 4); k++)
+        fx_pixel_put(eight + k * bpp, fmt, r, g, b);
     for (int i = 0; i < n; i++, row += stride) {
         const int32_t xl = fl < 0 ? 0 : fl, xr = fr > wmax ? wmax : fr;
         fl += dql;
@@ -2273,11 +2270,19 @@ static FX_ALWAYS_INLINE void flat_walks_fmt(const setup_t *st, const fx_band_t *
             continue;
         uint8_t *p = row + (size_t)xl * (size_t)bpp;
         const uint32_t m = (uint32_t)(xr - xl + 1);
-        if (m >= 4) {
+        if (wide && m >= 8) {
+            uint8_t *const last = row + (size_t)(xr - 7) * (size_t)bpp;
+            for (; p < last; p += 8 * bpp)
+                memcpy(p, eight, 8 * (size_t)bpp);
+            memcpy(last, eight, 8 * (size_t)bpp);
+        } else if (m >= 4) {
             uint8_t *const last = row + (size_t)(xr - 3) * (size_t)bpp;
-            for (; p < last; p += 4 * bpp)
-                memcpy(p, four, 4 * (size_t)bpp);
-            memcpy(last, four, 4 * (size_t)bpp);
+            if (wide) /* m < 8: the first four and the last four */
+                memcpy(p, eight, 4 * (size_t)bpp);
+            else
+                for (; p < last; p += 4 * bpp)
+                    memcpy(p, eight, 4 * (size_t)bpp);
+            memcpy(last, eight, 4 * (size_t)bpp);
         } else {
             for (uint32_t j = 0; j < m; j++, p += bpp)
                 fx_pixel_put(p, fmt, r, g, b);
@@ -2838,6 +2843,14 @@ void fx_raster_vertices(const fx_plan_t *plan, const fx_band_t *band, const fx_v
                         const fx_vert_t *v1, const fx_vert_t *v2, fx_shading_t shading,
                         const uint8_t rgb[3], const fx_shade_mat_t *mat)
 {
+    /* the rasterizer's 32-bit arithmetic holds inside the guard band
+     * (|X|, |Y| < 2^21, fixel/plan.h), where the geometry stage clips the
+     * frame's triangles; a triangle beyond it passed here is not drawn */
+    const int32_t g = (int32_t)1 << 21;
+    const fx_vert_t *const v[3] = {v0, v1, v2};
+    for (int i = 0; i < 3; i++)
+        if (v[i]->sx <= -g || v[i]->sx >= g || v[i]->sy <= -g || v[i]->sy >= g)
+            return;
     raster_tri(plan, band, v0, v1, v2, shading, rgb, mat, NULL, 0, NULL, NULL);
 }
 
