@@ -272,6 +272,13 @@ static void light_vertex(fx_frame_t *f, const fx_object_t *obj, const fx_mat4_t 
     v->attr[2] = col.b;
 }
 
+/* Front facing = counter-clockwise with y up = negative area with y down.
+ * Zero area covers no pixel centre. */
+static inline int culled(const fx_object_t *obj, int64_t area2)
+{
+    return area2 == 0 || (obj->cull_back && area2 > 0);
+}
+
 int fx_geometry_run(fx_frame_t *f, const fx_scene_t *scene, const fx_plan_t *plan, void *work,
                     size_t work_size)
 {
@@ -343,10 +350,14 @@ int fx_geometry_run(fx_frame_t *f, const fx_scene_t *scene, const fx_plan_t *pla
                     xmin = poly[i].sx < xmin ? poly[i].sx : xmin;
                     xmax = poly[i].sx > xmax ? poly[i].sx : xmax;
                 }
+                if (culled(obj, area2))
+                    continue;
                 tri->flags = FX_TRI_CLIP;
             } else {
                 /* inside the guard band: differences below 2^22 */
                 area2 = fx_cross64(b->sx - a->sx, c->sy - a->sy, c->sx - a->sx, b->sy - a->sy);
+                if (culled(obj, area2)) /* (before the box: half the triangles) */
+                    continue;
                 ymin = a->sy < b->sy ? a->sy : b->sy;
                 ymin = c->sy < ymin ? c->sy : ymin;
                 ymax = a->sy > b->sy ? a->sy : b->sy;
@@ -357,10 +368,6 @@ int fx_geometry_run(fx_frame_t *f, const fx_scene_t *scene, const fx_plan_t *pla
                 xmax = c->sx > xmax ? c->sx : xmax;
                 tri->flags = 0;
             }
-            /* Front facing = counter-clockwise with y up = negative area
-             * with y down. Zero area covers no pixel centre. */
-            if (area2 == 0 || (obj->cull_back && area2 > 0))
-                continue;
             if (!centre_range(ymin, ymax, plan->height, &r0, &r1) ||
                 !centre_range(xmin, xmax, plan->width, &c0, &c1))
                 continue;
