@@ -2236,7 +2236,8 @@ static FX_NOINLINE void flat_rows(const setup_t *st, const fx_band_t *band, int3
  * pixels go as copies of eight (24 or 16 bytes) or four and a last one that
  * may overlap the copy before. */
 static FX_ALWAYS_INLINE void flat_walks_fmt(const setup_t *st, const fx_band_t *band, int32_t py,
-                                            walk32_t *wl, walk32_t *wr, int n, const fx_format_t fmt)
+                                            walk32_t *wl, walk32_t *wr, int n, const fx_format_t fmt,
+                                            const int clip)
 {
     const int bpp = fx_format_bpp(fmt);
     const int32_t wmax = band->width - 1;
@@ -2253,7 +2254,7 @@ static FX_ALWAYS_INLINE void flat_walks_fmt(const setup_t *st, const fx_band_t *
     for (int k = 0; k < (wide ? 8 : 4); k++)
         fx_pixel_put(eight + k * bpp, fmt, r, g, b);
     for (int i = 0; i < n; i++, row += stride) {
-        const int32_t xl = fl < 0 ? 0 : fl, xr = fr > wmax ? wmax : fr;
+        const int32_t xl = clip && fl < 0 ? 0 : fl, xr = clip && fr > wmax ? wmax : fr;
         fl += dql;
         rl += drl;
         if (rl >= dl) {
@@ -2294,17 +2295,25 @@ static FX_ALWAYS_INLINE void flat_walks_fmt(const setup_t *st, const fx_band_t *
     wr->r = rr;
 }
 
+/* clip: the triangle reaches beyond the row's ends (else its bounds lie
+ * inside them: a bound is a pixel whose centre is on an edge's side, and
+ * the edge at a row of its own is between its vertices) */
 static FX_NOINLINE void flat_walks(const setup_t *st, const fx_band_t *band, int32_t py, walk32_t *wl,
-                                   walk32_t *wr, int n)
+                                   walk32_t *wr, int n, int clip)
 {
 #if FX_ENABLE_RGB888 && FX_ENABLE_RGB565
-    if (band->format == FX_FORMAT_RGB565)
-        flat_walks_fmt(st, band, py, wl, wr, n, FX_FORMAT_RGB565);
-    else
-        flat_walks_fmt(st, band, py, wl, wr, n, FX_FORMAT_RGB888);
+#define FLAT_WALKS_FMT(c)                                                     \
+    (band->format == FX_FORMAT_RGB565 ? flat_walks_fmt(st, band, py, wl, wr, n, FX_FORMAT_RGB565, c) \
+                                      : flat_walks_fmt(st, band, py, wl, wr, n, FX_FORMAT_RGB888, c))
 #else
-    flat_walks_fmt(st, band, py, wl, wr, n, FX_ENABLE_RGB565 ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888);
+#define FLAT_WALKS_FMT(c) \
+    flat_walks_fmt(st, band, py, wl, wr, n, FX_ENABLE_RGB565 ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888, c)
 #endif
+    if (clip)
+        FLAT_WALKS_FMT(1);
+    else
+        FLAT_WALKS_FMT(0);
+#undef FLAT_WALKS_FMT
 }
 #define FLAT_WALKS 1
 #else
@@ -2565,6 +2574,11 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
     }
     const int m = 3 - t - bt;
     const int32_t ymid = v[m]->sy;
+#if FLAT_WALKS
+    /* a vertex left of column 0's left side or right of the last one's right side */
+    const int hclip = v[0]->sx < 0 || v[1]->sx < 0 || v[2]->sx < 0 || v[0]->sx >= band->width * SUB_ONE32 ||
+                      v[1]->sx >= band->width * SUB_ONE32 || v[2]->sx >= band->width * SUB_ONE32;
+#endif
     const int32_t rm = -fx_asr32(SUB_HALF32 - ymid, FX_SUBPIXEL_BITS); /* first row at or below */
     const int exact = (((uint32_t)ymid - (uint32_t)SUB_HALF32) & (uint32_t)(SUB_ONE32 - 1)) == 0;
     walk32_t L, S;
@@ -2607,7 +2621,7 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
 #if FLAT_WALKS
                 if (shading == FX_SHADE_FLAT && !SHADOWED(&st) && !st.ztest) {
                     /* the whole stretch at once */
-                    flat_walks(stp, band, py, kl > 0 ? &L : &S, kl > 0 ? &S : &L, (int)(last - py + 1));
+                    flat_walks(stp, band, py, kl > 0 ? &L : &S, kl > 0 ? &S : &L, (int)(last - py + 1), hclip);
                     py = last + 1;
                     break;
                 }
