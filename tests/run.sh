@@ -129,7 +129,8 @@ stage qemu sh tests/qemu.sh
 stage panelfw env B=build sh tests/panelfw.sh
 
 # 7. Configuration matrix: the unit tests in other configurations (golden
-#    images are for the default configuration only). The default build
+#    images are for the default configuration only, and no-rgb888's
+#    RGB565: the golden images truncated to 5/6/5 bits). The default build
 #    (stages 1-4) is the full configuration; min-gouraud is Gouraud alone
 #    with every optional feature compiled out (one pixel format, RGB888, the
 #    tests' reference format), gouraud-shadows the same plus shadow buffers
@@ -142,8 +143,10 @@ stage panelfw env B=build sh tests/panelfw.sh
 #    Every configuration builds with -Werror, as the default one does. no-NAME is the full configuration
 #    with one switch off (FX_ENABLE_NAME=0, no-pcf FX_SHADOW_PCF=0; the
 #    names of tools/bench/configsize.sh): the tests of a feature compiled
-#    out check that it is refused (fixel/config.h). no-rgb888 is not among
-#    them: the tests' hand-computed pixels and band layouts are RGB888's.
+#    out check that it is refused (fixel/config.h). no-rgb888's tests draw in
+#    RGB565, their reference format without RGB888 (TU_FORMAT,
+#    tests/testutil.h): hand-computed pixels truncated to 5/6/5 bits, its
+#    golden images checked.
 MIN_GOURAUD="-DFX_ENABLE_FLAT=0 -DFX_ENABLE_PHONG=0 -DFX_ENABLE_PLANE_SHADOWS=0 -DFX_ENABLE_SPOT=0 \
 -DFX_ENABLE_SPECULAR=0 -DFX_ENABLE_RGB565=0 -DFX_ENABLE_FRAMESTATE=0"
 for cfg in "sub4:-DFX_SUBPIXEL_BITS=4" "depth32:-DFX_DEPTH_BITS=32" "affine:-DFX_PERSPECTIVE=0" \
@@ -152,14 +155,14 @@ for cfg in "sub4:-DFX_SUBPIXEL_BITS=4" "depth32:-DFX_DEPTH_BITS=32" "affine:-DFX
            "nodepthskip:-DFX_ENABLE_DEPTH_SKIP=0" "no-flat:-DFX_ENABLE_FLAT=0" "no-gouraud:-DFX_ENABLE_GOURAUD=0" \
            "no-phong:-DFX_ENABLE_PHONG=0" "no-shadows:-DFX_ENABLE_SHADOWS=0" "no-pcf:-DFX_SHADOW_PCF=0" \
            "no-plane-shadows:-DFX_ENABLE_PLANE_SHADOWS=0" "no-spot:-DFX_ENABLE_SPOT=0" \
-           "no-specular:-DFX_ENABLE_SPECULAR=0" "no-rgb565:-DFX_ENABLE_RGB565=0" \
-           "no-framestate:-DFX_ENABLE_FRAMESTATE=0"; do
+           "no-specular:-DFX_ENABLE_SPECULAR=0" "no-rgb888:-DFX_ENABLE_RGB888=0" \
+           "no-rgb565:-DFX_ENABLE_RGB565=0" "no-framestate:-DFX_ENABLE_FRAMESTATE=0"; do
     name=${cfg%%:*}
     flags=${cfg#*:}
     check "cfg-$name-build" $MAKE $JOBS B=build/cfg-$name CFLAGS="-Werror" CPPFLAGS="$flags" build/cfg-$name/fixel-tests
     [ -x build/cfg-$name/fixel-tests ] &&
         stage "cfg-$name" env FIXEL_TEST_DIR=tests FIXEL_CONFIG="$name" build/cfg-$name/fixel-tests \
-            $(case $name in cache1 | nocache | rowstep | nodepthskip) ;; *) echo "--skip golden" ;; esac)
+            $(case $name in cache1 | nocache | rowstep | nodepthskip | no-rgb888) ;; *) echo "--skip golden" ;; esac)
 done
 
 # 8. Stress: STRESS_CASES (default 3000) random scenes from seed 1

@@ -57,9 +57,7 @@ FX_TEST(bin_depth_skip_same_image_bundled_scenes)
             if (fx_plan_init(&p, &t, &o) < 0 || fx_render_work_size(&t) == 0)
                 continue; /* a feature of the scene compiled out */
             for (size_t b = 0; b < sizeof bands / sizeof bands[0]; b++)
-                same_with_skip(&s, mode, bands[b],
-                               (b == 1 && FX_ENABLE_RGB565) || !FX_ENABLE_RGB888 ? FX_FORMAT_RGB565
-                                                                                 : FX_FORMAT_RGB888,
+                same_with_skip(&s, mode, bands[b], b == 1 && FX_ENABLE_RGB565 ? FX_FORMAT_RGB565 : TU_FORMAT,
                                scenes[i]);
         }
         sim_scene_free(&mem);
@@ -85,7 +83,7 @@ FX_TEST(bin_depth_skip_sphere_orientations)
         obj.scale = tu_vec(0.6 + 0.1 * (k % 5), 0.7 + 0.05 * k, 1.0);
         skipped += same_with_skip(&s, k % 3 == 0 ? tu_own_or_enabled(FX_ENABLE_GOURAUD, FX_SHADE_GOURAUD)
                                                  : tu_mode_or_enabled(FX_SHADE_GOURAUD),
-                                  1 + k * 5, FX_FORMAT_RGB888, "sphere");
+                                  1 + k * 5, TU_FORMAT, "sphere");
     }
     /* FX_ENABLE_DEPTH_SKIP=0: every band tests depth */
     if (FX_ENABLE_DEPTH_SKIP)
@@ -111,11 +109,11 @@ FX_TEST(bin_depth_needed_decisions)
     o.shading_override = tu_own_or_enabled(FX_ENABLE_GOURAUD, FX_SHADE_GOURAUD);
     o.stats = &rs;
     /* one band for the whole image: sphere, cube and grid overlap in it */
-    CHECK_EQ(tu_render_opts(&s, &o, s.height, FX_FORMAT_RGB888, img, NULL), 0);
+    CHECK_EQ(tu_render_opts(&s, &o, s.height, TU_FORMAT, img, NULL), 0);
     CHECK_EQ(rs.bands, 1);
     CHECK_EQ(rs.bands_no_depth, 0);
     /* one-line bands: some reach only one object, some two */
-    CHECK_EQ(tu_render_opts(&s, &o, 1, FX_FORMAT_RGB888, img, NULL), 0);
+    CHECK_EQ(tu_render_opts(&s, &o, 1, TU_FORMAT, img, NULL), 0);
     if (!FX_ENABLE_DEPTH_SKIP) { /* compiled out: every band tests depth */
         CHECK_EQ(rs.bands_no_depth, 0);
         free(img);
@@ -130,10 +128,10 @@ FX_TEST(bin_depth_needed_decisions)
     for (int i = 0; i < 3; i++)
         objs[i].cull_back = 0;
     s.objects = objs;
-    CHECK_EQ(tu_render_opts(&s, &o, 1, FX_FORMAT_RGB888, img, NULL), 0);
+    CHECK_EQ(tu_render_opts(&s, &o, 1, TU_FORMAT, img, NULL), 0);
     CHECK_EQ(rs.bands_no_depth, rs.bands_empty);
     o.depth_skip = 0;
-    CHECK_EQ(tu_render_opts(&s, &o, 1, FX_FORMAT_RGB888, img, NULL), 0);
+    CHECK_EQ(tu_render_opts(&s, &o, 1, TU_FORMAT, img, NULL), 0);
     CHECK_EQ(rs.bands_no_depth, 0);
     free(img);
     sim_scene_free(&mem);

@@ -65,7 +65,7 @@ static int refused_without_framestate(anim_t *a)
     CHECK_EQ(fx_framestate_init(st, fs, a->s.height, 16), 0);
     fx_render_opts_default(&o);
     o.state = st;
-    CHECK_EQ(tu_render_opts(&a->s, &o, 16, FX_ENABLE_RGB888 ? FX_FORMAT_RGB888 : FX_FORMAT_RGB565, img, NULL),
+    CHECK_EQ(tu_render_opts(&a->s, &o, 16, TU_FORMAT, img, NULL),
              -ENOTSUP);
     free(st);
     free(img);
@@ -147,7 +147,7 @@ FX_TEST(framestate_trio_sequence_equals_full_redraw)
     if (anim_ready(&a, "peer/trio.scene", 1) < 0)
         return;
     for (size_t b = 0; b < sizeof bands / sizeof bands[0]; b++) {
-        fx_format_t fmt = (b & 1 && FX_ENABLE_RGB565) || !FX_ENABLE_RGB888 ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888;
+        fx_format_t fmt = b & 1 && FX_ENABLE_RGB565 ? FX_FORMAT_RGB565 : TU_FORMAT;
         long sk = run_sequence(&a, cube_moves, 8, bands[b], fmt, shading);
         memcpy(a.objs, a.base, (size_t)a.s.nobjects * sizeof *a.objs);
         a.s.camera.eye = a.eye0;
@@ -162,7 +162,7 @@ FX_TEST(framestate_phong_flat_sequences)
     anim_t a;
     if (anim_ready(&a, "peer/trio.scene", 1) < 0)
         return;
-    const fx_format_t f888 = FX_ENABLE_RGB888 ? FX_FORMAT_RGB888 : FX_FORMAT_RGB565;
+    const fx_format_t f888 = TU_FORMAT;
     const fx_format_t f565 = FX_ENABLE_RGB565 ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888;
     if (tu_mode_enabled(FX_SHADE_PHONG))
         CHECK(run_sequence(&a, cube_moves, 5, 16, f888, FX_SHADE_PHONG) > 0);
@@ -181,7 +181,7 @@ FX_TEST(framestate_shadow_caster_moves)
     anim_t a;
     if (anim_ready(&a, "shadow/spot.scene", FX_ENABLE_SHADOWS && FX_ENABLE_PHONG && FX_ENABLE_SPOT) < 0)
         return;
-    CHECK(run_sequence(&a, moves, 4, 16, FX_ENABLE_RGB888 ? FX_FORMAT_RGB888 : FX_FORMAT_RGB565, -1) > 0);
+    CHECK(run_sequence(&a, moves, 4, 16, TU_FORMAT, -1) > 0);
     anim_free(&a);
 }
 
@@ -194,7 +194,7 @@ FX_TEST(framestate_plane_shadow_caster_moves)
     if (anim_ready(&a, "shadow/plane.scene",
                    FX_ENABLE_PLANE_SHADOWS && FX_ENABLE_FLAT && FX_ENABLE_GOURAUD && FX_ENABLE_PHONG) < 0)
         return;
-    CHECK(run_sequence(&a, moves, 5, 16, FX_ENABLE_RGB888 ? FX_FORMAT_RGB888 : FX_FORMAT_RGB565, -1) > 0);
+    CHECK(run_sequence(&a, moves, 5, 16, TU_FORMAT, -1) > 0);
     CHECK(run_sequence(&a, moves, 5, 7, FX_ENABLE_RGB565 ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888, -1) > 0);
     anim_free(&a);
 }
@@ -236,7 +236,7 @@ FX_TEST(framestate_errors_and_invalidation)
     fx_depth_t *depth = malloc((size_t)w * 16 * sizeof *depth);
     int left = 5;
     fx_target_t t = {.line_buf = line, .depth_buf = depth, .band_lines = 16,
-                     .format = FX_ENABLE_RGB888 ? FX_FORMAT_RGB888 : FX_FORMAT_RGB565,
+                     .format = TU_FORMAT,
                      .flush = fail_flush, .flush_ctx = &left};
     const uint32_t frame_bytes = (uint32_t)(w * h * fx_format_bpp(t.format));
 #if FX_TRACK_IDS

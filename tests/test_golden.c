@@ -2,7 +2,9 @@
  * Golden images: bundled scenes rendered and compared byte for byte with
  * the PNG files in tests/golden/. They change only through `make update-golden`
  * (FIXEL_UPDATE_GOLDEN=1), which rewrites them; review the new images
- * before committing them.
+ * before committing them. The images are RGB888; a build without it
+ * (FX_ENABLE_RGB888=0) renders RGB565 and compares with the golden image
+ * truncated to 5/6/5 bits (fixel/pixel.h), and cannot update them.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -30,8 +32,10 @@ static void golden(const char *scene_rel, int shading, const char *name)
         return;
     }
     rgb = calloc((size_t)s.width * (size_t)s.height, 3);
-    CHECK_EQ(tu_render(&s, shading, 16, FX_FORMAT_RGB888, rgb, NULL), 0);
-    if (getenv("FIXEL_UPDATE_GOLDEN")) {
+    CHECK_EQ(tu_render(&s, shading, 16, TU_FORMAT, rgb, NULL), 0);
+    if (getenv("FIXEL_UPDATE_GOLDEN") && !FX_ENABLE_RGB888) {
+        CHECK_MSG(0, "%s: golden images are RGB888: update them from a build with FX_ENABLE_RGB888", name);
+    } else if (getenv("FIXEL_UPDATE_GOLDEN")) {
         CHECK_MSG(img_write(gpath, rgb, s.width, s.height, &ierr) == 0, "%s", ierr.message);
         printf("updated %s\n", gpath);
     } else if (img_read(gpath, &want, &w, &h, &ierr) < 0) {
@@ -42,7 +46,7 @@ static void golden(const char *scene_rel, int shading, const char *name)
         CHECK_EQ(h, s.height);
         if (w == s.width && h == s.height)
             for (size_t i = 0; i < n; i++)
-                diff += rgb[i] != want[i];
+                diff += rgb[i] != tu_chan(want[i], (int)(i % 3));
         CHECK_MSG(diff == 0, "%s: %zu bytes differ from %s", name, diff, gpath);
     }
     free(want);
@@ -64,7 +68,9 @@ FX_TEST(golden_shadow_plane) { golden("shadow/plane.scene", -1, "shadow-plane");
  * FX_SETUP_CACHE: more of them straddle a band edge than there are slots at
  * 1-3 lines; their row walks and, from the first band that tests depth,
  * their depth plane carried over) equals the one-band image (nothing kept)
- * byte for byte, and in RGB565 that image truncated to 5/6/5 bits. */
+ * byte for byte, and in RGB565 that image truncated to 5/6/5 bits (in a
+ * build without RGB888 the image is RGB565's, and golden() checks it
+ * against the RGB888 golden images). */
 static void bands_equal_one_band(const char *scene)
 {
     char path[512], err[512];
@@ -83,14 +89,14 @@ static void bands_equal_one_band(const char *scene)
     for (int mode = FX_SHADE_FLAT; mode <= FX_SHADE_PHONG; mode++) {
         if (!tu_mode_enabled(mode))
             continue;
-        CHECK_EQ(tu_render(&s, mode, s.height, FX_FORMAT_RGB888, one, NULL), 0);
+        CHECK_EQ(tu_render(&s, mode, s.height, TU_FORMAT, one, NULL), 0);
         for (size_t i = 0; i < sizeof bands / sizeof bands[0]; i++) {
             memset(img, 0, n);
-            CHECK_EQ(tu_render(&s, mode, bands[i], FX_FORMAT_RGB888, img, NULL), 0);
+            CHECK_EQ(tu_render(&s, mode, bands[i], TU_FORMAT, img, NULL), 0);
             CHECK_MSG(memcmp(one, img, n) == 0, "%s: mode %d, band %d differs from one band", scene, mode,
                       bands[i]);
         }
-        if (FX_ENABLE_RGB565) { /* RGB565: the RGB888 image truncated to 5/6/5 bits (its own span loops) */
+        if (FX_ENABLE_RGB565 && FX_ENABLE_RGB888) { /* RGB565: the RGB888 image truncated to 5/6/5 bits (its own span loops) */
             size_t bad = 0;
             CHECK_EQ(tu_render(&s, mode, 16, FX_FORMAT_RGB565, img, NULL), 0);
             for (size_t i = 0; i < n; i++)

@@ -44,7 +44,7 @@ FX_TEST(plan_light_skip_same_image)
                 continue; /* a feature of the scene compiled out */
             planned++;
             for (size_t k = 0; k < sizeof bands / sizeof bands[0]; k++) {
-                fx_format_t fmt = FX_ENABLE_RGB888 ? FX_FORMAT_RGB888 : FX_FORMAT_RGB565;
+                fx_format_t fmt = TU_FORMAT;
                 const int bl = bands[k] < s.height ? bands[k] : s.height;
                 o.light_skip = 1;
                 CHECK_EQ(tu_render_opts(&s, &o, bl, fmt, a, NULL), 0);

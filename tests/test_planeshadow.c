@@ -185,7 +185,7 @@ static int mask_mismatches(double x0, double x1, double y0, double y1, int *insi
 
 static int render(int shading, int band)
 {
-    return tu_render(&WD.s, shading, band, FX_FORMAT_RGB888, IMG, NULL);
+    return tu_render(&WD.s, shading, band, TU_FORMAT, IMG, NULL);
 }
 
 /* The frame without shadows into BASE. */
@@ -194,7 +194,7 @@ static int render_base(int shading)
     fx_shadow_mode_t m = WD.s.shadow_mode;
     int rc;
     WD.s.shadow_mode = FX_SHADOWS_NONE;
-    rc = tu_render(&WD.s, shading, 16, FX_FORMAT_RGB888, BASE, NULL);
+    rc = tu_render(&WD.s, shading, 16, TU_FORMAT, BASE, NULL);
     WD.s.shadow_mode = m;
     return rc;
 }
@@ -269,8 +269,8 @@ FX_TEST(pshadow_shadow_pixels_every_shading)
                 if (r) {
                     /* ambient only: 0.2 of white, 51 */
                     const uint8_t *c = &IMG[(py * W + px) * 3];
-                    dark += c[0] == 51 && c[1] == 51 && c[2] == 51;
-                    bad += c[0] != 51;
+                    dark += c[0] == tu_chan(51, 0) && c[1] == tu_chan(51, 1) && c[2] == tu_chan(51, 2);
+                    bad += c[0] != tu_chan(51, 0);
                 } else {
                     bad += px_differs(px, py);
                 }
@@ -296,7 +296,7 @@ FX_TEST(pshadow_overlap_not_darker_than_one)
             if (in_rect(px, py, 1.3, 2.0, -0.5, 0.5) == 1) {
                 overlap++;
                 bad += memcmp(&one[(py * W + px) * 3], &IMG[(py * W + px) * 3], 3) != 0;
-                bad += IMG[(py * W + px) * 3] != 51;
+                bad += IMG[(py * W + px) * 3] != tu_chan(51, 0);
             }
     CHECK(overlap >= 60);
     CHECK_EQ(bad, 0);
@@ -304,7 +304,7 @@ FX_TEST(pshadow_overlap_not_darker_than_one)
     WD.objs[2].cast = 1;
     CHECK_EQ(mask_frame(H), 1);
     for (int i = 0; i < W * H; i++)
-        if (MASK[i] && one[i * 3] != 51 && one[i * 3] != IMG[i * 3])
+        if (MASK[i] && one[i * 3] != tu_chan(51, 0) && one[i * 3] != IMG[i * 3])
             bad++;
     CHECK_EQ(bad, 0);
 }
@@ -362,12 +362,13 @@ FX_TEST(pshadow_nothing_outside_the_plane)
     CHECK_EQ(bad, 0);
 }
 
-/* Largest channel difference between IMG and BASE. */
+/* Largest channel difference between IMG and BASE (in RGB565 the least
+ * 8-bit one their truncated values allow, tu_chan_dist). */
 static int max_diff(void)
 {
     int m = 0;
     for (int i = 0; i < W * H * 3; i++) {
-        int d = abs(IMG[i] - BASE[i]);
+        int d = tu_chan_dist(IMG[i], BASE[i], i % 3);
         m = d > m ? d : m;
     }
     return m;

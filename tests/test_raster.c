@@ -10,13 +10,19 @@
 
 #include "fixel/raster.h"
 #include "harness.h"
+#include "testutil.h"
 
 #define W 64
 #define H 48
 #define S FX_SUBPIXEL_BITS
 #define ONE (1 << S)
 
+/* the bands' pixels, in TU_FORMAT unless a test says otherwise */
 static uint8_t pixels[W * H * 3];
+/* channel c of pixel i of pixels (TU_FORMAT), and 8-bit value v of channel c
+ * as it holds it (fixel/pixel.h: RGB565 truncates) */
+#define PX(i, c) tu_chan_at(pixels, TU_FORMAT, (size_t)(i), c)
+#define V(v, c) tu_chan(v, c)
 static fx_depth_t depth[W * H];
 static int count[W * H];
 
@@ -43,7 +49,7 @@ static fx_band_t full_band(void)
     b.y0 = 0;
     b.lines = H;
     b.width = W;
-    b.format = FX_FORMAT_RGB888;
+    b.format = TU_FORMAT;
     b.pixels = pixels;
     b.depth = depth;
     b.ztest = 1;
@@ -93,7 +99,7 @@ static void cover_bands(fx_vert_t a, fx_vert_t b, fx_vert_t c, int lines, int zt
         count[i] += pixels[bpp * i] == 255 && pixels[bpp * i + 1] == 255;
 }
 
-static void cover(fx_vert_t a, fx_vert_t b, fx_vert_t c) { cover_bands(a, b, c, H, 1, FX_FORMAT_RGB888); }
+static void cover(fx_vert_t a, fx_vert_t b, fx_vert_t c) { cover_bands(a, b, c, H, 1, TU_FORMAT); }
 
 /* Brute-force reference of the rule in raster.h: per pixel centre, each edge
  * function > 0, or == 0 on a top or left edge. */
@@ -133,7 +139,7 @@ static int check_against_ref_in(const int32_t X[3], const int32_t Y[3], int line
 
 static int check_against_ref(const int32_t X[3], const int32_t Y[3])
 {
-    return check_against_ref_in(X, Y, H, 1, FX_FORMAT_RGB888);
+    return check_against_ref_in(X, Y, H, 1, TU_FORMAT);
 }
 
 /* Pixel-centre aligned square from (1.5, 1.5) to (4.5, 4.5): left and top
@@ -383,7 +389,7 @@ static int gouraud_error(const int32_t X[3], const int32_t Y[3], const double q[
             for (int k = 0; k < 3; k++)
                 c += (FX_PERSPECTIVE ? l[k] * q[k] / sum : l[k]) * col[k];
             int want = (int)floor(255.0 * c + 0.5);
-            int err = abs(want - pixels[3 * (y * W + x)]);
+            int err = tu_chan_err(want, PX(y * W + x, 0), 0);
             worst = err > worst ? err : worst;
             (*checked)++;
         }
@@ -405,7 +411,7 @@ FX_TEST(raster_perspective_correct_gouraud)
     if (!FX_ENABLE_GOURAUD) { /* compiled out: the triangle draws nothing (fixel/raster.h) */
         int drawn = 0;
         for (int i = 0; i < W * H; i++)
-            drawn += pixels[3 * i] != 0 || pixels[3 * i + 1] != 0 || pixels[3 * i + 2] != 0 || depth[i] != 0;
+            drawn += PX(i, 0) != 0 || PX(i, 1) != 0 || PX(i, 2) != 0 || depth[i] != 0;
         CHECK_EQ(drawn, 0);
         return;
     }
@@ -455,9 +461,9 @@ FX_TEST(raster_depth_test_order_independent)
             fx_raster_vertices(&plan, &band, &b[0], &b[1], &b[2], COVER_MODE, blue, NULL);
             fx_raster_vertices(&plan, &band, &a[0], &a[1], &a[2], COVER_MODE, red, NULL);
         }
-        CHECK_EQ(pixels[3 * (15 * W + 15)], 255);     /* overlap: red (nearer) */
-        CHECK_EQ(pixels[3 * (15 * W + 15) + 2], 0);
-        CHECK_EQ(pixels[3 * (12 * W + 50) + 2], 255); /* blue only */
+        CHECK_EQ(PX(15 * W + 15, 0), V(255, 0)); /* overlap: red (nearer) */
+        CHECK_EQ(PX(15 * W + 15, 2), 0);
+        CHECK_EQ(PX(12 * W + 50, 2), V(255, 2)); /* blue only */
     }
     /* equal depth: first drawn stays */
     memset(pixels, 0, sizeof pixels);
@@ -467,7 +473,7 @@ FX_TEST(raster_depth_test_order_independent)
     fx_raster_vertices(&plan, &band, &a[0], &a[1], &a[2], COVER_MODE, red, NULL);
     paint(a, blue);
     fx_raster_vertices(&plan, &band, &a[0], &a[1], &a[2], COVER_MODE, blue, NULL);
-    CHECK_EQ(pixels[3 * (5 * W + 5)], 255);
+    CHECK_EQ(PX(5 * W + 5, 0), V(255, 0));
 }
 
 /* A band only receives its own rows, at the right offset. */
@@ -485,13 +491,13 @@ FX_TEST(raster_band_offset)
     fx_raster_vertices(&plan, &band, &a, &b, &c, COVER_MODE, white, NULL);
     /* row 10 of the image is row 0 of the band; the hypotenuse x + y = 64 is
      * a right edge: at y = 10.5, centre 52.5 is in, 53.5 (on it) is out */
-    CHECK_EQ(pixels[3 * (0 * W + 0)], 255);
-    CHECK_EQ(pixels[3 * (0 * W + 52)], 255);
-    CHECK_EQ(pixels[3 * (0 * W + 53)], 0);
-    CHECK_EQ(pixels[3 * (4 * W + 48)], 255); /* y = 14.5: 48.5 in */
-    CHECK_EQ(pixels[3 * (4 * W + 49)], 0);
+    CHECK_EQ(PX(0 * W + 0, 0), V(255, 0));
+    CHECK_EQ(PX(0 * W + 52, 0), V(255, 0));
+    CHECK_EQ(PX(0 * W + 53, 0), 0);
+    CHECK_EQ(PX(4 * W + 48, 0), V(255, 0)); /* y = 14.5: 48.5 in */
+    CHECK_EQ(PX(4 * W + 49, 0), 0);
     for (int i = 5 * W; i < W * H; i++)
-        CHECK_EQ(pixels[3 * i], 0); /* nothing beyond the band */
+        CHECK_EQ(PX(i, 0), 0); /* nothing beyond the band */
 }
 
 /* A band without the depth test (fx_band_t.ztest = 0) draws a triangle's
@@ -519,7 +525,7 @@ FX_TEST(raster_band_without_depth_test_draws)
             memset(depth, 0, sizeof depth);
             fx_raster_vertices(&plan, &band, &a, &b, &c, (fx_shading_t)mode, white, NULL);
             for (int i = 0; i < W * H; i++) {
-                n[zt] += pixels[3 * i] != 0;
+                n[zt] += PX(i, 0) != 0;
                 if (zt)
                     z1[i] = depth[i];
                 else
@@ -570,7 +576,7 @@ FX_TEST(raster_far_plane_pixels_all_drawn)
         memset(&band, 0, sizeof band);
         band.lines = FH;
         band.width = FW;
-        band.format = FX_FORMAT_RGB888;
+        band.format = TU_FORMAT;
         band.pixels = px;
         band.depth = zb;
 #if FX_TRACK_IDS
@@ -583,7 +589,7 @@ FX_TEST(raster_far_plane_pixels_all_drawn)
             fx_raster_vertices(&plan, &band, &v[0], &v[1], &v[2], FX_ENABLE_FLAT ? FX_SHADE_FLAT : FX_SHADE_GOURAUD,
                                rgb, NULL);
             for (int i = 0; i < FW * FH; i++)
-                *(pass == 0 ? &drawn : &cov) += px[3 * i] == 255;
+                *(pass == 0 ? &drawn : &cov) += tu_chan_at(px, TU_FORMAT, (size_t)i, 0) == V(255, 0);
         }
         missing += cov - drawn;
         covered += cov;

@@ -1,6 +1,7 @@
 /*
  * The whole renderer on small hand-built scenes, with the expected pixels
- * computed by hand from SCENE-FORMAT.md's formulas.
+ * computed by hand from SCENE-FORMAT.md's formulas (in the tests' format,
+ * TU_FORMAT: a build without RGB888 checks them truncated to RGB565).
  */
 #include <errno.h>
 #include <stdlib.h>
@@ -38,11 +39,13 @@ static fx_object_t object_default(void)
     return o;
 }
 
+/* Pixels of im (a TU_FORMAT frame) of the 8-bit colour (r, g, b), as the
+ * format holds it (truncated in RGB565). */
 static int count_rgb(const uint8_t *im, int n, int r, int g, int b)
 {
     int c = 0;
     for (int i = 0; i < n; i++)
-        c += im[3 * i] == r && im[3 * i + 1] == g && im[3 * i + 2] == b;
+        c += im[3 * i] == tu_chan(r, 0) && im[3 * i + 1] == tu_chan(g, 1) && im[3 * i + 2] == tu_chan(b, 2);
     return c;
 }
 
@@ -64,7 +67,7 @@ FX_TEST(render_ambient_only_quad_fills_view)
     for (int mode = 0; mode < 3; mode++) {
         if (!tu_mode_enabled(mode))
             continue;
-        CHECK_EQ(tu_render(&s, mode, 8, FX_FORMAT_RGB888, img, NULL), 0);
+        CHECK_EQ(tu_render(&s, mode, 8, TU_FORMAT, img, NULL), 0);
         CHECK_EQ(count_rgb(img, 40 * 30, 128, 51, 51), 40 * 30);
     }
 }
@@ -91,7 +94,7 @@ FX_TEST(render_directional_diffuse_by_hand)
     for (int mode = 0; mode < 3; mode++) {
         if (!tu_mode_enabled(mode))
             continue;
-        CHECK_EQ(tu_render(&s, mode, 5, FX_FORMAT_RGB888, img, NULL), 0);
+        CHECK_EQ(tu_render(&s, mode, 5, TU_FORMAT, img, NULL), 0);
         CHECK_EQ(count_rgb(img, 24 * 24, 102, 102, 102), 24 * 24);
     }
     /* dir = -(sin 60, 0, cos 60) */
@@ -99,7 +102,7 @@ FX_TEST(render_directional_diffuse_by_hand)
     for (int mode = 0; mode < 3; mode++) {
         if (!tu_mode_enabled(mode))
             continue;
-        CHECK_EQ(tu_render(&s, mode, 5, FX_FORMAT_RGB888, img, NULL), 0);
+        CHECK_EQ(tu_render(&s, mode, 5, TU_FORMAT, img, NULL), 0);
         CHECK_EQ(count_rgb(img, 24 * 24, 51, 51, 51), 24 * 24);
     }
 }
@@ -130,17 +133,17 @@ FX_TEST(render_point_light_attenuation_by_hand)
     s.lights[0].kc = Q16_ONE;
     s.lights[0].kq = Q16_ONE;
     if (!FX_ENABLE_PHONG) { /* compiled out: refused */
-        CHECK_EQ(tu_render(&s, FX_SHADE_PHONG, 33, FX_FORMAT_RGB888, img, NULL), -EINVAL);
+        CHECK_EQ(tu_render(&s, FX_SHADE_PHONG, 33, TU_FORMAT, img, NULL), -EINVAL);
         return;
     }
-    CHECK_EQ(tu_render(&s, FX_SHADE_PHONG, 33, FX_FORMAT_RGB888, img, NULL), 0);
-    CHECK_EQ(img[3 * (16 * 33 + 16)], centre);
+    CHECK_EQ(tu_render(&s, FX_SHADE_PHONG, 33, TU_FORMAT, img, NULL), 0);
+    CHECK_EQ(img[3 * (16 * 33 + 16)], tu_chan(centre, 0));
     /* phong reflection model gives the same here: r = s, r.v = 1 */
     s.specular_model = FX_SPECULAR_PHONG;
-    CHECK_EQ(tu_render(&s, FX_SHADE_PHONG, 33, FX_FORMAT_RGB888, img, NULL), 0);
-    CHECK_EQ(img[3 * (16 * 33 + 16)], centre);
+    CHECK_EQ(tu_render(&s, FX_SHADE_PHONG, 33, TU_FORMAT, img, NULL), 0);
+    CHECK_EQ(img[3 * (16 * 33 + 16)], tu_chan(centre, 0));
     /* farther from the axis the light falls off: the corner is darker */
-    CHECK(img[0] < centre);
+    CHECK(img[0] < tu_chan(centre, 0));
 }
 
 /* Spot light at the eye pointing at the quad, cutoff 10 degrees, exponent 0:
@@ -167,12 +170,12 @@ FX_TEST(render_spot_cone_by_hand)
     s.lights[0].diffuse = tu_rgb(0.4, 0.4, 0.4);
     s.lights[0].kc = Q16_ONE;
     if (!FX_ENABLE_SPOT || !FX_ENABLE_PHONG) { /* compiled out: refused, spot lights first */
-        CHECK_EQ(tu_render(&s, FX_SHADE_PHONG, 4, FX_FORMAT_RGB888, img, NULL),
+        CHECK_EQ(tu_render(&s, FX_SHADE_PHONG, 4, TU_FORMAT, img, NULL),
                  !FX_ENABLE_SPOT ? -ENOTSUP : -EINVAL);
         return;
     }
-    CHECK_EQ(tu_render(&s, FX_SHADE_PHONG, 4, FX_FORMAT_RGB888, img, NULL), 0);
-    CHECK_EQ(img[3 * (16 * 33 + 16)], 102); /* 0.4 -> 102 */
+    CHECK_EQ(tu_render(&s, FX_SHADE_PHONG, 4, TU_FORMAT, img, NULL), 0);
+    CHECK_EQ(img[3 * (16 * 33 + 16)], tu_chan(102, 0)); /* 0.4 -> 102 */
     CHECK_EQ(img[0], 0);
     CHECK_EQ(img[3 * (33 * 33 - 1)], 0);
 }
@@ -197,12 +200,12 @@ FX_TEST(render_ground_plane_crossing_near)
     s.meshes = &q.mesh, s.nmeshes = 1;
     s.materials = &m, s.nmaterials = 1;
     s.objects = &o, s.nobjects = 1;
-    CHECK_EQ(tu_render(&s, tu_mode_or_enabled(FX_SHADE_GOURAUD), 7, FX_FORMAT_RGB888, img, NULL), 0);
+    CHECK_EQ(tu_render(&s, tu_mode_or_enabled(FX_SHADE_GOURAUD), 7, TU_FORMAT, img, NULL), 0);
     /* The horizon of an infinite plane is the middle row; the plane ends at
      * z = -200, 1 / 200 of the half-height below it. */
     for (int y = 0; y < h; y++)
         for (int x = 0; x < w; x++) {
-            int lit = img[3 * (y * w + x)] == 255;
+            int lit = img[3 * (y * w + x)] == tu_chan(255, 0);
             if (y >= h / 2 + 1 && !lit)
                 bad_low++;
             if (y < h / 2 - 1 && lit)
@@ -227,7 +230,7 @@ FX_TEST(render_huge_off_screen_triangles)
     s.meshes = &q.mesh, s.nmeshes = 1;
     s.materials = &m, s.nmaterials = 1;
     s.objects = &o, s.nobjects = 1;
-    CHECK_EQ(tu_render(&s, FX_ENABLE_FLAT ? FX_SHADE_FLAT : FX_SHADE_GOURAUD, 23, FX_FORMAT_RGB888, img, NULL), 0);
+    CHECK_EQ(tu_render(&s, FX_ENABLE_FLAT ? FX_SHADE_FLAT : FX_SHADE_GOURAUD, 23, TU_FORMAT, img, NULL), 0);
     CHECK_EQ(count_rgb(img, 31 * 23, 255, 255, 255), 31 * 23);
     /* Beyond the world range (README "Ranges") the vertices would saturate:
      * the scene is refused. */
@@ -252,14 +255,14 @@ FX_TEST(render_back_face_culling)
     s.meshes = &q.mesh, s.nmeshes = 1;
     s.materials = &m, s.nmaterials = 1;
     s.objects = &o, s.nobjects = 1;
-    CHECK_EQ(tu_render(&s, -1, 20, FX_FORMAT_RGB888, img, NULL), 0);
+    CHECK_EQ(tu_render(&s, -1, 20, TU_FORMAT, img, NULL), 0);
     CHECK_EQ(count_rgb(img, 400, 0, 0, 255), 400);
     o.cull_back = 0;
-    CHECK_EQ(tu_render(&s, -1, 20, FX_FORMAT_RGB888, img, NULL), 0);
+    CHECK_EQ(tu_render(&s, -1, 20, TU_FORMAT, img, NULL), 0);
     CHECK(count_rgb(img, 400, 255, 255, 255) > 20);
     o.rotate_deg = tu_vec(0, 0, 0);
     o.cull_back = 1;
-    CHECK_EQ(tu_render(&s, -1, 20, FX_FORMAT_RGB888, img, NULL), 0);
+    CHECK_EQ(tu_render(&s, -1, 20, TU_FORMAT, img, NULL), 0);
     CHECK(count_rgb(img, 400, 255, 255, 255) > 20);
 }
 
@@ -304,10 +307,10 @@ FX_TEST(render_identical_for_every_band_height)
     static const int bands[] = {1, 7, 16, 47, 2, 46};
     tu_render_t info;
     busy_scene(&s, &q, &m, o);
-    CHECK_EQ(tu_render(&s, -1, 47, FX_FORMAT_RGB888, img, NULL), 0);
+    CHECK_EQ(tu_render(&s, -1, 47, TU_FORMAT, img, NULL), 0);
     for (size_t i = 0; i < sizeof bands / sizeof bands[0]; i++) {
         memset(&info, 0, sizeof info);
-        CHECK_EQ(tu_render(&s, -1, bands[i], FX_FORMAT_RGB888, img2, &info), 0);
+        CHECK_EQ(tu_render(&s, -1, bands[i], TU_FORMAT, img2, &info), 0);
         CHECK_MSG(memcmp(img, img2, 61 * 47 * 3) == 0, "band %d differs", bands[i]);
         CHECK_EQ(info.bands, (47 + bands[i] - 1) / bands[i]);
         CHECK(info.order_ok);
@@ -365,7 +368,7 @@ FX_TEST(render_rejects_bad_arguments)
     memset(&t, 0, sizeof t);
     t.line_buf = line;
     t.depth_buf = z;
-    t.format = FX_FORMAT_RGB888;
+    t.format = TU_FORMAT;
     t.band_lines = 0;
     t.flush = NULL;
     CHECK_EQ(fx_render(&s, &opts, work, ws, &t), -EINVAL); /* no flush */
@@ -374,10 +377,10 @@ FX_TEST(render_rejects_bad_arguments)
     CHECK_EQ(fx_render(&s, &opts, work, ws, NULL), -EINVAL);
     /* band heights outside 1..H, a bad format, a bad override, too little work */
     memset(&info, 0, sizeof info);
-    CHECK_EQ(tu_render(&s, -1, 0, FX_FORMAT_RGB888, img, &info), -EINVAL);
-    CHECK_EQ(tu_render(&s, -1, 48, FX_FORMAT_RGB888, img, &info), -EINVAL);
+    CHECK_EQ(tu_render(&s, -1, 0, TU_FORMAT, img, &info), -EINVAL);
+    CHECK_EQ(tu_render(&s, -1, 48, TU_FORMAT, img, &info), -EINVAL);
     CHECK_EQ(tu_render(&s, -1, 4, (fx_format_t)7, img, &info), -EINVAL);
-    CHECK_EQ(tu_render(&s, 3, 4, FX_FORMAT_RGB888, img, &info), -EINVAL);
+    CHECK_EQ(tu_render(&s, 3, 4, TU_FORMAT, img, &info), -EINVAL);
     CHECK_EQ(info.bands, 0);
     t.band_lines = 4;
     t.flush = flush_nothing;
@@ -423,7 +426,7 @@ FX_TEST(render_flush_error_stops_frame)
     busy_scene(&s, &q, &m, o);
     memset(&info, 0, sizeof info);
     info.stop_after = 2;
-    CHECK_EQ(tu_render(&s, -1, 10, FX_FORMAT_RGB888, img, &info), -EIO);
+    CHECK_EQ(tu_render(&s, -1, 10, TU_FORMAT, img, &info), -EIO);
     CHECK_EQ(info.bands, 2);
 }
 
@@ -463,8 +466,8 @@ static int async_wait(void *ctx, const uint8_t *px)
         return -ETIMEDOUT;
     for (int s = 0; s < 2; s++) {
         if (a->pending[s] == px) {
-            memcpy(a->rgb + (size_t)a->y0[s] * (size_t)a->width * 3, px,
-                   (size_t)a->lines[s] * (size_t)a->width * 3);
+            tu_decode(a->rgb + (size_t)a->y0[s] * (size_t)a->width * 3, px, TU_FORMAT,
+                      (size_t)a->lines[s] * (size_t)a->width);
             a->pending[s] = NULL;
             return 0;
         }
@@ -487,7 +490,7 @@ static int async_render(const fx_scene_t *s, int band, int two, async_sink_t *a)
     a->width = s->width;
     a->rgb = img2;
     fx_target_t t = {.line_buf = lb[0], .depth_buf = depth, .band_lines = band,
-                     .format = FX_FORMAT_RGB888, .flush = async_flush, .flush_ctx = a,
+                     .format = TU_FORMAT, .flush = async_flush, .flush_ctx = a,
 #if FX_TRACK_IDS
                      .id_buf = ids,
 #endif
@@ -505,7 +508,7 @@ FX_TEST(render_double_buffer_async_flush_equals_direct)
     fx_object_t o[4];
     static const int bands[] = {1, 5, 16, 46, 47};
     busy_scene(&s, &q, &m, o);
-    CHECK_EQ(tu_render(&s, -1, 47, FX_FORMAT_RGB888, img, NULL), 0);
+    CHECK_EQ(tu_render(&s, -1, 47, TU_FORMAT, img, NULL), 0);
     for (int two = 0; two < 2; two++) {
         for (size_t i = 0; i < sizeof bands / sizeof bands[0]; i++) {
             async_sink_t a;
@@ -595,19 +598,19 @@ FX_TEST(render_shadow_buffer_lands_by_hand)
     for (int mode = 0; mode < 3; mode++) {
         if (!tu_mode_enabled(mode))
             continue;
-        CHECK_EQ(tu_render(&s, mode, 7, FX_FORMAT_RGB888, img, NULL), 0);
-        CHECK_MSG(img[3 * (20 * 41 + 28)] == 51, "mode %d: under the shadow %d, want 51", mode,
-                  img[3 * (20 * 41 + 28)]);
-        CHECK_MSG(img[3 * (20 * 41 + 13)] == 159, "mode %d: mirror side %d, want 159", mode,
-                  img[3 * (20 * 41 + 13)]);
-        CHECK_EQ(img[3 * (20 * 41 + 20)], 0);   /* the caster itself */
-        CHECK_EQ(img[3 * (20 * 41 + 36)], 159); /* far from it */
-        CHECK_EQ(img[3 * (5 * 41 + 28)], 159);  /* beside the shadow in z */
+        CHECK_EQ(tu_render(&s, mode, 7, TU_FORMAT, img, NULL), 0);
+        CHECK_MSG(img[3 * (20 * 41 + 28)] == tu_chan(51, 0), "mode %d: under the shadow %d, want %d", mode,
+                  img[3 * (20 * 41 + 28)], tu_chan(51, 0));
+        CHECK_MSG(img[3 * (20 * 41 + 13)] == tu_chan(159, 0), "mode %d: mirror side %d, want %d", mode,
+                  img[3 * (20 * 41 + 13)], tu_chan(159, 0));
+        CHECK_EQ(img[3 * (20 * 41 + 20)], 0);                /* the caster itself */
+        CHECK_EQ(img[3 * (20 * 41 + 36)], tu_chan(159, 0)); /* far from it */
+        CHECK_EQ(img[3 * (5 * 41 + 28)], tu_chan(159, 0));  /* beside the shadow in z */
     }
     /* without the shadow statement the same pixel is lit */
     s.shadow_mode = FX_SHADOWS_NONE;
-    CHECK_EQ(tu_render(&s, -1, 7, FX_FORMAT_RGB888, img, NULL), 0);
-    CHECK_EQ(img[3 * (20 * 41 + 28)], 159);
+    CHECK_EQ(tu_render(&s, -1, 7, TU_FORMAT, img, NULL), 0);
+    CHECK_EQ(img[3 * (20 * 41 + 28)], tu_chan(159, 0));
 }
 
 /* A lit plane with nothing above it, the light 80 degrees from its normal
@@ -629,7 +632,7 @@ FX_TEST(render_shadow_no_acne_on_lit_plane)
             if (!tu_mode_enabled(mode))
                 continue;
             s.shadow_size = sizes[i];
-            CHECK_EQ(tu_render(&s, mode, 41, FX_FORMAT_RGB888, img, NULL), 0);
+            CHECK_EQ(tu_render(&s, mode, 41, TU_FORMAT, img, NULL), 0);
             CHECK_MSG(count_rgb(img, 41 * 41, 78, 78, 78) == 41 * 41, "N %d mode %d: %d of %d lit",
                       sizes[i], mode, count_rgb(img, 41 * 41, 78, 78, 78), 41 * 41);
         }
@@ -646,9 +649,9 @@ FX_TEST(render_shadow_identical_for_every_band_height)
     for (int mode = 0; mode < 3; mode++) {
         if (!tu_mode_enabled(mode))
             continue;
-        CHECK_EQ(tu_render(&s, mode, 41, FX_FORMAT_RGB888, img, NULL), 0);
+        CHECK_EQ(tu_render(&s, mode, 41, TU_FORMAT, img, NULL), 0);
         for (size_t i = 0; i < sizeof bands / sizeof bands[0]; i++) {
-            CHECK_EQ(tu_render(&s, mode, bands[i], FX_FORMAT_RGB888, img2, NULL), 0);
+            CHECK_EQ(tu_render(&s, mode, bands[i], TU_FORMAT, img2, NULL), 0);
             CHECK_MSG(memcmp(img, img2, 41 * 41 * 3) == 0, "mode %d band %d differs", mode, bands[i]);
         }
     }
@@ -674,7 +677,7 @@ FX_TEST(render_shadow_too_many_lights)
         t.line_buf = line;
         t.depth_buf = z;
         t.band_lines = 8;
-        t.format = FX_FORMAT_RGB888;
+        t.format = TU_FORMAT;
         t.flush = flush_nothing;
 #if FX_TRACK_IDS
         static uint32_t idb[41 * 8];
@@ -685,7 +688,7 @@ FX_TEST(render_shadow_too_many_lights)
         CHECK_EQ(fx_render(&s, &opts, work, sizeof work, &t), -ENOTSUP);
     }
     s.nlights = 1;
-    CHECK_EQ(tu_render(&s, -1, 8, FX_FORMAT_RGB888, img, NULL), 0);
+    CHECK_EQ(tu_render(&s, -1, 8, TU_FORMAT, img, NULL), 0);
 }
 #endif
 
@@ -707,7 +710,7 @@ FX_TEST(render_compiled_out_features_refused)
     tu_quad_mesh_t q;
     fx_material_t m;
     fx_object_t o[4];
-    const fx_format_t fmt = FX_ENABLE_RGB888 ? FX_FORMAT_RGB888 : FX_FORMAT_RGB565;
+    const fx_format_t fmt = TU_FORMAT;
     busy_scene(&s, &q, &m, o);
     s.lights[1].type = FX_LIGHT_SPOT;
     s.lights[1].pos = tu_vec(0, 0, 4);
@@ -760,7 +763,7 @@ FX_TEST(render_work_size_per_options)
             CHECK_MSG(need < any, "mode %d: %zu bytes, no less than any options' %zu", mode, need, any);
         else
             CHECK_EQ(need, any);
-        const fx_format_t fmt = FX_ENABLE_RGB888 ? FX_FORMAT_RGB888 : FX_FORMAT_RGB565;
+        const fx_format_t fmt = TU_FORMAT;
         CHECK_EQ(tu_render_opts_ws(&s, &opts, 4, fmt, b, NULL, need - 8), -ENOMEM);
         CHECK_EQ(tu_render_opts_ws(&s, &opts, 4, fmt, a, NULL, fx_render_work_size(&s)), 0);
         CHECK_EQ(tu_render_opts_ws(&s, &opts, 4, fmt, b, NULL, need), 0);

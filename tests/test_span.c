@@ -22,8 +22,10 @@
  * (refused before the shading mode is looked at). */
 #define SPOT_RC (!FX_ENABLE_SHADOWS || !FX_ENABLE_SPOT ? -ENOTSUP : PHONG_RC)
 
-/* Renders scene_rel (relative to tests/) both ways; returns the largest
- * channel difference and counts the pixels that differ at all. want: what
+/* Renders scene_rel (relative to tests/) both ways in the tests' format;
+ * returns the largest channel difference (in RGB565 the least 8-bit one the
+ * two truncated values allow, tu_chan_dist) and counts the pixels that
+ * differ at all. want: what
  * fx_render returns in this build (0; or the refusal of a feature the scene
  * needs compiled out, checked both ways: then 0, nothing differs). */
 static int span_vs_general(const char *scene_rel, int shading, int band, int want, size_t *ndiff)
@@ -48,14 +50,14 @@ static int span_vs_general(const char *scene_rel, int shading, int band, int wan
     b = calloc(n, 1);
     fx_render_opts_default(&o);
     o.shading_override = shading;
-    CHECK_EQ(tu_render_opts(&s, &o, band, FX_FORMAT_RGB888, a, NULL), want);
+    CHECK_EQ(tu_render_opts(&s, &o, band, TU_FORMAT, a, NULL), want);
     o.shade_span = 0;
-    CHECK_EQ(tu_render_opts(&s, &o, band, FX_FORMAT_RGB888, b, NULL), want);
+    CHECK_EQ(tu_render_opts(&s, &o, band, TU_FORMAT, b, NULL), want);
     maxd = 0;
     for (size_t i = 0; i < n && want == 0; i += 3) {
         int d = 0;
         for (int c = 0; c < 3; c++) {
-            int e = abs((int)a[i + c] - (int)b[i + c]);
+            int e = tu_chan_dist(a[i + c], b[i + c], c);
             d = e > d ? e : d;
         }
         *ndiff += d != 0;

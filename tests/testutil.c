@@ -24,20 +24,17 @@ static int flush(void *p, int y0, int lines, const uint8_t *px)
     if (y0 < c->info->next_y || lines < 1 || y0 + lines > c->scene->height)
         c->info->order_ok = 0;
     c->info->next_y = y0 + lines;
-    for (int i = 0; i < lines * w; i++) {
-        uint8_t *o = c->rgb + ((size_t)y0 * (size_t)w + (size_t)i) * 3u;
-        if (c->format == FX_FORMAT_RGB565) {
-            unsigned v = (unsigned)px[2 * i] << 8 | px[2 * i + 1];
-            o[0] = (uint8_t)(v >> 8 & 0xF8);
-            o[1] = (uint8_t)(v >> 3 & 0xFC);
-            o[2] = (uint8_t)(v << 3 & 0xF8);
-        } else {
-            memcpy(o, px + 3 * i, 3);
-        }
-    }
+    tu_decode(c->rgb + (size_t)y0 * (size_t)w * 3u, px, c->format, (size_t)lines * (size_t)w);
     if (c->info->stop_after > 0 && c->info->bands == c->info->stop_after)
         return -EIO;
     return 0;
+}
+
+void tu_decode(uint8_t *rgb, const uint8_t *px, fx_format_t fmt, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        for (int c = 0; c < 3; c++)
+            rgb[3 * i + (size_t)c] = (uint8_t)tu_chan_at(px, fmt, i, c);
 }
 
 int tu_render(const fx_scene_t *scene, int shading_override, int band_lines, fx_format_t format,
