@@ -2862,6 +2862,10 @@ void fx_raster_vertices(const fx_plan_t *plan, const fx_band_t *band, const fx_v
      * frame's triangles; a triangle beyond it passed here is not drawn */
     const int32_t g = (int32_t)1 << 21;
     const fx_vert_t *const v[3] = {v0, v1, v2};
+    /* a pixel format not compiled in: nothing (fx_render refuses it) */
+    if ((band->format == FX_FORMAT_RGB888 && !FX_ENABLE_RGB888) ||
+        (band->format == FX_FORMAT_RGB565 && !FX_ENABLE_RGB565))
+        return;
     for (int i = 0; i < 3; i++)
         if (v[i]->sx <= -g || v[i]->sx >= g || v[i]->sy <= -g || v[i]->sy >= g)
             return;

@@ -608,6 +608,33 @@ out:
 /* Vertices beyond the guard band (only a direct call can pass them) are not
  * drawn, and their differences overflow nothing (the sanitizer build runs
  * this). */
+/* A band in a pixel format the build does not have draws nothing (in
+ * fixel-tests built without RGB888 or RGB565: make test's matrix); one in
+ * a format it has draws. */
+FX_TEST(raster_format_not_compiled_in_draws_nothing)
+{
+    static const uint8_t rgb[3] = {255, 255, 255};
+    const int has[2] = {FX_ENABLE_RGB888, FX_ENABLE_RGB565};
+    fx_vert_t v[3] = {vert(ONE / 2, ONE / 2), vert(W * ONE, ONE / 2), vert(ONE / 2, H * ONE)};
+    fx_plan_t plan;
+
+    memset(&plan, 0, sizeof plan);
+    for (int f = 0; f < 2; f++) {
+        fx_band_t band = full_band();
+        int drawn = 0;
+        band.format = f ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888;
+        memset(pixels, 0, sizeof pixels);
+        memset(depth, 0, sizeof depth);
+        fx_raster_vertices(&plan, &band, &v[0], &v[1], &v[2], COVER_MODE, rgb, NULL);
+        for (size_t i = 0; i < sizeof pixels; i++)
+            drawn += pixels[i] != 0;
+        if (has[f])
+            CHECK_MSG(drawn > 0, "format %d: nothing drawn", f);
+        else
+            CHECK_MSG(drawn == 0, "format %d (not compiled in): %d bytes drawn", f, drawn);
+    }
+}
+
 FX_TEST(raster_beyond_guard_band_not_drawn)
 {
     fx_plan_t plan;

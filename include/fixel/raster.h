@@ -64,9 +64,9 @@ void fx_raster_triangle(const fx_frame_t *frame, const fx_band_t *band, const fx
 /* Lower-level entry used by the above and by the tests: rasterize three
  * projected vertices (sx, sy, q, attrs) with the given shading. `rgb` is the
  * flat colour, `mat` the shading data for phong; `count` (may be NULL)
- * gets +1 per pixel written, for coverage tests. A shading mode compiled
- * out (FX_ENABLE_*) draws nothing (fx_plan_init refuses scenes that use
- * one). */
+ * gets +1 per pixel written, for coverage tests. A shading mode or a
+ * band pixel format compiled out (FX_ENABLE_*) draws nothing (fx_plan_init
+ * refuses scenes that use the one, fx_render targets in the other). */
 void fx_raster_vertices(const fx_plan_t *plan, const fx_band_t *band, const fx_vert_t *v0,
                         const fx_vert_t *v1, const fx_vert_t *v2, fx_shading_t shading,
                         const uint8_t rgb[3], const fx_shade_mat_t *mat);
