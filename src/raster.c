@@ -688,8 +688,11 @@ static FX_ALWAYS_INLINE int gouraud_span32_init(const setup_t *st, span32_t *g, 
  * instructions a pixel against these 35, 41 with the clamp). The same
  * arithmetic to the bit:
  *   r0 px, r1 scratch, r2 r, r3 P, r4..r6 the attributes, r7 the shift;
- *   r8..r10 the bases (with channel()'s 2^15), r11, ip, lr their steps;
- *   [sp] P's step, [sp, #4] the end. n >= 1.
+ *   r8..r10 the bases (with channel()'s 2^15), r11, ip, lr the
+ *   attributes' steps;
+ *   [sp] P's step, [sp, #4] the end. n >= 1, P in [2^29, 2^31) on every
+ *   pixel and |P's step| 64 below its smallest value (gouraud_span32_fin,
+ *   _init: steps 1), r = 2^30 / (P >> 15) at the first pixel.
  * Newton (newton32): e = 2^30 - (P >> 15) r wraps to -4 ((P >> 15) r) when
  * scaled by 4 (exact while |e| < 2^29; newton32 needs |e| < 2^25), so
  * e >> 12 = (-4 (P >> 15) r) >> 14 and no register holds 2^30. */
@@ -786,7 +789,7 @@ static FX_ALWAYS_INLINE void gouraud_span32_g(const setup_t *st, uint8_t *px, fx
 {
 #if FX_ARMV6M && FX_ENABLE_RGB888
     const int s = 30 - st->sh[0] - g->k;
-    if (fmt == FX_FORMAT_RGB888 && !st->ztest && !FX_TRACK_IDS && s >= 0) {
+    if (fmt == FX_FORMAT_RGB888 && FX_ENABLE_DEPTH_SKIP && !st->ztest && !FX_TRACK_IDS && s >= 0) {
         g->n = n;
         g->r = recip30_16(g->p);
         g->ush = (uint32_t)s;
@@ -860,6 +863,7 @@ static int col_inside(const int64_t f[FX_QUAD_FIT])
     return lo - (hi - lo) / 3 >= 32768 && hi + (hi - lo) / 3 <= 254 * 65536 + 32768;
 }
 
+#if FX_ENABLE_PHONG && FX_SHADE_SPAN /* (Phong's set-up alone uses it) */
 /* The colours' second differences: each edge's middle within lim of the
  * mean of its ends, on every channel. A colour that bends more across the
  * triangle than that is not smooth at this scale, whatever the checks say. */
@@ -876,6 +880,7 @@ static int col_gentle(const int64_t col[][3], int64_t lim)
         }
     return 1;
 }
+#endif
 
 /*
  * The quadratics in 32 bits: fx_quad_coeffs's coefficients (in the pixel
@@ -1686,7 +1691,6 @@ static FX_ALWAYS_INLINE void flat_loop(const setup_t *st, uint8_t *px, fx_depth_
     }
 }
 
-/* A span of n pixels from (dx, dy). */
 /* Gouraud and Phong: perspective-correct attributes from the 64-bit planes
  * (span()'s general loop; gouraud_rows' where the 32-bit one cannot draw). */
 static FX_ALWAYS_INLINE void span_persp64(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
@@ -1742,6 +1746,7 @@ static FX_ALWAYS_INLINE void span_persp64(const setup_t *st, uint8_t *px, fx_dep
     }
 }
 
+/* A span of n pixels from (dx, dy) (Gouraud's without shadows: gouraud_rows). */
 static FX_ALWAYS_INLINE void span(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
                                   const fx_format_t fmt, int64_t dx, int64_t dy, const int mode)
 {
@@ -2448,7 +2453,7 @@ static FX_ALWAYS_INLINE void gouraud_rows_fmt(const setup_t *st, const fx_band_t
         g.b[j] = st->base[j] + 32768;
     }
 #if FX_ARMV6M && FX_ENABLE_RGB888
-    if (fmt == FX_FORMAT_RGB888 && !st->ztest && !FX_TRACK_IDS && st->p32 &&
+    if (fmt == FX_FORMAT_RGB888 && FX_ENABLE_DEPTH_SKIP && !st->ztest && !FX_TRACK_IDS && st->p32 &&
         !(FX_QUAD_PATHS && FX_GOURAUD_QUAD && st->tri_col)) {
         gouraud_rows_gspan(st, band, py, lx, rx, nr, col, &g);
         return;
@@ -2612,7 +2617,9 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
         /* up to WALK_ROWS rows at a time: both walks' bounds, then the
          * spans (the walks end at the row after the stretch); the row
          * through the middle vertex alone from all three edges. One call
-         * of band_row: the span loops are inlined there. */
+         * of band_row: the span loops are inlined there (flat without the
+         * depth test: flat_rows or flat_walks; Gouraud without shadows:
+         * gouraud_rows). */
         int32_t xs[2][WALK_ROWS];
         for (;;) {
             const int32_t *lx = xs[0], *rx = xs[1];
