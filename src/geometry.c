@@ -302,8 +302,8 @@ int fx_geometry_run(fx_frame_t *f, const fx_scene_t *scene, const fx_plan_t *pla
     /* the span evaluator's power tables, for the materials of phong objects */
     for (int oi = 0; oi < scene->nobjects; oi++) {
         fx_shade_mat_t *m = &f->mats[scene->objects[oi].material];
-        if (fx_plan_shading(plan, &scene->objects[oi]) == FX_SHADE_PHONG && !m->pow_ready &&
-            fx_shade_span_covers(&plan->shade, m))
+        if (FX_ENABLE_PHONG && fx_plan_shading(plan, &scene->objects[oi]) == FX_SHADE_PHONG &&
+            !m->pow_ready && fx_shade_span_covers(&plan->shade, m))
             fx_shade_material_span_init(m);
     }
 
