@@ -67,6 +67,7 @@
  */
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 
 #include "fixel/shade.h"
 
@@ -610,7 +611,6 @@ static void span_frame_init(fx_shade_frame_t *frame);
 
 void fx_shade_frame_init(fx_shade_frame_t *frame, const fx_scene_t *scene)
 {
-    static const fx_shade_light_t off; /* all zero: inactive */
     fx_vec3_t zero = { 0, 0, 0 };
     int n;
 
@@ -626,7 +626,7 @@ void fx_shade_frame_init(fx_shade_frame_t *frame, const fx_scene_t *scene)
         fx_shade_light_t *L = &frame->lights[i];
         shade_v3_t a;
 
-        *L = off;
+        memset(L, 0, sizeof *L); /* inactive (a zero const copied in was 108 bytes of flash) */
         if (i >= n)
             continue;
         L->type = sl->type;
