@@ -20,7 +20,9 @@ void fx_bins_build(fx_bins_t *bins, fx_frame_t *f, uint32_t *heads, int height, 
     const int sh = (band_lines & (band_lines - 1)) == 0 ? 31 - fx_clz32((uint32_t)band_lines) : -1;
     /* Push from the last triangle down: each list ends up in ascending order. */
     for (uint32_t t = f->ntris; t-- > 0;) {
-        int b = sh >= 0 ? f->tris[t].row_min >> sh : f->tris[t].row_min / band_lines; /* row_min >= 0 */
+        /* row_min >= 0: an unsigned division (fx_bins_count) */
+        int b = sh >= 0 ? f->tris[t].row_min >> sh
+                        : (int)((unsigned)f->tris[t].row_min / (unsigned)band_lines);
         f->tris[t].next = heads[b];
         heads[b] = t + 1;
     }

@@ -449,20 +449,22 @@ static void sincos_q17(uint32_t a, q2_30_t *s_out, q2_30_t *c_out)
     }
 }
 
+/* v mod m in [0, m) for m > 0, by an unsigned division (the signed one is
+ * 192 more bytes of library code on Cortex-M0): for v < 0, -v - 1 =
+ * k m + r gives v = -(k + 1) m + (m - 1 - r). */
+static uint32_t mod_pos(int32_t v, uint32_t m)
+{
+    return v >= 0 ? (uint32_t)v % m : m - 1u - (uint32_t)(-(v + 1)) % m;
+}
+
 void fx_sincos_deg(q16_16_t deg, q2_30_t *sin_out, q2_30_t *cos_out)
 {
-    int32_t r = deg % DEG16_360; /* exact; no INT32_MIN / -1 case */
-    if (r < 0)
-        r += DEG16_360;
-    sincos_q17((uint32_t)r * 2u, sin_out, cos_out);
+    sincos_q17(mod_pos(deg, DEG16_360) * 2u, sin_out, cos_out);
 }
 
 void fx_sincos_half_deg(q16_16_t deg, q2_30_t *sin_out, q2_30_t *cos_out)
 {
-    int32_t r = deg % DEG17_360;
-    if (r < 0)
-        r += DEG17_360;
-    sincos_q17((uint32_t)r, sin_out, cos_out);
+    sincos_q17(mod_pos(deg, DEG17_360), sin_out, cos_out);
 }
 
 q2_30_t fx_sin_deg(q16_16_t deg)

@@ -17,9 +17,12 @@ typedef struct fx_bins {
     uint32_t active;        /* 1 + first active triangle, 0 = none */
 } fx_bins_t;
 
+/* Bands of a frame, height >= 0 and band_lines >= 1 (validated scenes): an
+ * unsigned division, as the library's other 32-bit ones on Cortex-M0 (its
+ * signed library division would add 192 bytes of code). */
 static inline int fx_bins_count(int height, int band_lines)
 {
-    return (height + band_lines - 1) / band_lines;
+    return (int)(((unsigned)height + (unsigned)band_lines - 1u) / (unsigned)band_lines);
 }
 
 size_t fx_bins_work_size(int height, int band_lines);

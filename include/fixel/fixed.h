@@ -232,12 +232,25 @@ q16_16_t fx_div(q16_16_t a, q16_16_t b);
 /* floor(n / d) for d > 0, and the remainder n - d floor(n / d) in [0, d)
  * in *rem (unless NULL). One 32-bit division when n and d fit in 32 bits
  * (the remainder from a product: on Cortex-M0 a division is a library
- * call of ~40 instructions, a 64-bit one a loop of hundreds). */
+ * call of ~40 instructions, a 64-bit one a loop of hundreds). On ARMv6-M
+ * the 32-bit one is unsigned, of |n|: the library's signed 32-bit division
+ * is 192 bytes more code than the unsigned one, which nothing else then
+ * needs; elsewhere the signed one (fewer instructions around it). */
 static inline int64_t fx_floor_divmod(int64_t n, int64_t d, int64_t *rem)
 {
     int64_t q, r;
     FX_ASSERT(d > 0);
     if (n >= INT32_MIN && n <= INT32_MAX && d <= INT32_MAX) {
+#if FX_ARMV6M
+        const uint32_t d32 = (uint32_t)d;
+        const uint32_t m = n >= 0 ? (uint32_t)n : 0u - (uint32_t)n; /* |n| <= 2^31 */
+        uint32_t q32 = m / d32, r32 = m - q32 * d32;
+        if (n < 0 && r32) { /* inexact: round down */
+            q32++;
+            r32 = d32 - r32;
+        }
+        q = n < 0 ? -(int64_t)q32 : q32, r = r32;
+#else
         const int32_t n32 = (int32_t)n, d32 = (int32_t)d;
         int32_t q32 = n32 / d32, r32 = n32 - q32 * d32; /* |q d| <= |n| */
         if (r32 < 0) { /* n < 0 and inexact: round down */
@@ -245,6 +258,7 @@ static inline int64_t fx_floor_divmod(int64_t n, int64_t d, int64_t *rem)
             r32 += d32;
         }
         q = q32, r = r32;
+#endif
     } else {
         q = n / d, r = n % d;
         if (r < 0) {
