@@ -12,7 +12,7 @@ unsigned fx_plan_object_lights(const fx_plan_t *plan, const fx_scene_t *scene, i
     const fx_object_t *o = &scene->objects[i];
     const int64_t origin[3] = { o->translate.x, o->translate.y, o->translate.z };
 
-    if (!plan->light_skip)
+    if (!FX_ENABLE_SPOT || !plan->light_skip) /* only spot lights are skipped */
         return FX_SHADE_ALL_LIGHTS;
     /* the ball about the object's origin that holds its mesh (one pass
      * over the vertices; meshes are modelled about their origin), taken
