@@ -55,15 +55,19 @@ static inline int64_t round_shift(int64_t v, unsigned s)
     return fx_asr64(fx_asr64(v, s - 1) + 1, 1);
 }
 
-/* round(num / den) to nearest, ties away from zero; den != 0, |num| < 2^63 */
+/* round(num / den) to nearest, ties away from zero; den != 0, |num| < 2^63,
+ * |den| < 2^63. floor((|num| + floor(|den| / 2)) / |den|) is q + 1 exactly
+ * when the remainder r of q = floor(|num| / |den|) is at least |den| -
+ * floor(|den| / 2); one signed 64-bit division of the magnitudes (the
+ * rasterizer links that one; the unsigned one would add 472 bytes of
+ * library code to the minimal configurations), no sum that could pass
+ * 2^63. */
 static int64_t div_round(int64_t num, int64_t den)
 {
-    uint64_t un = num < 0 ? 0u - (uint64_t)num : (uint64_t)num;
-    uint64_t ud = den < 0 ? 0u - (uint64_t)den : (uint64_t)den;
-    uint64_t q = (un + (ud >> 1)) / ud;
-    if (q > (uint64_t)INT64_MAX)
-        q = (uint64_t)INT64_MAX;
-    return (num < 0) != (den < 0) ? -(int64_t)q : (int64_t)q;
+    const int64_t un = num < 0 ? -num : num, ud = den < 0 ? -den : den;
+    const int64_t q = un / ud, r = un % ud;
+    const int64_t qr = q + (r >= ud - (ud >> 1));
+    return (num < 0) != (den < 0) ? -qr : qr;
 }
 
 /* Q2.30 -> Q16.16, half up */
