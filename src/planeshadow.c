@@ -48,7 +48,7 @@ size_t fx_pshadow_work_size(const fx_scene_t *scene, int band_lines)
  * and, n being a unit vector, every partial sum too), plus d, saturated. */
 static q16_16_t dist(const q2_30_t n[3], q16_16_t d, fx_vec3_t p)
 {
-    int64_t acc = (int64_t)n[0] * p.x + (int64_t)n[1] * p.y + (int64_t)n[2] * p.z;
+    int64_t acc = fx_smul64(n[0], p.x) + fx_smul64(n[1], p.y) + fx_smul64(n[2], p.z);
     return fx_sat32(fx_rshift_round64(acc, 30) + d);
 }
 
@@ -242,8 +242,8 @@ int fx_pshadow_build(fx_pshadow_t *ps, const fx_scene_t *scene, const fx_plan_t 
     lt = &scene->lights[light];
     if (lt->type == FX_LIGHT_DIRECTIONAL) {
         /* k = n . (-dir): the light must come from one side of the plane */
-        int64_t k = -(fx_rshift_round64((int64_t)ps->n[0] * lt->dir.x + (int64_t)ps->n[1] * lt->dir.y +
-                                            (int64_t)ps->n[2] * lt->dir.z,
+        int64_t k = -(fx_rshift_round64(fx_smul64(ps->n[0], lt->dir.x) + fx_smul64(ps->n[1], lt->dir.y) +
+                                            fx_smul64(ps->n[2], lt->dir.z),
                                         30));
         ps->directional = 1;
         s_l = k;

@@ -190,14 +190,14 @@ static int camera_range(const fx_scene_t *sc, fx_mat4_t *vp, fx_mat4_t *view_out
     const fx_camera_t *c = &sc->camera;
     fx_mat4_t view, proj;
     q2_30_t sn, cs;
-    int64_t big = sc->height > sc->width ? sc->height : sc->width;
+    int32_t big = sc->height > sc->width ? sc->height : sc->width;
 
     if (!world_ok(c->eye) || !world_ok(c->target))
         return FX_RANGE_WORLD;
     if (fx_mat4_look_at(&view, c->eye, c->target, c->up) < 0)
         return FX_RANGE_VIEW;
     fx_sincos_half_deg(c->fov_deg, &sn, &cs);
-    if (sn <= 0 || (int64_t)cs * big >= (int64_t)32767 * sn * sc->width)
+    if (sn <= 0 || fx_smul64(cs, big) >= 32767 * fx_smul64(sn, sc->width))
         return FX_RANGE_PROJ;
     if (fx_mat4_perspective(&proj, c->fov_deg, sc->width, sc->height, c->near_z, c->far_z) < 0)
         return FX_RANGE_PROJ;
@@ -208,7 +208,7 @@ static int camera_range(const fx_scene_t *sc, fx_mat4_t *vp, fx_mat4_t *view_out
     for (int i = 0; i < 4; i++) {
         int64_t t = 0;
         for (int k = 0; k < 4; k++)
-            t += fx_asr64((int64_t)proj.m[i][k] * view.m[k][3], 2);
+            t += fx_asr64(fx_smul64(proj.m[i][k], view.m[k][3]), 2);
         if (t >= ((int64_t)FX_CLIP_MAX << 30) || t <= -((int64_t)FX_CLIP_MAX << 30))
             return FX_RANGE_ZOOM;
     }
@@ -256,13 +256,15 @@ static void object_box(const fx_scene_t *sc, const fx_object_t *o, int64_t wc[3]
         h[k] = ((int64_t)hi[k] - lo[k] + 1) / 2;
     }
     fx_mat4_object(&model, o->scale, o->rotate_deg, o->translate);
+    /* c fits int32 and h uint32 (h <= 2^31): 32 x 32-bit products */
     for (int j = 0; j < 3; j++) {
         wc[j] = model.m[j][3];
         e[j] = 4;
         for (int k = 0; k < 3; k++) {
-            int64_t mk = model.m[j][k];
-            wc[j] += fx_asr64(mk * c[k], 16);
-            e[j] += ((mk < 0 ? -mk : mk) * h[k] + 0xFFFF) >> 16;
+            const int32_t mk = model.m[j][k];
+            const uint32_t amk = mk < 0 ? 0u - (uint32_t)mk : (uint32_t)mk;
+            wc[j] += fx_asr64(fx_smul64(mk, (int32_t)c[k]), 16);
+            e[j] += (int64_t)((fx_umul64(amk, (uint32_t)h[k]) + 0xFFFF) >> 16);
         }
     }
 }
@@ -279,10 +281,11 @@ static int object_range(const fx_scene_t *sc, const fx_object_t *o, const fx_mat
         int64_t cc = (int64_t)vp->m[i][3] * 65536, spread = 0;
         if (i == 2)
             continue;   /* z: the renderer keeps only x, y and w */
+        /* |wc_j| + e_j <= 2^29 here: 32 x 32-bit products */
         for (int j = 0; j < 3; j++) {
-            int64_t v = vp->m[i][j];
-            cc += v * wc[j];
-            spread += (v < 0 ? -v : v) * e[j];
+            int32_t v = vp->m[i][j];
+            cc += fx_smul64(v, (int32_t)wc[j]);
+            spread += (int64_t)fx_umul64(v < 0 ? 0u - (uint32_t)v : (uint32_t)v, (uint32_t)e[j]);
         }
         if ((cc < 0 ? -cc : cc) + spread >= ((int64_t)FX_CLIP_MAX << 32))
             return FX_RANGE_CLIP;

@@ -1193,7 +1193,7 @@ static void shade_sum(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat, 
             /* a term < 2^18 times a fraction <= 2^16 */
             FX_UNROLL
             for (int i = 0; i < 3; i++)
-                t[i] = (uint32_t)(((uint64_t)t[i] * lit[li] + (1u << 15)) >> 16);
+                t[i] = (uint32_t)((fx_umul64(t[i], lit[li]) + (1u << 15)) >> 16);
         }
         dst[0] += t[0];
         dst[1] += t[1];
@@ -1277,15 +1277,29 @@ unsigned fx_shade_lights_reaching(const fx_shade_frame_t *frame, const int64_t c
         w[0] = centre[0] - L->pos.x;
         w[1] = centre[1] - L->pos.y;
         w[2] = centre[2] - L->pos.z;
-        t = fx_asr64(w[0] * L->dir30[0] + w[1] * L->dir30[1] + w[2] * L->dir30[2], 30) + 1; /* >= t */
-        d2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
-        q2 = d2 - ((t < 0 ? -t : t) + 1) * ((t < 0 ? -t : t) + 1);
+        /* 32 x 32-bit products (fx_smul64, fx_umul64; no 64 x 64 library
+         * product): |w_i| < 2^30, so |w| < 2^30.8 and |t|, q and d stay
+         * below 2^31; cos30 and sin are at most 2^30 + 1 */
+        t = fx_asr64(fx_smul64((int32_t)w[0], L->dir30[0]) + fx_smul64((int32_t)w[1], L->dir30[1]) +
+                         fx_smul64((int32_t)w[2], L->dir30[2]),
+                     30) +
+            1; /* >= t */
+        d2 = fx_smul64((int32_t)w[0], (int32_t)w[0]) + fx_smul64((int32_t)w[1], (int32_t)w[1]) +
+             fx_smul64((int32_t)w[2], (int32_t)w[2]);
+        {
+            const uint32_t ta = (uint32_t)(t < 0 ? -t : t) + 1u;
+            q2 = d2 - (int64_t)fx_umul64(ta, ta);
+        }
         q = q2 > 0 ? (int64_t)fx_isqrt64((uint64_t)q2) : 0;              /* <= q */
         d = (int64_t)fx_isqrt64((uint64_t)d2);
-        sin_lo = (int64_t)fx_isqrt64((uint64_t)(((int64_t)1 << 60) - cos30 * cos30));
+        sin_lo = (int64_t)fx_isqrt64(
+            (uint64_t)(((int64_t)1 << 60) - fx_smul64(L->cos_cutoff, L->cos_cutoff)));
         sin_hi = sin_lo + 1;
         /* distance of the centre from the cone, a lower bound: q cos - t sin */
-        dist = fx_asr64(q * cos30 - t * (t > 0 ? sin_hi : sin_lo), 30) - 1;
+        dist = fx_asr64(fx_smul64((int32_t)q, L->cos_cutoff) -
+                            fx_smul64((int32_t)t, (int32_t)(t > 0 ? sin_hi : sin_lo)),
+                        30) -
+               1;
         /* margin: 1/64 of a world unit and 1/1024 of the distance, far above
          * the evaluator's own decision (x to ~2^-27) and the positions'
          * rounding inside the box */

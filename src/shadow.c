@@ -270,9 +270,9 @@ static void basis(const int32_t f[3], q2_30_t rot[3][3])
         rot[2][i] = f[i];
     }
     /* up = right x forward: unit, as right is orthogonal to forward */
-    rot[1][0] = (int32_t)rsh_round((int64_t)r[1] * f[2] - (int64_t)r[2] * f[1], 30);
-    rot[1][1] = (int32_t)rsh_round((int64_t)r[2] * f[0] - (int64_t)r[0] * f[2], 30);
-    rot[1][2] = (int32_t)rsh_round((int64_t)r[0] * f[1] - (int64_t)r[1] * f[0], 30);
+    rot[1][0] = (int32_t)rsh_round(fx_smul64(r[1], f[2]) - fx_smul64(r[2], f[1]), 30);
+    rot[1][1] = (int32_t)rsh_round(fx_smul64(r[2], f[0]) - fx_smul64(r[0], f[2]), 30);
+    rot[1][2] = (int32_t)rsh_round(fx_smul64(r[0], f[1]) - fx_smul64(r[1], f[0]), 30);
 }
 
 /* v = rot (p - eye), Q16.16, saturated; exactly round(sum / 2^30) of the

@@ -244,7 +244,7 @@ void fx_mat4_rotate_z(fx_mat4_t *out, q16_16_t deg) { rotate_axis(out, deg, 2); 
 /* round(a * b / 2^30) for Q2.30 factors (|a * b| <= 2^60) */
 static inline int32_t mul30(int32_t a, int32_t b)
 {
-    return (int32_t)round_shift((int64_t)a * b, 30);
+    return (int32_t)round_shift(fx_smul64(a, b), 30);
 }
 
 /* R = Rz(rz) * Ry(ry) * Rx(rx) in Q2.30, closed form:
@@ -263,11 +263,11 @@ static void rotation_q30(fx_vec3_t deg, int32_t r[3][3])
     fx_sincos_deg(deg.z, &sz, &cz);
     int32_t czsy = mul30(cz, sy), szsy = mul30(sz, sy);
     r[0][0] = mul30(cz, cy);
-    r[0][1] = (int32_t)round_shift((int64_t)czsy * sx - (int64_t)sz * cx, 30);
-    r[0][2] = (int32_t)round_shift((int64_t)czsy * cx + (int64_t)sz * sx, 30);
+    r[0][1] = (int32_t)round_shift(fx_smul64(czsy, sx) - fx_smul64(sz, cx), 30);
+    r[0][2] = (int32_t)round_shift(fx_smul64(czsy, cx) + fx_smul64(sz, sx), 30);
     r[1][0] = mul30(sz, cy);
-    r[1][1] = (int32_t)round_shift((int64_t)szsy * sx + (int64_t)cz * cx, 30);
-    r[1][2] = (int32_t)round_shift((int64_t)szsy * cx - (int64_t)cz * sx, 30);
+    r[1][1] = (int32_t)round_shift(fx_smul64(szsy, sx) + fx_smul64(cz, cx), 30);
+    r[1][2] = (int32_t)round_shift(fx_smul64(szsy, cx) - fx_smul64(cz, sx), 30);
     r[2][0] = -sy;
     r[2][1] = mul30(cy, sx);
     r[2][2] = mul30(cy, cx);
@@ -282,7 +282,7 @@ void fx_mat4_object(fx_mat4_t *out, fx_vec3_t scale, fx_vec3_t rotate_deg, fx_ve
     fx_mat4_identity(out);
     for (int i = 0; i < 3; i++) {
         for (int j = 0; j < 3; j++) /* (R S)_ij = R_ij s_j, Q30 * Q16 -> Q16 */
-            out->m[i][j] = fx_sat32(round_shift((int64_t)r[i][j] * s[j], 30));
+            out->m[i][j] = fx_sat32(round_shift(fx_smul64(r[i][j], s[j]), 30));
         out->m[i][3] = t[i];
     }
 }
@@ -316,32 +316,31 @@ int fx_mat4_look_at(fx_mat4_t *out, fx_vec3_t eye, fx_vec3_t target, fx_vec3_t u
     unit_vec(upv, 30, u);
     /* s = f x up, Q60; |s| = sin(angle(f, up)). Parallel (within the
      * rounding of f and up) when every component is < 2^-16. */
-    int64_t sv[3] = {(int64_t)f[1] * u[2] - (int64_t)f[2] * u[1],
-                     (int64_t)f[2] * u[0] - (int64_t)f[0] * u[2],
-                     (int64_t)f[0] * u[1] - (int64_t)f[1] * u[0]};
+    int64_t sv[3] = {fx_smul64(f[1], u[2]) - fx_smul64(f[2], u[1]),
+                     fx_smul64(f[2], u[0]) - fx_smul64(f[0], u[2]),
+                     fx_smul64(f[0], u[1]) - fx_smul64(f[1], u[0])};
     const int64_t tiny = (int64_t)1 << 44;
     if (sv[0] < tiny && sv[0] > -tiny && sv[1] < tiny && sv[1] > -tiny && sv[2] < tiny &&
         sv[2] > -tiny)
         return -EINVAL;
     unit_vec64(sv, s);
     /* v = s x f: unit because s is a unit vector orthogonal to f */
-    v[0] = (int32_t)round_shift((int64_t)s[1] * f[2] - (int64_t)s[2] * f[1], 30);
-    v[1] = (int32_t)round_shift((int64_t)s[2] * f[0] - (int64_t)s[0] * f[2], 30);
-    v[2] = (int32_t)round_shift((int64_t)s[0] * f[1] - (int64_t)s[1] * f[0], 30);
+    v[0] = (int32_t)round_shift(fx_smul64(s[1], f[2]) - fx_smul64(s[2], f[1]), 30);
+    v[1] = (int32_t)round_shift(fx_smul64(s[2], f[0]) - fx_smul64(s[0], f[2]), 30);
+    v[2] = (int32_t)round_shift(fx_smul64(s[0], f[1]) - fx_smul64(s[1], f[0]), 30);
     const int32_t *rows[3] = {s, v, f};
     fx_mat4_identity(out);
     for (int i = 0; i < 3; i++) {
-        acc_t acc = acc_zero();
+        int64_t t;
         for (int j = 0; j < 3; j++) {
             q16_16_t e = q30_to_q16(rows[i][j]);
             out->m[i][j] = i == 2 ? -e : e; /* third row is -f */
         }
         /* translation -R eye with the rounded rows R actually stored, so
-         * that M eye is exactly the origin (one rounding, <= 0.5 LSB) */
-        acc_msub(&acc, out->m[i][0], eye.x);
-        acc_msub(&acc, out->m[i][1], eye.y);
-        acc_msub(&acc, out->m[i][2], eye.z);
-        out->m[i][3] = acc_round(acc, 16);
+         * that M eye is exactly the origin (one rounding, <= 0.5 LSB):
+         * |R_ij| <= 2^16 + 1, so the sum is below 2^49, exact in int64 */
+        t = fx_smul64(out->m[i][0], eye.x) + fx_smul64(out->m[i][1], eye.y) + fx_smul64(out->m[i][2], eye.z);
+        out->m[i][3] = fx_sat32(fx_asr64((1 << 15) - t, 16));
     }
     return 0;
 }
@@ -358,7 +357,7 @@ int fx_mat4_perspective(fx_mat4_t *out, q16_16_t fovy_deg, int width, int height
     int64_t f = div_round((int64_t)c * 65536, s);
     int64_t fx;
     if (height < (1 << 17)) /* c * 2^16 * height < 2^63, s * width < 2^61 */
-        fx = div_round((int64_t)c * 65536 * height, (int64_t)s * width);
+        fx = div_round(fx_smul64(c, height) * 65536, fx_smul64(s, width));
     else
         fx = div_round((f > INT32_MAX ? INT32_MAX : f) * (int64_t)height, width);
     fx_mat4_t m = {{{0}}};
@@ -367,7 +366,7 @@ int fx_mat4_perspective(fx_mat4_t *out, q16_16_t fovy_deg, int width, int height
     /* (far + near) / (near - far), and 2 far near / (near - far) whose raw
      * value is 2 far_raw near_raw / (near_raw - far_raw) (< 2^63). */
     m.m[2][2] = fx_sat32(div_round(((int64_t)far_z + near_z) * 65536, (int64_t)near_z - far_z));
-    m.m[2][3] = fx_sat32(div_round((int64_t)far_z * near_z * 2, (int64_t)near_z - far_z));
+    m.m[2][3] = fx_sat32(div_round(fx_smul64(far_z, near_z) * 2, (int64_t)near_z - far_z));
     m.m[3][2] = -Q16_ONE;
     *out = m;
     return 0;
