@@ -61,7 +61,7 @@ static int64_t plane_dist(const fx_plan_t *plan, int plane, const fx_vert_t *v)
     }
 }
 
-static int32_t lerp_q30(int32_t a, int32_t b, int64_t t)
+static FX_OUTLINE int32_t lerp_q30(int32_t a, int32_t b, int64_t t)
 {
     /* |b - a| < 2^32 and 0 <= t <= 2^30: the product fits in 2^62. */
     return fx_sat32((int64_t)a + fx_rshift_round64(((int64_t)b - a) * t, 30));

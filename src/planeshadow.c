@@ -396,7 +396,7 @@ static int pt_less(const slab_pt_t *a, const slab_pt_t *b)
     return a->w.z < b->w.z;
 }
 
-static int32_t lerp(int32_t a, int32_t b, int64_t num, int64_t den)
+static FX_OUTLINE int32_t lerp(int32_t a, int32_t b, int64_t num, int64_t den)
 {
     /* |b - a| < 2^32, 0 <= num <= den < 2^31: the product < 2^63 */
     return fx_sat32((int64_t)a + (((int64_t)b - a) * num) / den);

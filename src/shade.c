@@ -581,7 +581,16 @@ static q16_16_t clamp_unit(q16_16_t v)
     return v < 0 ? 0 : v > Q16_ONE ? Q16_ONE : v;
 }
 
-static fx_rgb_t rgb_product(fx_rgb_t a, fx_rgb_t b)
+/* Each channel clamped to [0, 1]. */
+static FX_OUTLINE fx_rgb_t clamp_rgb(fx_rgb_t c)
+{
+    c.r = clamp_unit(c.r);
+    c.g = clamp_unit(c.g);
+    c.b = clamp_unit(c.b);
+    return c;
+}
+
+static FX_OUTLINE fx_rgb_t rgb_product(fx_rgb_t a, fx_rgb_t b)
 {
     fx_rgb_t r;
     r.r = clamp_unit(fx_mul(a.r, b.r));
@@ -634,12 +643,8 @@ void fx_shade_frame_init(fx_shade_frame_t *frame, const fx_scene_t *scene)
         L->kc = sl->kc;
         L->kl = sl->kl;
         L->kq = sl->kq;
-        L->id.r = clamp_unit(sl->diffuse.r);
-        L->id.g = clamp_unit(sl->diffuse.g);
-        L->id.b = clamp_unit(sl->diffuse.b);
-        L->is.r = clamp_unit(sl->specular.r);
-        L->is.g = clamp_unit(sl->specular.g);
-        L->is.b = clamp_unit(sl->specular.b);
+        L->id = clamp_rgb(sl->diffuse);
+        L->is = clamp_rgb(sl->specular);
         if (sl->type == FX_LIGHT_DIRECTIONAL) {
             (void)shade_sub(zero, sl->dir, &a); /* s = -dir (maybe halved) */
             L->active = (uint8_t)light_dir(L, &a);
@@ -745,12 +750,8 @@ void fx_shade_material_init(fx_shade_mat_t *mat, const fx_shade_frame_t *frame,
         if (FX_ENABLE_SPECULAR && (mat->specular[i].r | mat->specular[i].g | mat->specular[i].b))
             mat->has_specular = 1;
     }
-    mat->rho_d.r = clamp_unit(material->diffuse.r);
-    mat->rho_d.g = clamp_unit(material->diffuse.g);
-    mat->rho_d.b = clamp_unit(material->diffuse.b);
-    mat->rho_s.r = clamp_unit(material->specular.r);
-    mat->rho_s.g = clamp_unit(material->specular.g);
-    mat->rho_s.b = clamp_unit(material->specular.b);
+    mat->rho_d = clamp_rgb(material->diffuse);
+    mat->rho_s = clamp_rgb(material->specular);
     mat->shininess = material->shininess;
     mat->shin_m = 0;
     mat->shin_sh = 0;

@@ -682,7 +682,7 @@ static void oview_apply(const oview_t *ov, fx_vec3_t p, int32_t v[3])
 }
 
 /* Pad [lo, hi] to at least `min` and by one texel of n on each side. */
-static void fit_span(int64_t lo, int64_t hi, int64_t min, int n, int64_t *a0, int64_t *a1)
+static FX_OUTLINE void fit_span(int64_t lo, int64_t hi, int64_t min, int n, int64_t *a0, int64_t *a1)
 {
     int64_t span = hi - lo, pad;
     if (span < min) {

@@ -93,6 +93,14 @@ static inline int64_t fx_rshift_round64(int64_t v, unsigned s)
 #define FX_UNROLL
 #endif
 
+/* Keep a function out of line: for cold helpers that -Os would otherwise
+ * inline at several call sites (code size on Cortex-M0). */
+#if defined(__GNUC__)
+#define FX_OUTLINE __attribute__((noinline))
+#else
+#define FX_OUTLINE
+#endif
+
 /* 1 on targets without a 32 x 32 -> 64 product (a 64-bit product is a
  * library call there) and, ARMv6-M, without a divide instruction */
 #if defined(__ARM_ARCH_6M__) || defined(__ARM_ARCH_8M_BASE__)
