@@ -158,6 +158,13 @@ q16_16_t fx_div(q16_16_t a, q16_16_t b)
     return q >= 0x80000000u ? INT32_MIN : -(int32_t)q;
 }
 
+#if FX_ARMV6M && defined(__OPTIMIZE_SIZE__)
+int64_t fx_floor_divmod(int64_t n, int64_t d, int64_t *rem)
+{
+    return fx_floor_divmod_inline(n, d, rem);
+}
+#endif
+
 /* Digit-by-digit (restoring) square root: exact floor. */
 uint32_t fx_isqrt32(uint32_t x)
 {

@@ -244,7 +244,7 @@ q16_16_t fx_div(q16_16_t a, q16_16_t b);
  * the 32-bit one is unsigned, of |n|: the library's signed 32-bit division
  * is 192 bytes more code than the unsigned one, which nothing else then
  * needs; elsewhere the signed one (fewer instructions around it). */
-static inline int64_t fx_floor_divmod(int64_t n, int64_t d, int64_t *rem)
+static inline int64_t fx_floor_divmod_inline(int64_t n, int64_t d, int64_t *rem)
 {
     int64_t q, r;
     FX_ASSERT(d > 0);
@@ -278,6 +278,16 @@ static inline int64_t fx_floor_divmod(int64_t n, int64_t d, int64_t *rem)
         *rem = r;
     return q;
 }
+#if FX_ARMV6M && defined(__OPTIMIZE_SIZE__)
+/* -Os on ARMv6-M: one out-of-line copy for the library (src/fixed.c)
+ * instead of one per object file that calls it */
+int64_t fx_floor_divmod(int64_t n, int64_t d, int64_t *rem);
+#else
+static inline int64_t fx_floor_divmod(int64_t n, int64_t d, int64_t *rem)
+{
+    return fx_floor_divmod_inline(n, d, rem);
+}
+#endif
 
 /* floor(sqrt(x)), exact over the whole range. */
 uint32_t fx_isqrt32(uint32_t x);
