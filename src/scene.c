@@ -44,9 +44,14 @@ static int vec_is_zero(fx_vec3_t v)
     return v.x == 0 && v.y == 0 && v.z == 0;
 }
 
+/* A NUL within the name's FX_NAME_MAX bytes (a loop: newlib's memchr is
+ * 116 bytes of Cortex-M0 code that nothing else links) */
 static int name_ok(const char *name)
 {
-    return memchr(name, '\0', FX_NAME_MAX) != NULL;
+    for (int i = 0; i < FX_NAME_MAX; i++)
+        if (name[i] == '\0')
+            return 1;
+    return 0;
 }
 
 /*
