@@ -9,7 +9,7 @@ enum { PLANE_NEAR, PLANE_FAR, PLANE_LEFT, PLANE_RIGHT, PLANE_BOTTOM, PLANE_TOP, 
 
 unsigned fx_clip_outcode(const fx_plan_t *plan, const fx_vert_t *v)
 {
-    int64_t w = v->cw, gw = (int64_t)FX_GUARD * v->cw;
+    int64_t w = v->cw;
     unsigned oc = 0;
 
     if (v->cw < plan->near_z)
@@ -33,7 +33,11 @@ unsigned fx_clip_outcode(const fx_plan_t *plan, const fx_vert_t *v)
         return oc;
     }
 
-    if (v->cx < -gw || v->cx > gw || v->cy < -gw || v->cy > gw)
+    /* |cw| >= 2^29: the guard FX_GUARD |cw| >= 2^31 holds every int32 cx
+     * and cy for cw > 0 and none for cw < 0 (the guard band is then
+     * empty: -gw > gw) */
+    _Static_assert(FX_GUARD >= 4, "FX_GUARD 2^29 must reach beyond int32");
+    if (v->cw < 0)
         oc |= FX_OUT_GUARD;
     if (v->cx < -w)
         oc |= FX_OUT_LEFT;

@@ -8,6 +8,7 @@
  * rounded to Q16.16 once per entry.
  */
 #include <errno.h>
+#include <string.h>
 
 #include "fixel/vecmat.h"
 
@@ -360,15 +361,14 @@ int fx_mat4_perspective(fx_mat4_t *out, q16_16_t fovy_deg, int width, int height
         fx = div_round(fx_smul64(c, height) * 65536, fx_smul64(s, width));
     else
         fx = div_round((f > INT32_MAX ? INT32_MAX : f) * (int64_t)height, width);
-    fx_mat4_t m = {{{0}}};
-    m.m[0][0] = fx_sat32(fx);
-    m.m[1][1] = fx_sat32(f);
+    memset(out, 0, sizeof *out); /* no local matrix copied out: code size */
+    out->m[0][0] = fx_sat32(fx);
+    out->m[1][1] = fx_sat32(f);
     /* (far + near) / (near - far), and 2 far near / (near - far) whose raw
      * value is 2 far_raw near_raw / (near_raw - far_raw) (< 2^63). */
-    m.m[2][2] = fx_sat32(div_round(((int64_t)far_z + near_z) * 65536, (int64_t)near_z - far_z));
-    m.m[2][3] = fx_sat32(div_round(fx_smul64(far_z, near_z) * 2, (int64_t)near_z - far_z));
-    m.m[3][2] = -Q16_ONE;
-    *out = m;
+    out->m[2][2] = fx_sat32(div_round(((int64_t)far_z + near_z) * 65536, (int64_t)near_z - far_z));
+    out->m[2][3] = fx_sat32(div_round(fx_smul64(far_z, near_z) * 2, (int64_t)near_z - far_z));
+    out->m[3][2] = -Q16_ONE;
     return 0;
 }
 
