@@ -459,7 +459,7 @@ static void sincos_q17(uint32_t a, q2_30_t *s_out, q2_30_t *c_out)
 /* v mod m in [0, m) for m > 0, by an unsigned division (the signed one is
  * 192 more bytes of library code on Cortex-M0): for v < 0, -v - 1 =
  * k m + r gives v = -(k + 1) m + (m - 1 - r). */
-static uint32_t mod_pos(int32_t v, uint32_t m)
+static FX_OUTLINE uint32_t mod_pos(int32_t v, uint32_t m)
 {
     return v >= 0 ? (uint32_t)v % m : m - 1u - (uint32_t)(-(v + 1)) % m;
 }

@@ -71,7 +71,7 @@ void fx_hash_bytes(fx_hash_t *h, const void *p, size_t n)
 }
 
 #if FX_ENABLE_SHADOWS
-static void hash_i64(fx_hash_t *h, int64_t v)
+static FX_OUTLINE void hash_i64(fx_hash_t *h, int64_t v)
 {
     mix(h, (uint32_t)((uint64_t)v & 0xFFFFFFFFu));
     mix(h, (uint32_t)((uint64_t)v >> 32));
