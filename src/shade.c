@@ -67,6 +67,7 @@
  */
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 
 #include "fixel/shade.h"
 
@@ -580,7 +581,16 @@ static q16_16_t clamp_unit(q16_16_t v)
     return v < 0 ? 0 : v > Q16_ONE ? Q16_ONE : v;
 }
 
-static fx_rgb_t rgb_product(fx_rgb_t a, fx_rgb_t b)
+/* Each channel clamped to [0, 1]. */
+static FX_OUTLINE fx_rgb_t clamp_rgb(fx_rgb_t c)
+{
+    c.r = clamp_unit(c.r);
+    c.g = clamp_unit(c.g);
+    c.b = clamp_unit(c.b);
+    return c;
+}
+
+static FX_OUTLINE fx_rgb_t rgb_product(fx_rgb_t a, fx_rgb_t b)
 {
     fx_rgb_t r;
     r.r = clamp_unit(fx_mul(a.r, b.r));
@@ -610,7 +620,6 @@ static void span_frame_init(fx_shade_frame_t *frame);
 
 void fx_shade_frame_init(fx_shade_frame_t *frame, const fx_scene_t *scene)
 {
-    static const fx_shade_light_t off; /* all zero: inactive */
     fx_vec3_t zero = { 0, 0, 0 };
     int n;
 
@@ -626,7 +635,7 @@ void fx_shade_frame_init(fx_shade_frame_t *frame, const fx_scene_t *scene)
         fx_shade_light_t *L = &frame->lights[i];
         shade_v3_t a;
 
-        *L = off;
+        memset(L, 0, sizeof *L); /* inactive (a zero const copied in was 108 bytes of flash) */
         if (i >= n)
             continue;
         L->type = sl->type;
@@ -634,12 +643,8 @@ void fx_shade_frame_init(fx_shade_frame_t *frame, const fx_scene_t *scene)
         L->kc = sl->kc;
         L->kl = sl->kl;
         L->kq = sl->kq;
-        L->id.r = clamp_unit(sl->diffuse.r);
-        L->id.g = clamp_unit(sl->diffuse.g);
-        L->id.b = clamp_unit(sl->diffuse.b);
-        L->is.r = clamp_unit(sl->specular.r);
-        L->is.g = clamp_unit(sl->specular.g);
-        L->is.b = clamp_unit(sl->specular.b);
+        L->id = clamp_rgb(sl->diffuse);
+        L->is = clamp_rgb(sl->specular);
         if (sl->type == FX_LIGHT_DIRECTIONAL) {
             (void)shade_sub(zero, sl->dir, &a); /* s = -dir (maybe halved) */
             L->active = (uint8_t)light_dir(L, &a);
@@ -745,12 +750,8 @@ void fx_shade_material_init(fx_shade_mat_t *mat, const fx_shade_frame_t *frame,
         if (FX_ENABLE_SPECULAR && (mat->specular[i].r | mat->specular[i].g | mat->specular[i].b))
             mat->has_specular = 1;
     }
-    mat->rho_d.r = clamp_unit(material->diffuse.r);
-    mat->rho_d.g = clamp_unit(material->diffuse.g);
-    mat->rho_d.b = clamp_unit(material->diffuse.b);
-    mat->rho_s.r = clamp_unit(material->specular.r);
-    mat->rho_s.g = clamp_unit(material->specular.g);
-    mat->rho_s.b = clamp_unit(material->specular.b);
+    mat->rho_d = clamp_rgb(material->diffuse);
+    mat->rho_s = clamp_rgb(material->specular);
     mat->shininess = material->shininess;
     mat->shin_m = 0;
     mat->shin_sh = 0;
@@ -1193,7 +1194,7 @@ static void shade_sum(const fx_shade_frame_t *frame, const fx_shade_mat_t *mat, 
             /* a term < 2^18 times a fraction <= 2^16 */
             FX_UNROLL
             for (int i = 0; i < 3; i++)
-                t[i] = (uint32_t)(((uint64_t)t[i] * lit[li] + (1u << 15)) >> 16);
+                t[i] = (uint32_t)((fx_umul64(t[i], lit[li]) + (1u << 15)) >> 16);
         }
         dst[0] += t[0];
         dst[1] += t[1];
@@ -1277,15 +1278,29 @@ unsigned fx_shade_lights_reaching(const fx_shade_frame_t *frame, const int64_t c
         w[0] = centre[0] - L->pos.x;
         w[1] = centre[1] - L->pos.y;
         w[2] = centre[2] - L->pos.z;
-        t = fx_asr64(w[0] * L->dir30[0] + w[1] * L->dir30[1] + w[2] * L->dir30[2], 30) + 1; /* >= t */
-        d2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
-        q2 = d2 - ((t < 0 ? -t : t) + 1) * ((t < 0 ? -t : t) + 1);
+        /* 32 x 32-bit products (fx_smul64, fx_umul64; no 64 x 64 library
+         * product): |w_i| < 2^30, so |w| < 2^30.8 and |t|, q and d stay
+         * below 2^31; cos30 and sin are at most 2^30 + 1 */
+        t = fx_asr64(fx_smul64((int32_t)w[0], L->dir30[0]) + fx_smul64((int32_t)w[1], L->dir30[1]) +
+                         fx_smul64((int32_t)w[2], L->dir30[2]),
+                     30) +
+            1; /* >= t */
+        d2 = fx_smul64((int32_t)w[0], (int32_t)w[0]) + fx_smul64((int32_t)w[1], (int32_t)w[1]) +
+             fx_smul64((int32_t)w[2], (int32_t)w[2]);
+        {
+            const uint32_t ta = (uint32_t)(t < 0 ? -t : t) + 1u;
+            q2 = d2 - (int64_t)fx_umul64(ta, ta);
+        }
         q = q2 > 0 ? (int64_t)fx_isqrt64((uint64_t)q2) : 0;              /* <= q */
         d = (int64_t)fx_isqrt64((uint64_t)d2);
-        sin_lo = (int64_t)fx_isqrt64((uint64_t)(((int64_t)1 << 60) - cos30 * cos30));
+        sin_lo = (int64_t)fx_isqrt64(
+            (uint64_t)(((int64_t)1 << 60) - fx_smul64(L->cos_cutoff, L->cos_cutoff)));
         sin_hi = sin_lo + 1;
         /* distance of the centre from the cone, a lower bound: q cos - t sin */
-        dist = fx_asr64(q * cos30 - t * (t > 0 ? sin_hi : sin_lo), 30) - 1;
+        dist = fx_asr64(fx_smul64((int32_t)q, L->cos_cutoff) -
+                            fx_smul64((int32_t)t, (int32_t)(t > 0 ? sin_hi : sin_lo)),
+                        30) -
+               1;
         /* margin: 1/64 of a world unit and 1/1024 of the distance, far above
          * the evaluator's own decision (x to ~2^-27) and the positions'
          * rounding inside the box */
