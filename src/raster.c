@@ -2172,6 +2172,15 @@ static FX_NOINLINE void walk32_rows(walk32_t *w, int32_t *out, int n)
  * band-dependent fields are set here). One copy per shading mode (tri_band
  * below): each mode's row loop gets its own registers (Cortex-M0 has eight low ones; the flat loop's code
  * reacted to the Gouraud loop's state when they shared a function). */
+/* CALL(fmt) with fmt the band's pixel format as a constant: one copy of the
+ * loops it inlines per format compiled in (FX_ENABLE_RGB888, _RGB565). */
+#if FX_ENABLE_RGB888 && FX_ENABLE_RGB565
+#define BY_FORMAT(band, CALL) \
+    ((band)->format == FX_FORMAT_RGB565 ? CALL(FX_FORMAT_RGB565) : CALL(FX_FORMAT_RGB888))
+#else
+#define BY_FORMAT(band, CALL) CALL(FX_ENABLE_RGB565 ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888)
+#endif
+
 #if FX_ENABLE_FLAT && !FX_TRACK_IDS
 /* Flat spans without the depth test (and without shadows) of n rows from
  * row py, bounds lx[i] .. rx[i] before the clamp to the row: the row
@@ -2223,14 +2232,9 @@ static FX_ALWAYS_INLINE void flat_rows_fmt(const setup_t *st, const fx_band_t *b
 static FX_NOINLINE void flat_rows(const setup_t *st, const fx_band_t *band, int32_t py, const int32_t *lx,
                                   const int32_t *rx, int n)
 {
-#if FX_ENABLE_RGB888 && FX_ENABLE_RGB565
-    if (band->format == FX_FORMAT_RGB565)
-        flat_rows_fmt(st, band, py, lx, rx, n, FX_FORMAT_RGB565);
-    else
-        flat_rows_fmt(st, band, py, lx, rx, n, FX_FORMAT_RGB888);
-#else
-    flat_rows_fmt(st, band, py, lx, rx, n, FX_ENABLE_RGB565 ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888);
-#endif
+#define CALL(fmt) flat_rows_fmt(st, band, py, lx, rx, n, fmt)
+    BY_FORMAT(band, CALL);
+#undef CALL
 }
 #define FLAT_ROWS 1
 #if !FX_ARMV6M
@@ -2306,19 +2310,14 @@ static FX_ALWAYS_INLINE void flat_walks_fmt(const setup_t *st, const fx_band_t *
 static FX_NOINLINE void flat_walks(const setup_t *st, const fx_band_t *band, int32_t py, walk32_t *wl,
                                    walk32_t *wr, int n, int clip)
 {
-#if FX_ENABLE_RGB888 && FX_ENABLE_RGB565
-#define FLAT_WALKS_FMT(c)                                                     \
-    (band->format == FX_FORMAT_RGB565 ? flat_walks_fmt(st, band, py, wl, wr, n, FX_FORMAT_RGB565, c) \
-                                      : flat_walks_fmt(st, band, py, wl, wr, n, FX_FORMAT_RGB888, c))
-#else
-#define FLAT_WALKS_FMT(c) \
-    flat_walks_fmt(st, band, py, wl, wr, n, FX_ENABLE_RGB565 ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888, c)
-#endif
+#define CLIPPED(fmt) flat_walks_fmt(st, band, py, wl, wr, n, fmt, 1)
+#define INSIDE(fmt) flat_walks_fmt(st, band, py, wl, wr, n, fmt, 0)
     if (clip)
-        FLAT_WALKS_FMT(1);
+        BY_FORMAT(band, CLIPPED);
     else
-        FLAT_WALKS_FMT(0);
-#undef FLAT_WALKS_FMT
+        BY_FORMAT(band, INSIDE);
+#undef CLIPPED
+#undef INSIDE
 }
 #define FLAT_WALKS 1
 #else
@@ -2472,14 +2471,9 @@ static FX_ALWAYS_INLINE void gouraud_rows_fmt(const setup_t *st, const fx_band_t
 static FX_NOINLINE void gouraud_rows(const setup_t *st, const fx_band_t *band, int32_t py, const int32_t *lx,
                                      const int32_t *rx, int n)
 {
-#if FX_ENABLE_RGB888 && FX_ENABLE_RGB565
-    if (band->format == FX_FORMAT_RGB565)
-        gouraud_rows_fmt(st, band, py, lx, rx, n, FX_FORMAT_RGB565);
-    else
-        gouraud_rows_fmt(st, band, py, lx, rx, n, FX_FORMAT_RGB888);
-#else
-    gouraud_rows_fmt(st, band, py, lx, rx, n, FX_ENABLE_RGB565 ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888);
-#endif
+#define CALL(fmt) gouraud_rows_fmt(st, band, py, lx, rx, n, fmt)
+    BY_FORMAT(band, CALL);
+#undef CALL
 }
 #define GOURAUD_ROWS 1
 #else
@@ -2502,14 +2496,9 @@ static FX_ALWAYS_INLINE void band_row(setup_t *stp, const fx_band_t *band, const
         /* span()'s flat span without the depth test, before the offsets
          * (the depth band is not touched: its start stands for zb) */
         fx_depth_t *zb = FX_TRACK_IDS ? band->depth + off : band->depth;
-#if FX_ENABLE_RGB888 && FX_ENABLE_RGB565
-        if (band->format == FX_FORMAT_RGB565)
-            flat_loop(&st, px, zb, n, FX_FORMAT_RGB565, 0, 0, 0);
-        else
-            flat_loop(&st, px, zb, n, FX_FORMAT_RGB888, 0, 0, 0);
-#else
-        flat_loop(&st, px, zb, n, FX_ENABLE_RGB565 ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888, 0, 0, 0);
-#endif
+#define CALL(fmt) flat_loop(&st, px, zb, n, fmt, 0, 0, 0)
+        BY_FORMAT(band, CALL);
+#undef CALL
         return;
     }
 #endif
@@ -2532,16 +2521,9 @@ static FX_ALWAYS_INLINE void band_row(setup_t *stp, const fx_band_t *band, const
 #endif
     /* One specialised span loop per shading mode (this copy's) and
      * pixel format compiled in (FX_ENABLE_RGB888, FX_ENABLE_RGB565). */
-#if FX_ENABLE_RGB888 && FX_ENABLE_RGB565
-#define SPAN(mode)                                                                             \
-    (band->format == FX_FORMAT_RGB565 ? span(&st, px, zb, n, FX_FORMAT_RGB565, dx, dy, mode) \
-                                      : span(&st, px, zb, n, FX_FORMAT_RGB888, dx, dy, mode))
-#else
-#define SPAN(mode) \
-    span(&st, px, zb, n, FX_ENABLE_RGB565 ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888, dx, dy, mode)
-#endif
-    SPAN(shading);
-#undef SPAN
+#define CALL(fmt) span(&st, px, zb, n, fmt, dx, dy, shading)
+    BY_FORMAT(band, CALL);
+#undef CALL
 #undef st
 }
 

@@ -292,52 +292,38 @@ done
 # against the division, fx_clz32 against a bit count, fx_pixel_fill
 # against fx_pixel_put
 # (tests/fw/arith.c)
-for cfg in $CPUS; do
-    ar=$T/arith-$cfg
-    mkdir -p "$ar"
-    if "$ARM_CC" -mcpu=$cfg -mthumb -O2 -std=c11 -Wall -Wextra -Werror -Iinclude -Iport/cortex-m \
-        -c tests/fw/arith.c -o "$ar/arith.o" >"$ar/link.log" 2>&1 &&
-        "$ARM_CC" -mcpu=$cfg -mthumb -nostartfiles -T port/cortex-m/mps2-an385.ld \
-            --specs=nano.specs --specs=rdimon.specs -Wl,--gc-sections "$ar/arith.o" \
-            "$B/fw/$cfg/port/startup.o" "$B/fw/$cfg/libfixel.a" -o "$ar/arith.elf" >>"$ar/link.log" 2>&1; then
+# fw_check NAME SRC CPU PATTERN: SRC (tests/fw) built for CPU against its
+# libfixel, run on QEMU; its output must match the grep PATTERN
+fw_check() {
+    _f_name=$1 _f_src=$2 _f_cpu=$3 _f_want=$4
+    _f_d=$T/$(basename "$_f_src" .c)-$_f_cpu
+    mkdir -p "$_f_d"
+    if "$ARM_CC" -mcpu=$_f_cpu -mthumb -O2 -std=c11 -Wall -Wextra -Werror -Iinclude -Iport/cortex-m \
+        -c "$_f_src" -o "$_f_d/t.o" >"$_f_d/link.log" 2>&1 &&
+        "$ARM_CC" -mcpu=$_f_cpu -mthumb -nostartfiles -T port/cortex-m/mps2-an385.ld \
+            --specs=nano.specs --specs=rdimon.specs -Wl,--gc-sections "$_f_d/t.o" \
+            "$B/fw/$_f_cpu/port/startup.o" "$B/fw/$_f_cpu/libfixel.a" -o "$_f_d/t.elf" >>"$_f_d/link.log" 2>&1; then
         # shellcheck disable=SC2086
-        (cd "$ar" && timeout "$TIMEOUT" "$QEMU" $QEMU_FLAGS -kernel arith.elf) >"$ar/out.txt" 2>&1
-        rc=$?
-        if [ $rc -eq 0 ] && grep -q '^fx_smul64, fx_umul64, fx_mul64_32: [0-9]* products each, 0 differ; fx_cross64, fx_floor_divmod, fx_mat4_apply_rows: 78641 cases, 0 differ; fx_udiv30: 49152 quotients, 0 differ; fx_clz32: 2112 values, 0 differ; fx_pixel_fill: 1288 runs, 0 differ$' "$ar/out.txt"; then
-            ok "qemu       arithmetic $cfg: $(cat "$ar/out.txt")"
+        (cd "$_f_d" && timeout "$TIMEOUT" "$QEMU" $QEMU_FLAGS -kernel t.elf) >"$_f_d/out.txt" 2>&1
+        _f_rc=$?
+        if [ $_f_rc -eq 0 ] && grep -q "$_f_want" "$_f_d/out.txt"; then
+            ok "qemu       $_f_name $_f_cpu: $(cat "$_f_d/out.txt")"
         else
-            bad "qemu       arithmetic $cfg: FAILED (status $rc)"
-            head -n 8 "$ar/out.txt"
+            bad "qemu       $_f_name $_f_cpu: FAILED (status $_f_rc)"
+            head -n 8 "$_f_d/out.txt"
         fi
     else
-        bad "qemu       arithmetic $cfg: could not build"
-        cat "$ar/link.log"
+        bad "qemu       $_f_name $_f_cpu: could not build"
+        cat "$_f_d/link.log"
     fi
+}
+for cfg in $CPUS; do
+    fw_check arithmetic tests/fw/arith.c $cfg '^fx_smul64, fx_umul64, fx_mul64_32: [0-9]* products each, 0 differ; fx_cross64, fx_floor_divmod, fx_mat4_apply_rows: 78641 cases, 0 differ; fx_udiv30: 49152 quotients, 0 differ; fx_clz32: 2112 values, 0 differ; fx_pixel_fill: 1288 runs, 0 differ$'
 done
 
 # the Thumb-1 Gouraud span loops (Cortex-M0 only) against a C model of the
 # loop they replace (tests/fw/gspan.c)
-cfg=cortex-m0
-gs=$T/gspan-$cfg
-mkdir -p "$gs"
-if "$ARM_CC" -mcpu=$cfg -mthumb -O2 -std=c11 -Wall -Wextra -Werror -Iinclude -Iport/cortex-m \
-    -c tests/fw/gspan.c -o "$gs/gspan.o" >"$gs/link.log" 2>&1 &&
-    "$ARM_CC" -mcpu=$cfg -mthumb -nostartfiles -T port/cortex-m/mps2-an385.ld \
-        --specs=nano.specs --specs=rdimon.specs -Wl,--gc-sections "$gs/gspan.o" \
-        "$B/fw/$cfg/port/startup.o" "$B/fw/$cfg/libfixel.a" -o "$gs/gspan.elf" >>"$gs/link.log" 2>&1; then
-    # shellcheck disable=SC2086
-    (cd "$gs" && timeout "$TIMEOUT" "$QEMU" $QEMU_FLAGS -kernel gspan.elf) >"$gs/out.txt" 2>&1
-    rc=$?
-    if [ $rc -eq 0 ] && grep -q '^fx_gspan888, fx_gspan888c: 20000 spans each, 0 differ$' "$gs/out.txt"; then
-        ok "qemu       gouraud spans $cfg: $(cat "$gs/out.txt")"
-    else
-        bad "qemu       gouraud spans $cfg: FAILED (status $rc)"
-        head -n 8 "$gs/out.txt"
-    fi
-else
-    bad "qemu       gouraud spans $cfg: could not build"
-    cat "$gs/link.log"
-fi
+fw_check "gouraud spans" tests/fw/gspan.c cortex-m0 '^fx_gspan888, fx_gspan888c: 20000 spans each, 0 differ$'
 
 # a render error (workspace too small) must end QEMU with a non-zero status
 first=$(echo $SCENES | awk '{print $1}')
