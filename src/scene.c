@@ -163,11 +163,11 @@ static int mesh_ok(const fx_mesh_t *m)
     for (uint32_t i = 0; i < m->nverts; i++)
         if (!normal_ok(m->normal[i]))
             return 0;
-    for (uint32_t i = 0; i < m->ntris; i++)
-        for (uint32_t k = 0; k < 3; k++)
-            if (m->tris[3 * (size_t)i + k] >= m->nverts)
-                return 0;
-    return 1;
+    /* the largest index, one test at the end */
+    uint32_t top = 0;
+    for (size_t i = 0, n = 3 * (size_t)m->ntris; i < n; i++)
+        top = m->tris[i] > top ? m->tris[i] : top;
+    return top < m->nverts;
 }
 
 static int object_ok(const fx_object_t *o, const fx_scene_t *s)
@@ -245,17 +245,22 @@ _Static_assert(FX_CLIP_MAX < 32768 - 512, "FX_CLIP_MAX must leave room below 2^1
 static void object_box(const fx_scene_t *sc, const fx_object_t *o, int64_t wc[3], int64_t e[3])
 {
     const fx_mesh_t *m = &sc->meshes[o->mesh];
-    int32_t lo[3] = { INT32_MAX, INT32_MAX, INT32_MAX }, hi[3] = { INT32_MIN, INT32_MIN, INT32_MIN };
+    int32_t lx = INT32_MAX, ly = INT32_MAX, lz = INT32_MAX, hx = INT32_MIN, hy = INT32_MIN, hz = INT32_MIN;
     int64_t c[3], h[3];
     fx_mat4_t model;
 
+    /* the bounds in six locals (as arrays they went through memory on
+     * every vertex) */
     for (uint32_t i = 0; i < m->nverts; i++) {
-        int32_t p[3] = { m->pos[i].x, m->pos[i].y, m->pos[i].z };
-        for (int k = 0; k < 3; k++) {
-            lo[k] = p[k] < lo[k] ? p[k] : lo[k];
-            hi[k] = p[k] > hi[k] ? p[k] : hi[k];
-        }
+        const fx_vec3_t p = m->pos[i];
+        lx = p.x < lx ? p.x : lx;
+        hx = p.x > hx ? p.x : hx;
+        ly = p.y < ly ? p.y : ly;
+        hy = p.y > hy ? p.y : hy;
+        lz = p.z < lz ? p.z : lz;
+        hz = p.z > hz ? p.z : hz;
     }
+    const int32_t lo[3] = {lx, ly, lz}, hi[3] = {hx, hy, hz};
     for (int k = 0; k < 3; k++) {
         c[k] = fx_asr64((int64_t)lo[k] + hi[k], 1);
         h[k] = ((int64_t)hi[k] - lo[k] + 1) / 2;
