@@ -2810,26 +2810,35 @@ static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_ve
         const uint32_t t = (uint32_t)(tri - f->tris) + 1;
         const int32_t next = band->y0 + band->lines;
         struct fx_raster_cache *rc = f->rcache;
+        /* the slot tried first: t's low bits when the slot count is a power
+         * of two (the triangles kept at once mostly differ there), then all */
+        const int home = (FX_SETUP_CACHE & (FX_SETUP_CACHE - 1)) == 0 ? (int)(t & (FX_SETUP_CACHE - 1)) : 0;
+        int i;
         if (tri->row_min < band->y0) {
             /* begun above this band: perhaps kept */
-            for (int i = 0; i < FX_SETUP_CACHE; i++) {
-                if (rc->tag[i] == t) {
-                    tri_band(&cache_slot(rc, i)->st, v, band, r0, r1, shading, id);
-                    if (tri->row_max < next)
-                        rc->tag[i] = 0; /* its last band */
-                    return;
+            i = home;
+            if (rc->tag[i] != t)
+                for (i = 0; i < FX_SETUP_CACHE && rc->tag[i] != t; i++) {
                 }
+            if (i < FX_SETUP_CACHE) {
+                tri_band(&cache_slot(rc, i)->st, v, band, r0, r1, shading, id);
+                if (tri->row_max < next)
+                    rc->tag[i] = 0; /* its last band */
+                return;
             }
         }
         if (tri->row_max >= next) {
             /* continues below: a slot that is empty or whose triangle ended above this band */
-            for (int i = 0; i < FX_SETUP_CACHE; i++) {
-                if (rc->tag[i] == 0 || rc->last[i] < band->y0) {
-                    rc->tag[i] = t;
-                    rc->last[i] = tri->row_max;
-                    stp = &cache_slot(rc, i)->st;
-                    break;
+#define FREE_SLOT(i) (rc->tag[i] == 0 || rc->last[i] < band->y0)
+            i = home;
+            if (!FREE_SLOT(i))
+                for (i = 0; i < FX_SETUP_CACHE && !FREE_SLOT(i); i++) {
                 }
+#undef FREE_SLOT
+            if (i < FX_SETUP_CACHE) {
+                rc->tag[i] = t;
+                rc->last[i] = tri->row_max;
+                stp = &cache_slot(rc, i)->st;
             }
         }
     }
