@@ -328,7 +328,8 @@ int fx_geometry_run(fx_frame_t *f, const fx_scene_t *scene, const fx_plan_t *pla
             const uint16_t *idx = &mesh->tris[3 * t];
             fx_vert_t *a = &vs[idx[0]], *b = &vs[idx[1]], *c = &vs[idx[2]];
             unsigned oa = a->outcode, ob = b->outcode, oc = c->outcode;
-            fx_tri_t *tri = &f->tris[f->ntris];
+            fx_tri_t *tri;
+            uint8_t flags = 0;
             int64_t area2 = 0;
             int32_t ymin, ymax, xmin, xmax;
             int r0, r1, c0, c1;
@@ -352,7 +353,7 @@ int fx_geometry_run(fx_frame_t *f, const fx_scene_t *scene, const fx_plan_t *pla
                 }
                 if (culled(obj, area2))
                     continue;
-                tri->flags = FX_TRI_CLIP;
+                flags = FX_TRI_CLIP;
             } else {
                 /* inside the guard band: differences below 2^22 */
                 area2 = fx_cross64(b->sx - a->sx, c->sy - a->sy, c->sx - a->sx, b->sy - a->sy);
@@ -366,11 +367,12 @@ int fx_geometry_run(fx_frame_t *f, const fx_scene_t *scene, const fx_plan_t *pla
                 xmin = c->sx < xmin ? c->sx : xmin;
                 xmax = a->sx > b->sx ? a->sx : b->sx;
                 xmax = c->sx > xmax ? c->sx : xmax;
-                tri->flags = 0;
             }
             if (!centre_range(ymin, ymax, plan->height, &r0, &r1) ||
                 !centre_range(xmin, xmax, plan->width, &c0, &c1))
                 continue;
+            tri = &f->tris[f->ntris];
+            tri->flags = flags;
             tri->v[0] = vbase + idx[0];
             tri->v[1] = vbase + idx[1];
             tri->v[2] = vbase + idx[2];
