@@ -146,7 +146,9 @@ stage panelfw env B=build sh tests/panelfw.sh
 #    out check that it is refused (fixel/config.h). no-rgb888's tests draw in
 #    RGB565, their reference format without RGB888 (TU_FORMAT,
 #    tests/testutil.h): hand-computed pixels truncated to 5/6/5 bits, its
-#    golden images checked.
+#    golden images checked. gquad-nophong draws Gouraud through the
+#    colour quadratics (FX_GOURAUD_QUAD, the bench's gquad) without the
+#    Phong path they share code with.
 MIN_GOURAUD="-DFX_ENABLE_FLAT=0 -DFX_ENABLE_PHONG=0 -DFX_ENABLE_PLANE_SHADOWS=0 -DFX_ENABLE_SPOT=0 \
 -DFX_ENABLE_SPECULAR=0 -DFX_ENABLE_RGB565=0 -DFX_ENABLE_FRAMESTATE=0"
 for cfg in "sub4:-DFX_SUBPIXEL_BITS=4" "depth32:-DFX_DEPTH_BITS=32" "affine:-DFX_PERSPECTIVE=0" \
@@ -156,7 +158,8 @@ for cfg in "sub4:-DFX_SUBPIXEL_BITS=4" "depth32:-DFX_DEPTH_BITS=32" "affine:-DFX
            "no-phong:-DFX_ENABLE_PHONG=0" "no-shadows:-DFX_ENABLE_SHADOWS=0" "no-pcf:-DFX_SHADOW_PCF=0" \
            "no-plane-shadows:-DFX_ENABLE_PLANE_SHADOWS=0" "no-spot:-DFX_ENABLE_SPOT=0" \
            "no-specular:-DFX_ENABLE_SPECULAR=0" "no-rgb888:-DFX_ENABLE_RGB888=0" \
-           "no-rgb565:-DFX_ENABLE_RGB565=0" "no-framestate:-DFX_ENABLE_FRAMESTATE=0"; do
+           "no-rgb565:-DFX_ENABLE_RGB565=0" "no-framestate:-DFX_ENABLE_FRAMESTATE=0" \
+           "gquad-nophong:-DFX_GOURAUD_QUAD=1 -DFX_ENABLE_PHONG=0"; do
     name=${cfg%%:*}
     flags=${cfg#*:}
     check "cfg-$name-build" $MAKE $JOBS B=build/cfg-$name CFLAGS="-Werror" CPPFLAGS="$flags" build/cfg-$name/fixel-tests
