@@ -700,18 +700,17 @@ void fx_gspan888(uint8_t *px, const span32_t *g);
 void fx_gspan888c(uint8_t *px, const span32_t *g);
 /* one channel: (a >> 15) r >> shift + base, its byte; clamped (channel_r)
  * in fx_gspan888c (a triangle with a corner outside [1, 254]) */
-#define FX_GSPAN_CH(a, b, off)                                                   \
+#define FX_GSPAN_V(a, b)                                                         \
     "    asrs r1, " a ", #15\n"                                                 \
     "    muls r1, r2, r1\n"                                                     \
     "    asrs r1, r1, r7\n"                                                     \
-    "    add r1, " b "\n"                                                       \
+    "    add r1, " b "\n"
+#define FX_GSPAN_CH(a, b, off)                                                   \
+    FX_GSPAN_V(a, b)                                                            \
     "    lsrs r1, r1, #16\n"                                                    \
     "    strb r1, [r0, #" off "]\n"
 #define FX_GSPAN_CHC(a, b, off)                                                  \
-    "    asrs r1, " a ", #15\n"                                                 \
-    "    muls r1, r2, r1\n"                                                     \
-    "    asrs r1, r1, r7\n"                                                     \
-    "    add r1, " b "\n"                                                       \
+    FX_GSPAN_V(a, b)                                                            \
     "    asrs r1, r1, #16\n"                                                    \
     "    cmp r1, #255\n"                                                        \
     "    bls 3f\n"                                                              \
@@ -780,6 +779,17 @@ __asm__(".pushsection .text.fx_gspan888,\"ax\",%progbits\n"
 #undef FX_GSPAN
 #undef FX_GSPAN_CH
 #undef FX_GSPAN_CHC
+#undef FX_GSPAN_V
+
+/* Draw a span with fx_gspan888 or _c: g from gouraud_span32_fin or _init
+ * (steps 1), its bases set, s = 30 - sh - k >= 0. */
+static FX_ALWAYS_INLINE void gspan_draw(const setup_t *st, uint8_t *px, span32_t *g, int n, int s)
+{
+    g->n = n;
+    g->r = recip30_16(g->p);
+    g->ush = (uint32_t)s;
+    (st->col_inside ? fx_gspan888 : fx_gspan888c)(px, g);
+}
 #endif
 
 /* gouraud_span32 for a span from gouraud_span32_init or _fin (one Newton
@@ -790,10 +800,7 @@ static FX_ALWAYS_INLINE void gouraud_span32_g(const setup_t *st, uint8_t *px, fx
 #if FX_ARMV6M && FX_ENABLE_RGB888
     const int s = 30 - st->sh[0] - g->k;
     if (fmt == FX_FORMAT_RGB888 && FX_ENABLE_DEPTH_SKIP && !st->ztest && !FX_TRACK_IDS && s >= 0) {
-        g->n = n;
-        g->r = recip30_16(g->p);
-        g->ush = (uint32_t)s;
-        (st->col_inside ? fx_gspan888 : fx_gspan888c)(px, g);
+        gspan_draw(st, px, g, n, s);
         return;
     }
 #endif
@@ -2168,10 +2175,6 @@ static FX_NOINLINE void walk32_rows(walk32_t *w, int32_t *out, int n)
     w->r = r;
 }
 
-/* Draw the band's rows of a triangle set up by tri_setup (st: its
- * band-dependent fields are set here). One copy per shading mode (tri_band
- * below): each mode's row loop gets its own registers (Cortex-M0 has eight low ones; the flat loop's code
- * reacted to the Gouraud loop's state when they shared a function). */
 /* CALL(fmt) with fmt the band's pixel format as a constant: one copy of the
  * loops it inlines per format compiled in (FX_ENABLE_RGB888, _RGB565). */
 #if FX_ENABLE_RGB888 && FX_ENABLE_RGB565
@@ -2181,6 +2184,49 @@ static FX_NOINLINE void walk32_rows(walk32_t *w, int32_t *out, int n)
 #define BY_FORMAT(band, CALL) CALL(FX_ENABLE_RGB565 ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888)
 #endif
 
+#if !FX_ARMV6M
+/* Flat pixels xl..xr of a row where the target has unaligned wide stores
+ * (on ARMv6-M a copy is a library call): copies of eight pixels (24 or 16
+ * bytes; on 64-bit hosts: on 32-bit ones a 24-byte copy costs more than two
+ * of 12) or four, and a last one that may overlap the copy before (the same
+ * bytes at every pixel); fewer than four one by one. pat: flat_pattern's. */
+#define FLAT_WIDE (UINTPTR_MAX > UINT32_MAX)
+static FX_ALWAYS_INLINE void flat_pattern(uint8_t pat[24], const fx_format_t fmt, const uint8_t rgb[3])
+{
+    for (int k = 0; k < (FLAT_WIDE ? 8 : 4); k++)
+        fx_pixel_put(pat + k * fx_format_bpp(fmt), fmt, rgb[0], rgb[1], rgb[2]);
+}
+
+static FX_ALWAYS_INLINE void flat_span(uint8_t *row, int32_t xl, int32_t xr, const uint8_t pat[24],
+                                       const fx_format_t fmt)
+{
+    const int bpp = fx_format_bpp(fmt);
+    uint8_t *p = row + (size_t)xl * (size_t)bpp;
+    const uint32_t m = (uint32_t)(xr - xl + 1);
+    if (FLAT_WIDE && m >= 8) {
+        uint8_t *const last = row + (size_t)(xr - 7) * (size_t)bpp;
+        for (; p < last; p += 8 * bpp)
+            memcpy(p, pat, 8 * (size_t)bpp);
+        memcpy(last, pat, 8 * (size_t)bpp);
+    } else if (m >= 4) {
+        uint8_t *const last = row + (size_t)(xr - 3) * (size_t)bpp;
+        if (FLAT_WIDE) /* m < 8: the first four and the last four */
+            memcpy(p, pat, 4 * (size_t)bpp);
+        else
+            for (; p < last; p += 4 * bpp)
+                memcpy(p, pat, 4 * (size_t)bpp);
+        memcpy(last, pat, 4 * (size_t)bpp);
+    } else {
+        for (uint32_t j = 0; j < m; j++, p += bpp)
+            memcpy(p, pat, (size_t)bpp);
+    }
+}
+#endif
+
+/* Draw the band's rows of a triangle set up by tri_setup (st: its
+ * band-dependent fields are set here). One copy per shading mode (tri_band
+ * below): each mode's row loop gets its own registers (Cortex-M0 has eight low ones; the flat loop's code
+ * reacted to the Gouraud loop's state when they shared a function). */
 #if FX_ENABLE_FLAT && !FX_TRACK_IDS
 /* Flat spans without the depth test (and without shadows) of n rows from
  * row py, bounds lx[i] .. rx[i] before the clamp to the row: the row
@@ -2192,31 +2238,21 @@ static FX_ALWAYS_INLINE void flat_rows_fmt(const setup_t *st, const fx_band_t *b
     const int32_t wmax = band->width - 1;
     const size_t stride = (size_t)band->width * (size_t)bpp;
     uint8_t *row = band->pixels + (size_t)(py - band->y0) * stride;
-    const uint8_t r = st->rgb[0], g = st->rgb[1], b = st->rgb[2];
 #if !FX_ARMV6M
-    /* four pixels as one copy of 12 (RGB888) or 8 bytes: wide stores where
-     * the target has unaligned ones (on ARMv6-M a copy is a library call);
-     * a span of four or more pixels ends with a copy of its last four, which
-     * may overlap the one before (the same bytes at every pixel) */
-    uint8_t four[12];
-    for (int k = 0; k < 4; k++)
-        fx_pixel_put(four + k * bpp, fmt, r, g, b);
+    uint8_t pat[24];
+    flat_pattern(pat, fmt, st->rgb);
+#else
+    const uint8_t r = st->rgb[0], g = st->rgb[1], b = st->rgb[2];
 #endif
     for (int i = 0; i < n; i++, row += stride) {
         const int32_t xl = lx[i] < 0 ? 0 : lx[i], xr = rx[i] > wmax ? wmax : rx[i];
         if (xl > xr)
             continue;
+#if !FX_ARMV6M
+        flat_span(row, xl, xr, pat, fmt);
+#else
         uint8_t *p = row + (size_t)xl * (size_t)bpp;
         uint32_t pairs = (uint32_t)(xr - xl + 1);
-#if !FX_ARMV6M
-        if (pairs >= 4) {
-            uint8_t *const last = row + (size_t)(xr - 3) * (size_t)bpp;
-            for (; p < last; p += 4 * bpp)
-                memcpy(p, four, 4 * (size_t)bpp);
-            memcpy(last, four, 4 * (size_t)bpp);
-            continue;
-        }
-#endif
         if (pairs & 1u) {
             fx_pixel_put(p, fmt, r, g, b);
             p += bpp;
@@ -2226,6 +2262,7 @@ static FX_ALWAYS_INLINE void flat_rows_fmt(const setup_t *st, const fx_band_t *b
             fx_pixel_put(p, fmt, r, g, b);
             fx_pixel_put(p + bpp, fmt, r, g, b);
         }
+#endif
     }
 }
 
@@ -2241,9 +2278,7 @@ static FX_NOINLINE void flat_rows(const setup_t *st, const fx_band_t *band, int3
 /* flat_rows' spans with their bounds from the two walks (wl the left one),
  * stepped here row by row (walk32_rows' steps) and left at the row after
  * the n rows: where the registers hold both walks and the span loop
- * (Cortex-M0's eight low ones do not: it takes walk32_rows' arrays). The
- * pixels go as copies of eight (24 or 16 bytes) or four and a last one that
- * may overlap the copy before. */
+ * (Cortex-M0's eight low ones do not: it takes walk32_rows' arrays). */
 static FX_ALWAYS_INLINE void flat_walks_fmt(const setup_t *st, const fx_band_t *band, int32_t py,
                                             walk32_t *wl, walk32_t *wr, int n, const fx_format_t fmt,
                                             const int clip)
@@ -2252,16 +2287,11 @@ static FX_ALWAYS_INLINE void flat_walks_fmt(const setup_t *st, const fx_band_t *
     const int32_t wmax = band->width - 1;
     const size_t stride = (size_t)band->width * (size_t)bpp;
     uint8_t *row = band->pixels + (size_t)(py - band->y0) * stride;
-    const uint8_t r = st->rgb[0], g = st->rgb[1], b = st->rgb[2];
     int32_t fl = wl->f, rl = wl->r, fr = wr->f, rr = wr->r;
     const int32_t dl = wl->d, dql = wl->dq, drl = wl->dr, dr_ = wr->d, dqr = wr->dq, drr = wr->dr;
-    /* (copies of eight where registers are 64-bit: on 32-bit targets a
-     * 24-byte copy costs more than two of 12) */
-    const int wide = UINTPTR_MAX > UINT32_MAX;
-    uint8_t eight[24];
+    uint8_t pat[24];
 
-    for (int k = 0; k < (wide ? 8 : 4); k++)
-        fx_pixel_put(eight + k * bpp, fmt, r, g, b);
+    flat_pattern(pat, fmt, st->rgb);
     for (int i = 0; i < n; i++, row += stride) {
         const int32_t xl = clip && fl < 0 ? 0 : fl, xr = clip && fr > wmax ? wmax : fr;
         fl += dql;
@@ -2276,27 +2306,8 @@ static FX_ALWAYS_INLINE void flat_walks_fmt(const setup_t *st, const fx_band_t *
             fr++;
             rr -= dr_;
         }
-        if (xl > xr)
-            continue;
-        uint8_t *p = row + (size_t)xl * (size_t)bpp;
-        const uint32_t m = (uint32_t)(xr - xl + 1);
-        if (wide && m >= 8) {
-            uint8_t *const last = row + (size_t)(xr - 7) * (size_t)bpp;
-            for (; p < last; p += 8 * bpp)
-                memcpy(p, eight, 8 * (size_t)bpp);
-            memcpy(last, eight, 8 * (size_t)bpp);
-        } else if (m >= 4) {
-            uint8_t *const last = row + (size_t)(xr - 3) * (size_t)bpp;
-            if (wide) /* m < 8: the first four and the last four */
-                memcpy(p, eight, 4 * (size_t)bpp);
-            else
-                for (; p < last; p += 4 * bpp)
-                    memcpy(p, eight, 4 * (size_t)bpp);
-            memcpy(last, eight, 4 * (size_t)bpp);
-        } else {
-            for (uint32_t j = 0; j < m; j++, p += bpp)
-                fx_pixel_put(p, fmt, r, g, b);
-        }
+        if (xl <= xr)
+            flat_span(row, xl, xr, pat, fmt);
     }
     wl->f = fl;
     wl->r = rl;
@@ -2329,11 +2340,18 @@ static FX_NOINLINE void flat_walks(const setup_t *st, const fx_band_t *band, int
 #endif
 
 #if FX_ENABLE_GOURAUD && FX_PERSPECTIVE
-/* Gouraud spans without shadows of n rows from row py, bounds lx[i] ..
- * rx[i] before the clamp to the row. Where the planes' steps fit 32 bits
- * (st->p32), P's and the attributes' values at the reference column are
- * carried from row to row: one product a plane and span instead of two
- * (the same values mod 2^32 as plane32). One copy per pixel format. */
+/* gouraud_span32_fin for the span from column xl (n pixels) of a row whose
+ * values at column rx are col (st->p32; gouraud_rows_fmt). */
+static FX_ALWAYS_INLINE int gouraud_row_fin(const setup_t *st, const uint32_t col[4], int32_t xl, int n,
+                                            span32_t *g)
+{
+    const uint32_t X = (uint32_t)(xl - st->rx);
+    FX_UNROLL
+    for (int j = 0; j < 3; j++)
+        g->a[j] = (int32_t)(col[1 + j] + (uint32_t)st->pv[Q_A + j].step * X);
+    return gouraud_span32_fin(st, g, n, (int32_t)(col[0] + (uint32_t)st->pv[Q_P].step * X));
+}
+
 /* One span xl..xr of row py (inside the row); col: P and the attributes at
  * column rx of the row where st->p32 (else the 64-bit planes), g: the steps
  * and bases (gouraud_rows_fmt). */
@@ -2357,15 +2375,7 @@ static FX_ALWAYS_INLINE void gouraud_row_span(const setup_t *st, const fx_band_t
         return;
     }
 #endif
-    if (st->p32) {
-        const uint32_t X = (uint32_t)(xl - st->rx);
-        FX_UNROLL
-        for (int j = 0; j < 3; j++)
-            g->a[j] = (int32_t)(col[1 + j] + (uint32_t)st->pv[Q_A + j].step * X);
-        ok = gouraud_span32_fin(st, g, n, (int32_t)(col[0] + (uint32_t)st->pv[Q_P].step * X));
-    } else {
-        ok = gouraud_span32_init(st, g, n, DX(), DY());
-    }
+    ok = st->p32 ? gouraud_row_fin(st, col, xl, n, g) : gouraud_span32_init(st, g, n, DX(), DY());
     if (!ok)
         span_persp64(st, px, zb, n, fmt, z, dz, DX(), DY(), FX_SHADE_GOURAUD);
     else if (g->steps == 1)
@@ -2406,23 +2416,15 @@ static FX_NOINLINE void gouraud_rows_gspan(const setup_t *st, const fx_band_t *b
     for (int i = 0; i < nr; i++, py++, row += stride) {
         const int32_t xl = lx[i] < 0 ? 0 : lx[i], xr = rx[i] > wmax ? wmax : rx[i];
         if (xl <= xr) {
-            const uint32_t X = (uint32_t)(xl - st->rx);
             const int n = (int)(xr - xl + 1);
-            FX_UNROLL
-            for (int j = 0; j < 3; j++)
-                g->a[j] = (int32_t)(col[1 + j] + (uint32_t)st->pv[Q_A + j].step * X);
-            if (!gouraud_span32_fin(st, g, n, (int32_t)(col[0] + (uint32_t)st->pv[Q_P].step * X)) ||
-                s0 < g->k) {
+            if (!gouraud_row_fin(st, col, xl, n, g) || s0 < g->k) {
                 gouraud_row_span888(st, band, py, xl, xr, col, g);
             } else if (g->steps != 1) {
                 /* (no depth test, no ids: the depth band is not touched) */
                 gouraud_span32_steep(st, row + (size_t)xl * 3, band->depth, n, FX_FORMAT_RGB888, 0, 0, g->p,
                                      g->dp, s0 - g->k, g->a, g->da, g->steps);
             } else {
-                g->n = n;
-                g->r = recip30_16(g->p);
-                g->ush = (uint32_t)(s0 - g->k);
-                (st->col_inside ? fx_gspan888 : fx_gspan888c)(row + (size_t)xl * 3, g);
+                gspan_draw(st, row + (size_t)xl * 3, g, n, s0 - g->k);
             }
         }
         FX_UNROLL
@@ -2434,6 +2436,11 @@ static FX_NOINLINE void gouraud_rows_gspan(const setup_t *st, const fx_band_t *b
 #define GOURAUD_ROW_SPAN(fmt, st, band, py, xl, xr, col, g) gouraud_row_span(st, band, py, xl, xr, col, g, fmt)
 #endif
 
+/* Gouraud spans without shadows of n rows from row py, bounds lx[i] ..
+ * rx[i] before the clamp to the row. Where the planes' steps fit 32 bits
+ * (st->p32), P's and the attributes' values at the reference column are
+ * carried from row to row: one product a plane and span instead of two
+ * (the same values mod 2^32 as plane32). One copy per pixel format. */
 static FX_ALWAYS_INLINE void gouraud_rows_fmt(const setup_t *st, const fx_band_t *band, int32_t py,
                                               const int32_t *lx, const int32_t *rx, int nr,
                                               const fx_format_t fmt)
