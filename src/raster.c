@@ -128,6 +128,9 @@ typedef struct setup {
     int fast;                   /* phong: 1 or 2 Newton steps per normal with the span evaluator, 0 none */
     int tri_col;                /* gouraud, phong: the colour as quadratics over the triangle (lc) */
     int col_inside;             /* ... every node at least 1 LSB inside [0, 255]: no clamp */
+#if FX_ENABLE_GOURAUD && FX_PERSPECTIVE && FX_GOURAUD_TOL
+    int32_t run_lim;            /* gouraud: the largest colour change (Q16) a straight run may take, -1 none */
+#endif
 #if FX_ENABLE_PHONG && FX_SHADE_SPAN
     int tri_lit;                /* phong: samples as quadratics over the triangle (lq) */
 #endif
@@ -792,11 +795,226 @@ static FX_ALWAYS_INLINE void gspan_draw(const setup_t *st, uint8_t *px, span32_t
 }
 #endif
 
+#if FX_GOURAUD_TOL
+/*
+ * Gouraud spans as straight runs between exact knots (FX_GOURAUD_TOL):
+ * runs of at most FX_GOURAUD_RUN pixels, the colour at each run's ends
+ * from its own reciprocal (recip30_16, as a span's first pixel), and the
+ * pixels between two knots on the straight line between their colours
+ * where it provably stays near the perspective-correct one. Between two
+ * knots the perspective-correct colour is the two knots' colours
+ * interpolated with the weights P, so the line is off by at most
+ * |c1 - c0| |P1 - P0| / (4 min P) (at s(1 - s) = 1/4): a run of m <=
+ * RUN pixels within the triangle, where P >= its vertices' smallest minus
+ * plane32's drift, is within the tolerance when its largest channel
+ * change times m is at most st->run_lim (gouraud_run_lim); otherwise it is
+ * halved until it is (a run of one pixel is its own knot). The line's
+ * steps: (c1 - c0) / m as ((c1 - c0) >> 8) round(2^15 / m) >> 7, within
+ * m |c1 - c0| / 2^16 + 2^8 + m of the exact line at the run's end (units
+ * of 2^-16 LSB; m |c1 - c0| <= 2^26 by the limit: below 1/32 LSB).
+ */
+/* Spans shorter than this keep the per-pixel reciprocal: a run's far knot
+ * costs about as much as 8 pixels of it on Cortex-M0 (a division, three
+ * products, the bound; make bench-quick with 8, 12 and 16: 12 the fewest
+ * Cortex-M0 instructions, the host within 0.4 % of its best). The same on
+ * every target, so that the images are. */
+#define RUNS_MIN 12
+#define RUN_RECIP(m) (uint16_t)((32768 + (m) / 2) / (m))
+#define RUN_RECIP8(m)                                                                                     \
+    RUN_RECIP(m), RUN_RECIP(m + 1), RUN_RECIP(m + 2), RUN_RECIP(m + 3), RUN_RECIP(m + 4), RUN_RECIP(m + 5), \
+        RUN_RECIP(m + 6), RUN_RECIP(m + 7)
+static const uint16_t run_recip[65] = {0,              RUN_RECIP8(1),  RUN_RECIP8(9),  RUN_RECIP8(17),
+                                       RUN_RECIP8(25), RUN_RECIP8(33), RUN_RECIP8(41), RUN_RECIP8(49),
+                                       RUN_RECIP8(57)};
+#undef RUN_RECIP8
+#undef RUN_RECIP
+
+/* A knot's colour channel (with channel()'s rounding in b): as the 32-bit
+ * spans' first pixel. */
+static FX_ALWAYS_INLINE int32_t knot_col(int32_t a, int32_t r, int s, int32_t b)
+{
+    return b + shift_signed(fx_asr32(a, 15) * r, s);
+}
+
+/* (c1 - c0) / m, the run's step (wrapping, not overflowing, where the
+ * run is one pixel and d any value: that step is not used) */
+static FX_ALWAYS_INLINE int32_t run_step(int32_t d, int m)
+{
+    return fx_asr32((int32_t)((uint32_t)fx_asr32(d, 8) * run_recip[m]), 7);
+}
+
+#if FX_ARMV6M && FX_ENABLE_RGB888
+/* run_line's common case on Cortex-M0 (RGB888, no depth test, no clamp) by
+ * hand: 12 instructions a pixel, where GCC's register choice varied
+ * between 12 and 14 with the code around it. v: the three channels (with
+ * channel()'s rounding), then their steps; m >= 1 pixels. */
+void fx_grun888(uint8_t *px, const int32_t v[6], int m);
+__asm__(".pushsection .text.fx_grun888,\"ax\",%progbits\n"
+        ".syntax unified\n"
+        ".code 16\n"
+        ".balign 2\n"
+        ".global fx_grun888\n"
+        ".type fx_grun888, %function\n"
+        ".thumb_func\n"
+        "fx_grun888:\n"
+        "    push {r4, r5, r6, r7, lr}\n"
+        "    lsls r3, r2, #1\n"
+        "    adds r2, r2, r3\n"
+        "    adds r2, r2, r0\n"                  /* end = px + 3 m */
+        "    ldmia r1!, {r3, r4, r5}\n"          /* the channels */
+        "    ldmia r1, {r1, r6, r7}\n"           /* their steps (no write-back: r1 is loaded) */
+        "    mov ip, r7\n"
+        "1:  lsrs r7, r3, #16\n"
+        "    strb r7, [r0, #0]\n"
+        "    lsrs r7, r4, #16\n"
+        "    strb r7, [r0, #1]\n"
+        "    lsrs r7, r5, #16\n"
+        "    strb r7, [r0, #2]\n"
+        "    adds r0, r0, #3\n"
+        "    adds r3, r3, r1\n"
+        "    adds r4, r4, r6\n"
+        "    add r5, ip\n"
+        "    cmp r0, r2\n"
+        "    bne 1b\n"
+        "    pop {r4, r5, r6, r7, pc}\n"
+        ".size fx_grun888, . - fx_grun888\n"
+        ".popsection\n");
+#endif
+
+/* m pixels on the line from c with steps dc (depth-test flag zt, clamp as
+ * gouraud_span32_loop's). */
+static FX_ALWAYS_INLINE void run_line(const setup_t *st, uint8_t *px, fx_depth_t *zb, int m, const fx_format_t fmt,
+                                      uint32_t z, uint32_t dz, const int32_t c[3], const int32_t dc[3],
+                                      const int zt, const int clamp)
+{
+    const int bpp = fx_format_bpp(fmt);
+#if FX_ARMV6M && FX_ENABLE_RGB888
+    if (fmt == FX_FORMAT_RGB888 && !zt && !clamp && !FX_TRACK_IDS) {
+        const int32_t v[6] = {c[0], c[1], c[2], dc[0], dc[1], dc[2]};
+        fx_grun888(px, v, m);
+        return;
+    }
+#endif
+    int32_t c0 = c[0], c1 = c[1], c2 = c[2];
+    const int32_t d0 = dc[0], d1 = dc[1], d2 = dc[2];
+    uint8_t *end = px + (size_t)m * (size_t)bpp;
+    (void)st;
+    do {
+        if (depth_pass_zt(zt, st, zb, z))
+            fx_pixel_put(px, fmt, channel_in(c0, clamp), channel_in(c1, clamp), channel_in(c2, clamp));
+        if (zt)
+            z += dz;
+        c0 += d0;
+        c1 += d1;
+        c2 += d2;
+        px += bpp;
+        zb++;
+    } while (px != end);
+}
+
+static FX_ALWAYS_INLINE void gouraud_runs_loop(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
+                                               const fx_format_t fmt, uint32_t z, uint32_t dz, const span32_t *g,
+                                               const int zt, const int clamp)
+{
+    const int bpp = fx_format_bpp(fmt);
+    const int s = 30 - st->sh[0] - g->k;
+    const int32_t lim = st->run_lim;
+    int32_t p = g->p, a[3] = {g->a[0], g->a[1], g->a[2]}, c[3];
+    int32_t r = recip30_16(p);
+    int left = n - 1; /* pixels before the last knot */
+    int m = FX_GOURAUD_RUN;
+
+    FX_UNROLL
+    for (int j = 0; j < 3; j++)
+        c[j] = knot_col(a[j], r, s, g->b[j]);
+    while (left > 0) {
+        int32_t p1, a1[3], c1[3], dc[3];
+        if (m > left)
+            m = left;
+        /* the run's far knot; halve the run until its line is within the
+         * tolerance (one pixel always is: it is its own knot) */
+        for (;;) {
+            uint32_t dmax = 0;
+            p1 = p + g->dp * m;
+            r = recip30_16(p1);
+            FX_UNROLL
+            for (int j = 0; j < 3; j++) {
+                uint32_t d;
+                a1[j] = a[j] + g->da[j] * m;
+                c1[j] = knot_col(a1[j], r, s, g->b[j]);
+                d = (uint32_t)c1[j] - (uint32_t)c[j];
+                dc[j] = (int32_t)d;
+                d = d & 0x80000000u ? 0u - d : d;
+                dmax = d > dmax ? d : dmax;
+            }
+            /* (colours beyond [0, 255] may differ by more than 2^24) */
+            if ((dmax < (1u << 24) && dmax * (uint32_t)m <= (uint32_t)lim) || m == 1)
+                break;
+            m >>= 1;
+        }
+        FX_UNROLL
+        for (int j = 0; j < 3; j++)
+            dc[j] = run_step(dc[j], m); /* (unused for one pixel: its knot) */
+        run_line(st, px, zb, m, fmt, z, dz, c, dc, zt, clamp);
+        px += (size_t)m * (size_t)bpp;
+        zb += m;
+        if (zt)
+            z += dz * (uint32_t)m;
+        p = p1;
+        FX_UNROLL
+        for (int j = 0; j < 3; j++) {
+            a[j] = a1[j];
+            c[j] = c1[j];
+        }
+        left -= m;
+        if (m < FX_GOURAUD_RUN)
+            m <<= 1;
+    }
+    if (depth_pass_zt(zt, st, zb, z))
+        fx_pixel_put(px, fmt, channel_in(c[0], clamp), channel_in(c[1], clamp), channel_in(c[2], clamp));
+}
+
+/* A span from gouraud_span32_init or _fin (steps 1; g->b set) as runs. */
+static FX_NOINLINE void gouraud_runs(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n, const fx_format_t fmt,
+                                     uint32_t z, uint32_t dz, const span32_t *g)
+{
+#define RUNS(f)                                                                                            \
+    do {                                                                                                   \
+        if (st->ztest)                                                                                     \
+            gouraud_runs_loop(st, px, zb, n, f, z, dz, g, 1, 1);                                           \
+        else if (st->col_inside)                                                                           \
+            gouraud_runs_loop(st, px, zb, n, f, z, dz, g, 0, 0);                                           \
+        else                                                                                               \
+            gouraud_runs_loop(st, px, zb, n, f, z, dz, g, 0, 1);                                           \
+    } while (0)
+#if FX_ENABLE_RGB888 && FX_ENABLE_RGB565
+    if (fmt == FX_FORMAT_RGB888)
+        RUNS(FX_FORMAT_RGB888);
+    else
+        RUNS(FX_FORMAT_RGB565);
+#elif FX_ENABLE_RGB888
+    (void)fmt;
+    RUNS(FX_FORMAT_RGB888);
+#else
+    (void)fmt;
+    RUNS(FX_FORMAT_RGB565);
+#endif
+#undef RUNS
+}
+#endif
+
+
 /* gouraud_span32 for a span from gouraud_span32_init or _fin (one Newton
  * step a pixel; g->b set by the caller: gouraud_rows). */
 static FX_ALWAYS_INLINE void gouraud_span32_g(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
                                               const fx_format_t fmt, uint32_t z, uint32_t dz, span32_t *g)
 {
+#if FX_GOURAUD_TOL
+    if (st->run_lim >= 0 && n >= RUNS_MIN) {
+        gouraud_runs(st, px, zb, n, fmt, z, dz, g);
+        return;
+    }
+#endif
 #if FX_ARMV6M && FX_ENABLE_RGB888
     const int s = 30 - st->sh[0] - g->k;
     if (fmt == FX_FORMAT_RGB888 && FX_ENABLE_DEPTH_SKIP && !st->ztest && !FX_TRACK_IDS && s >= 0) {
@@ -1889,6 +2107,30 @@ static FX_NOINLINE void z_setup(setup_t *st, const fx_vert_t *const v[3])
     st->z_ready = 1;
 }
 
+#if FX_ENABLE_GOURAUD && FX_PERSPECTIVE && FX_GOURAUD_TOL
+/* The straight runs' limit (gouraud_runs_loop): a run of m pixels whose
+ * channels change by at most d is within FX_GOURAUD_TOL / 256 LSB (2^8
+ * FX_GOURAUD_TOL in Q16) when d m |dP| <= 4 tol P_min, P_min the
+ * vertices' smallest P less plane32's drift (2^11): the limit on d m is
+ * 4 tol P_min / |dP|, and at most 2^26, which keeps the line's steps
+ * within 2^10 + 2^8 + m units (1/2^16 LSB) of the exact line over the
+ * run (run_step); -1 (no runs) when P_min is not positive. The spans scale
+ * P and its step by the same 2^k, so the ratio holds for them. */
+static int32_t gouraud_run_lim(const setup_t *st, const int64_t P[3])
+{
+    int64_t pmin = P[0] < P[1] ? P[0] : P[1], lim;
+    uint32_t adp = st->pv[Q_P].step < 0 ? 0u - (uint32_t)st->pv[Q_P].step : (uint32_t)st->pv[Q_P].step;
+    pmin = (P[2] < pmin ? P[2] : pmin) - 2048;
+    if (pmin <= 0)
+        return -1;
+    if (adp == 0)
+        return (int32_t)1 << 26;
+    /* pmin <= 2^30: 2^10 FX_GOURAUD_TOL pmin < 2^48 */
+    lim = (int64_t)((uint64_t)((int64_t)FX_GOURAUD_TOL * 1024 * pmin) / adp);
+    return lim > ((int64_t)1 << 26) ? (int32_t)1 << 26 : (int32_t)lim;
+}
+#endif
+
 /* The triangle's set-up that does not depend on the band: its planes and
  * the shading path's data (v and area2 from tri_order). */
 static void tri_setup(setup_t *st_, const fx_plan_t *plan, const fx_vert_t *const v[3], int64_t area2,
@@ -1972,6 +2214,9 @@ static void tri_setup(setup_t *st_, const fx_plan_t *plan, const fx_vert_t *cons
                 for (int i = 0; i < 3; i++)
                     for (int j = 0; j < 3; j++)
                         st.col_inside &= c[i].attr[j] >= 65536 && c[i].attr[j] <= 254 * 65536;
+#if FX_ENABLE_GOURAUD && FX_PERSPECTIVE && FX_GOURAUD_TOL
+                st.run_lim = gouraud_run_lim(&st, P);
+#endif
             }
             st.nq = Q_A + 3;
 #if FX_ENABLE_SHADOWS
@@ -2423,6 +2668,10 @@ static FX_NOINLINE void gouraud_rows_gspan(const setup_t *st, const fx_band_t *b
                 /* (no depth test, no ids: the depth band is not touched) */
                 gouraud_span32_steep(st, row + (size_t)xl * 3, band->depth, n, FX_FORMAT_RGB888, 0, 0, g->p,
                                      g->dp, s0 - g->k, g->a, g->da, g->steps);
+#if FX_GOURAUD_TOL
+            } else if (st->run_lim >= 0 && n >= RUNS_MIN) {
+                gouraud_runs(st, row + (size_t)xl * 3, band->depth, n, FX_FORMAT_RGB888, 0, 0, g);
+#endif
             } else {
                 gspan_draw(st, row + (size_t)xl * 3, g, n, s0 - g->k);
             }

@@ -431,6 +431,87 @@ FX_TEST(raster_perspective_correct_gouraud)
     }
 }
 
+/* Gouraud's straight runs (FX_GOURAUD_TOL, fixel/config.h): on triangles
+ * of mild perspective (P changing by less than 1/64 a pixel, where the runs
+ * draw) with steep colour ramps, every channel within 1/2 (rounding) +
+ * FX_GOURAUD_TOL / 256 + 1/8 (knots, steps, vertex colours) of 255 times
+ * the exact perspective-correct colour, and the runs' error visible: the
+ * largest error above the per-pixel path's (FX_GOURAUD_TOL 0: 1/2 + 1/8).
+ * RGB565 builds: within one step of their channels. */
+FX_TEST(raster_gouraud_runs_within_tolerance)
+{
+    const double bound = 0.5 + FX_GOURAUD_TOL / 256.0 + 0.125;
+    double worst = 0;
+    int checked = 0, worst_step = 0;
+
+    if (!FX_ENABLE_GOURAUD) {
+        CHECK(!FX_ENABLE_GOURAUD); /* raster_perspective_correct_gouraud covers the compiled-out case */
+        return;
+    }
+    for (int i = 0; i < 300; i++) {
+        int32_t X[3], Y[3];
+        double q[3], col[3][3], area;
+        int64_t x64[3], y64[3];
+        fx_plan_t plan;
+        fx_band_t band = full_band();
+        fx_vert_t v[3];
+        for (int k = 0; k < 3; k++) {
+            X[k] = rng_range(0, (W - 1) * ONE);
+            Y[k] = rng_range(0, (H - 1) * ONE);
+            q[k] = 0.6 + (double)(rng() % 1000) / 2500.0;
+            for (int c = 0; c < 3; c++)
+                col[k][c] = 0.01 + (double)(rng() % 1000) / 1020.0;
+            x64[k] = X[k];
+            y64[k] = Y[k];
+        }
+        area = (double)(X[1] - X[0]) * (Y[2] - Y[0]) - (double)(X[2] - X[0]) * (Y[1] - Y[0]);
+        if (fabs(area) < 64.0 * ONE * ONE)
+            continue;
+        memset(&plan, 0, sizeof plan);
+        memset(pixels, 0, sizeof pixels);
+        memset(depth, 0, sizeof depth);
+        for (int k = 0; k < 3; k++) {
+            v[k] = vert(X[k], Y[k]);
+            v[k].q = (uint32_t)llround(q[k] * (1 << 30));
+            for (int c = 0; c < 3; c++)
+                v[k].attr[c] = (int32_t)llround(col[k][c] * 65536.0);
+        }
+        fx_raster_vertices(&plan, &band, &v[0], &v[1], &v[2], FX_SHADE_GOURAUD, NULL, NULL);
+        for (int y = 0; y < H; y++)
+            for (int x = 0; x < W; x++) {
+                double px = (x + 0.5) * ONE, py = (y + 0.5) * ONE, l[3], sum = 0;
+                if (!ref_inside(x64, y64, (int64_t)px, (int64_t)py))
+                    continue;
+                for (int k = 0; k < 3; k++) {
+                    int a = (k + 1) % 3, b = (k + 2) % 3;
+                    l[k] = ((X[b] - X[a]) * (py - Y[a]) - (Y[b] - Y[a]) * (px - X[a])) / area;
+                    sum += l[k] * q[k];
+                }
+                for (int c = 0; c < 3; c++) {
+                    double want = 0;
+                    for (int k = 0; k < 3; k++)
+                        want += (FX_PERSPECTIVE ? l[k] * q[k] / sum : l[k]) * col[k][c];
+                    want *= 255.0;
+                    int got = PX(y * W + x, c), e = tu_chan_err((int)floor(want + 0.5), got, c);
+                    worst_step = e > worst_step ? e : worst_step;
+                    if (fx_format_bpp(TU_FORMAT) == 3 && fabs(got - want) > worst)
+                        worst = fabs(got - want);
+                }
+                checked++;
+            }
+    }
+    CHECK(checked > 20000);
+    CHECK_MSG(worst_step <= 1, "max error %d steps", worst_step);
+    if (fx_format_bpp(TU_FORMAT) == 3) {
+        printf("gouraud runs (FX_GOURAUD_TOL %d): %d pixels, max |channel - 255 c| %.3f LSB (bound %.3f)\n",
+               FX_GOURAUD_TOL, checked, worst, bound);
+        CHECK_MSG(worst <= bound, "max |channel - 255 c| %.3f LSB above %.3f", worst, bound);
+        /* the tolerance is used: some pixel beyond the per-pixel path's error */
+        if (FX_GOURAUD_TOL >= 64 && FX_PERSPECTIVE)
+            CHECK_MSG(worst > 0.5 + 0.125, "max error %.3f: the runs never took their tolerance", worst);
+    }
+}
+
 /* The nearer of two overlapping triangles wins whatever the draw order;
  * equal depth keeps the first drawn. */
 static void paint(fx_vert_t *v, const uint8_t rgb[3])

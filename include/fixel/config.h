@@ -35,6 +35,27 @@
 #define FX_PERSPECTIVE 1
 #endif
 
+/* Gouraud colours in straight runs between exact knots (FX_PERSPECTIVE 1,
+ * spans of 12 pixels or more): a span is cut into runs of at most
+ * FX_GOURAUD_RUN pixels whose end colours are perspective-correct (a
+ * reciprocal each), and the pixels between take the straight line between
+ * them wherever that line provably stays within FX_GOURAUD_TOL / 256 LSB
+ * of the perspective-correct colour (the bound |colour change| |P change|
+ * / (4 P_min) over the run, P = 1/w); a run where it does not is halved
+ * until it does. FX_GOURAUD_TOL 0..255: 0 = the per-pixel reciprocal
+ * everywhere (the images before this option); below 255 a pixel stays
+ * within 1 LSB of the exact colour (the knots, the line's steps and the
+ * vertex colours add less than 1/8 LSB). Default 128 (1/2 LSB).
+ * FX_GOURAUD_RUN 2..64 pixels, default 64. Cost: ~3.6 KB of Cortex-M0
+ * code (a span loop per pixel format and depth-test flag); the peer
+ * sphere's Gouraud frame -11 % host, -2 % Cortex-M0 (README "Benchmark"). */
+#ifndef FX_GOURAUD_TOL
+#define FX_GOURAUD_TOL 128
+#endif
+#ifndef FX_GOURAUD_RUN
+#define FX_GOURAUD_RUN 64
+#endif
+
 /* Shadow buffers (`shadows buffer N`): 1 = compiled in, 0 = removed
  * (fx_render then refuses such a scene with -ENOTSUP). Code: the largest
  * optional part (README "Build configurations"). FX_MAX_SHADOW_LIGHTS: lights flagged `shadow` a
@@ -255,6 +276,12 @@
 #endif
 #if FX_SHADE_SPAN_RUN < 1 || FX_SHADE_SPAN_RUN > 64 || (FX_SHADE_SPAN_RUN & (FX_SHADE_SPAN_RUN - 1))
 #error "FX_SHADE_SPAN_RUN must be a power of two in 1..64"
+#endif
+#if FX_GOURAUD_TOL < 0 || FX_GOURAUD_TOL > 255
+#error "FX_GOURAUD_TOL must be 0..255 (1/256 LSB: the straight runs' error bound; 0 = per pixel)"
+#endif
+#if FX_GOURAUD_RUN < 2 || FX_GOURAUD_RUN > 64
+#error "FX_GOURAUD_RUN must be 2..64 (pixels between two knots)"
 #endif
 #if !FX_ENABLE_FLAT && !FX_ENABLE_GOURAUD && !FX_ENABLE_PHONG
 #error "enable at least one of FX_ENABLE_FLAT, FX_ENABLE_GOURAUD, FX_ENABLE_PHONG"

@@ -53,7 +53,7 @@ set -u
 ME=fixel-bench
 ALL_SCENES="peer/sphere peer/trio demo dense shadow/spot shadow/point shadow/grazing shadow/plane"
 SHADOW_CONFIGS="n16 n32 n64 n128 n16-pcf n32-pcf n64-pcf n128-pcf"
-ALL_CONFIGS="default sub4 affine depth32 sub4-depth32 band1 bandfull general run4 run16 pow6 pow10 lobe4 gquad cache0 cache8 rowstep0 noshadow $SHADOW_CONFIGS"
+ALL_CONFIGS="default sub4 affine depth32 sub4-depth32 band1 bandfull general run4 run16 pow6 pow10 lobe4 gquad cache0 cache8 rowstep0 gtol0 gtol64 gtol192 grun8 grun32 noshadow $SHADOW_CONFIGS"
 SHADINGS="flat gouraud phong"
 QUICK_SCENES="peer/sphere"
 QUICK_CONFIGS="default"
@@ -79,6 +79,11 @@ cfg_flags() {
     cache0) echo "-DFX_SETUP_CACHE=0" ;;
     cache8) echo "-DFX_SETUP_CACHE=8" ;;
     rowstep0) echo "-DFX_ROW_STEP=0" ;;
+    gtol0) echo "-DFX_GOURAUD_TOL=0" ;;
+    gtol64) echo "-DFX_GOURAUD_TOL=64" ;;
+    gtol192) echo "-DFX_GOURAUD_TOL=192" ;;
+    grun8) echo "-DFX_GOURAUD_RUN=8" ;;
+    grun32) echo "-DFX_GOURAUD_RUN=32" ;;
     *) return 1 ;;
     esac
 }
@@ -142,6 +147,9 @@ cfg_what() {
     cache0) echo "every triangle set up again in each band (FX_SETUP_CACHE=0)" ;;
     cache8) echo "8 triangle set-ups kept between bands (FX_SETUP_CACHE=8)" ;;
     rowstep0) echo "a span's length times a step as one 64-bit product on Cortex-M too (FX_ROW_STEP=0)" ;;
+    gtol0) echo "Gouraud: the per-pixel reciprocal everywhere (FX_GOURAUD_TOL=0)" ;;
+    gtol64 | gtol192) echo "Gouraud: straight runs within ${1#gtol}/256 LSB (FX_GOURAUD_TOL=${1#gtol})" ;;
+    grun8 | grun32) echo "Gouraud: runs of at most ${1#grun} pixels (FX_GOURAUD_RUN=${1#grun})" ;;
     noshadow) echo "shadow scenes rendered without shadows (the cost baseline)" ;;
     n*-pcf) _n=${1%-pcf}; echo "shadow buffers of ${_n#n} x ${_n#n} texels, 2 x 2 PCF" ;;
     n*) echo "shadow buffers of ${1#n} x ${1#n} texels, no PCF" ;;
