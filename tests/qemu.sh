@@ -18,7 +18,8 @@
 #    fx_umul64)
 #    equal the compiler's products on QEMU, per CPU.
 # 6. The Thumb-1 Gouraud span loops (tests/fw/gspan.c: fx_gspan888 and
-#    fx_gspan888c, Cortex-M0) equal a C model of the loop they replace.
+#    fx_gspan888c, Cortex-M0) equal a C model of the loop they replace, and
+#    fx_grun888 (the straight runs' line) a model of run_line.
 # One line per case, then "N passed, N failed"; exit status 1 on any failure.
 #
 # Environment: B (build dir, default build), MAKE, JOBS, QEMU, ARM_CC,
@@ -321,9 +322,9 @@ for cfg in $CPUS; do
     fw_check arithmetic tests/fw/arith.c $cfg '^fx_smul64, fx_umul64, fx_mul64_32: [0-9]* products each, 0 differ; fx_cross64, fx_floor_divmod, fx_mat4_apply_rows: 78641 cases, 0 differ; fx_udiv30: 49152 quotients, 0 differ; fx_clz32: 2112 values, 0 differ; fx_pixel_fill: 1288 runs, 0 differ$'
 done
 
-# the Thumb-1 Gouraud span loops (Cortex-M0 only) against a C model of the
-# loop they replace (tests/fw/gspan.c)
-fw_check "gouraud spans" tests/fw/gspan.c cortex-m0 '^fx_gspan888, fx_gspan888c: 20000 spans each, 0 differ$'
+# the Thumb-1 Gouraud span loops and the runs' line (Cortex-M0 only)
+# against C models of the loops they replace (tests/fw/gspan.c)
+fw_check "gouraud spans" tests/fw/gspan.c cortex-m0 '^fx_gspan888, fx_gspan888c: 20000 spans each, 0 differ; fx_grun888: 20000 runs, 0 differ$'
 
 # a render error (workspace too small) must end QEMU with a non-zero status
 first=$(echo $SCENES | awk '{print $1}')

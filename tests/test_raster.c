@@ -356,6 +356,23 @@ FX_TEST(raster_watertight_jittered_grid)
 /* Gouraud colours with different depths per vertex: every pixel within one
  * 8-bit step of the exact perspective-correct value (of the exact affine
  * value when built with FX_PERSPECTIVE 0). */
+/* The exact colour at (px, py) of a triangle whose vertices have colours
+ * col[k] and depths q[k] (area: twice its signed area): perspective-correct
+ * (affine when built with FX_PERSPECTIVE 0). */
+static double exact_col(const int32_t X[3], const int32_t Y[3], double area, const double q[3],
+                        const double col[3], double px, double py)
+{
+    double l[3], sum = 0, c = 0;
+    for (int k = 0; k < 3; k++) {
+        int a = (k + 1) % 3, b = (k + 2) % 3;
+        l[k] = ((X[b] - X[a]) * (py - Y[a]) - (Y[b] - Y[a]) * (px - X[a])) / area;
+        sum += l[k] * q[k];
+    }
+    for (int k = 0; k < 3; k++)
+        c += (FX_PERSPECTIVE ? l[k] * q[k] / sum : l[k]) * col[k];
+    return c;
+}
+
 /* Rasterize one Gouraud triangle (grey levels col[k], depths q[k]) and
  * return the largest error in 8-bit steps against the exact formula. */
 static int gouraud_error(const int32_t X[3], const int32_t Y[3], const double q[3],
@@ -379,17 +396,10 @@ static int gouraud_error(const int32_t X[3], const int32_t Y[3], const double q[
     fx_raster_vertices(&plan, &band, &v[0], &v[1], &v[2], FX_SHADE_GOURAUD, NULL, NULL);
     for (int y = 0; y < H; y++)
         for (int x = 0; x < W; x++) {
-            double px = (x + 0.5) * ONE, py = (y + 0.5) * ONE, l[3], sum = 0, c = 0;
+            double px = (x + 0.5) * ONE, py = (y + 0.5) * ONE;
             if (!ref_inside(x64, y64, (int64_t)px, (int64_t)py))
                 continue;
-            for (int k = 0; k < 3; k++) {
-                int a = (k + 1) % 3, b = (k + 2) % 3;
-                l[k] = ((X[b] - X[a]) * (py - Y[a]) - (Y[b] - Y[a]) * (px - X[a])) / area;
-                sum += l[k] * q[k];
-            }
-            for (int k = 0; k < 3; k++)
-                c += (FX_PERSPECTIVE ? l[k] * q[k] / sum : l[k]) * col[k];
-            int want = (int)floor(255.0 * c + 0.5);
+            int want = (int)floor(255.0 * exact_col(X, Y, area, q, col, px, py) + 0.5);
             int err = tu_chan_err(want, PX(y * W + x, 0), 0);
             worst = err > worst ? err : worst;
             (*checked)++;
@@ -479,19 +489,12 @@ FX_TEST(raster_gouraud_runs_within_tolerance)
         fx_raster_vertices(&plan, &band, &v[0], &v[1], &v[2], FX_SHADE_GOURAUD, NULL, NULL);
         for (int y = 0; y < H; y++)
             for (int x = 0; x < W; x++) {
-                double px = (x + 0.5) * ONE, py = (y + 0.5) * ONE, l[3], sum = 0;
+                double px = (x + 0.5) * ONE, py = (y + 0.5) * ONE;
                 if (!ref_inside(x64, y64, (int64_t)px, (int64_t)py))
                     continue;
-                for (int k = 0; k < 3; k++) {
-                    int a = (k + 1) % 3, b = (k + 2) % 3;
-                    l[k] = ((X[b] - X[a]) * (py - Y[a]) - (Y[b] - Y[a]) * (px - X[a])) / area;
-                    sum += l[k] * q[k];
-                }
                 for (int c = 0; c < 3; c++) {
-                    double want = 0;
-                    for (int k = 0; k < 3; k++)
-                        want += (FX_PERSPECTIVE ? l[k] * q[k] / sum : l[k]) * col[k][c];
-                    want *= 255.0;
+                    const double cc[3] = {col[0][c], col[1][c], col[2][c]};
+                    double want = 255.0 * exact_col(X, Y, area, q, cc, px, py);
                     int got = PX(y * W + x, c), e = tu_chan_err((int)floor(want + 0.5), got, c);
                     worst_step = e > worst_step ? e : worst_step;
                     if (fx_format_bpp(TU_FORMAT) == 3 && fabs(got - want) > worst)

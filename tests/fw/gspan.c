@@ -9,16 +9,22 @@
  * around 0 and 255 (the clamp's both sides) as well as inside. Each span's
  * 3 n bytes and guard bytes around them are compared. Prints
  * "fx_gspan888, fx_gspan888c: N spans each, M differ"; exit status 0 when
- * M is 0.
+ * M is 0 (and the runs below all equal).
  *
  * The routines take the first fourteen words of raster.c's span32_t
  * (_Static_assert there): da[3], b[3], dp, n, r, P, a[3], shift.
+ *
+ * Then fx_grun888, the straight runs' line (raster.c's run_line without
+ * the depth test or the clamp, RGB888): m pixels of the channels' top
+ * bytes, the channels stepped mod 2^32, for random values, steps and m in
+ * 1..64. Prints "; fx_grun888: N runs, M differ" on the same line.
  */
 #include <stdint.h>
 #include <stdio.h>
 
 void fx_gspan888(uint8_t *px, const int32_t *w);
 void fx_gspan888c(uint8_t *px, const int32_t *w);
+void fx_grun888(uint8_t *px, const int32_t v[6], int m);
 
 enum { W_DA = 0, W_B = 3, W_DP = 6, W_N = 7, W_R = 8, W_P = 9, W_A = 10, W_SH = 13, W_WORDS = 14 };
 #define MAXN 96
@@ -128,6 +134,30 @@ int main(void)
         }
         n++;
     }
-    printf("fx_gspan888, fx_gspan888c: %u spans each, %u differ\n", n, bad);
-    return bad != 0;
+    printf("fx_gspan888, fx_gspan888c: %u spans each, %u differ; ", n, bad);
+
+    unsigned runs = 0, rbad = 0;
+    for (int i = 0; i < 20000; i++) {
+        int32_t v[6];
+        const int m = i % 5 == 0 ? 1 : range(&x, 1, 64);
+        for (int j = 0; j < 6; j++)
+            v[j] = s32(lcg(&x));
+        for (unsigned k = 0; k < sizeof got; k++)
+            got[k] = want[k] = (uint8_t)(k * 7u + 3u);
+        fx_grun888(got + GUARD, v, m);
+        for (int t = 0; t < m; t++)
+            for (int j = 0; j < 3; j++)
+                want[GUARD + 3 * t + j] = (uint8_t)(((uint32_t)v[j] + (uint32_t)t * (uint32_t)v[3 + j]) >> 16);
+        for (unsigned k = 0; k < sizeof got; k++) {
+            if (got[k] != want[k]) {
+                if (rbad < 8)
+                    printf("fx_grun888 run %d (m %d): byte %u is %02x, want %02x\n", i, m, k, got[k], want[k]);
+                rbad++;
+                break;
+            }
+        }
+        runs++;
+    }
+    printf("fx_grun888: %u runs, %u differ\n", runs, rbad);
+    return bad != 0 || rbad != 0;
 }
