@@ -132,8 +132,9 @@ stage panelfw env B=build sh tests/panelfw.sh
 #    images are for the default configuration only, and no-rgb888's
 #    RGB565: the golden images truncated to 5/6/5 bits). The default build
 #    (stages 1-4) is the full configuration; min-gouraud is Gouraud alone
-#    with every optional feature compiled out (one pixel format, RGB888, the
-#    tests' reference format), gouraud-shadows the same plus shadow buffers
+#    with every optional feature compiled out (the straight runs too, one
+#    pixel format, RGB888, the tests' reference format), gouraud-shadows the
+#    same plus shadow buffers
 #    (README "Build configurations"; tools/bench/configsize.sh measures them).
 #    cache1 and nocache keep one triangle set-up between bands or none
 #    (FX_SETUP_CACHE), rowstep takes a span's length times a step from
@@ -152,7 +153,7 @@ stage panelfw env B=build sh tests/panelfw.sh
 #    per-pixel reciprocal everywhere (FX_GOURAUD_TOL=0, the bench's gtol0:
 #    no straight runs; other images than the golden ones).
 MIN_GOURAUD="-DFX_ENABLE_FLAT=0 -DFX_ENABLE_PHONG=0 -DFX_ENABLE_PLANE_SHADOWS=0 -DFX_ENABLE_SPOT=0 \
--DFX_ENABLE_SPECULAR=0 -DFX_ENABLE_RGB565=0 -DFX_ENABLE_FRAMESTATE=0"
+-DFX_ENABLE_SPECULAR=0 -DFX_ENABLE_RGB565=0 -DFX_ENABLE_FRAMESTATE=0 -DFX_GOURAUD_TOL=0"
 for cfg in "sub4:-DFX_SUBPIXEL_BITS=4" "depth32:-DFX_DEPTH_BITS=32" "affine:-DFX_PERSPECTIVE=0" \
            "min-gouraud:$MIN_GOURAUD -DFX_ENABLE_SHADOWS=0" "gouraud-shadows:$MIN_GOURAUD" \
            "ids:-DFX_TRACK_IDS=1" "cache1:-DFX_SETUP_CACHE=1" "nocache:-DFX_SETUP_CACHE=0" "rowstep:-DFX_ROW_STEP=1" \

@@ -46,9 +46,10 @@
  * everywhere (the images before this option); below 255 a pixel stays
  * within 1 LSB of the exact colour (the knots, the line's steps and the
  * vertex colours add less than 1/8 LSB). Default 128 (1/2 LSB).
- * FX_GOURAUD_RUN 2..64 pixels, default 64. Cost: ~3.6 KB of Cortex-M0
- * code (a span loop per pixel format and depth-test flag); the peer
- * sphere's Gouraud frame -11 % host, -2 % Cortex-M0 (README "Benchmark"). */
+ * FX_GOURAUD_RUN 2..64 pixels, default 64. Cost: Cortex-M0 -Os code
+ * +3.8 KB in the full configuration, +2.5 KB with every other option off
+ * (tools/bench/configsize.sh; its min-gouraud sets 0); the peer sphere's
+ * Gouraud frame -12.5 % host, -1.3 % Cortex-M0 (README "Benchmark"). */
 #ifndef FX_GOURAUD_TOL
 #define FX_GOURAUD_TOL 128
 #endif

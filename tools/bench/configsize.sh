@@ -6,8 +6,8 @@
 #
 # The configurations: full (the defaults); min-gouraud and gouraud-shadows,
 # the two that make test runs besides the full one (tests/run.sh: Gouraud
-# alone, every optional feature off, RGB888 the one pixel format, and the
-# same with shadow buffers); min-gouraud-rgb565, the minimal one with RGB565
+# alone, every optional feature off, the straight runs too (FX_GOURAUD_TOL
+# 0), RGB888 the one pixel format, and the same with shadow buffers); min-gouraud-rgb565, the minimal one with RGB565
 # instead (what an SPI panel takes); gouraud-only, Gouraud without shadow
 # buffers but every other feature on; no-X, the full one with one switch off
 # (the cost of that feature).
@@ -38,7 +38,7 @@ MAKE=${MAKE:-make}
 OUT=${OUT:-build/size}
 
 MIN="-DFX_ENABLE_FLAT=0 -DFX_ENABLE_PHONG=0 -DFX_ENABLE_PLANE_SHADOWS=0 -DFX_ENABLE_SPOT=0 \
--DFX_ENABLE_SPECULAR=0 -DFX_ENABLE_FRAMESTATE=0"
+-DFX_ENABLE_SPECULAR=0 -DFX_ENABLE_FRAMESTATE=0 -DFX_GOURAUD_TOL=0"
 # cfg_flags NAME: the -D options of a configuration
 cfg_flags() {
     case $1 in
