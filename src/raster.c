@@ -2118,16 +2118,20 @@ static FX_NOINLINE void z_setup(setup_t *st, const fx_vert_t *const v[3])
  * P and its step by the same 2^k, so the ratio holds for them. */
 static int32_t gouraud_run_lim(const setup_t *st, const int64_t P[3])
 {
-    int64_t pmin = P[0] < P[1] ? P[0] : P[1], lim;
-    uint32_t adp = st->pv[Q_P].step < 0 ? 0u - (uint32_t)st->pv[Q_P].step : (uint32_t)st->pv[Q_P].step;
+    int64_t pmin = P[0] < P[1] ? P[0] : P[1];
+    uint32_t adp = st->pv[Q_P].step < 0 ? 0u - (uint32_t)st->pv[Q_P].step : (uint32_t)st->pv[Q_P].step, q;
     pmin = (P[2] < pmin ? P[2] : pmin) - 2048;
     if (pmin <= 0)
         return -1;
     if (adp == 0)
         return (int32_t)1 << 26;
-    /* pmin <= 2^30: 2^10 FX_GOURAUD_TOL pmin < 2^48 */
-    lim = (int64_t)((uint64_t)((int64_t)FX_GOURAUD_TOL * 1024 * pmin) / adp);
-    return lim > ((int64_t)1 << 26) ? (int32_t)1 << 26 : (int32_t)lim;
+    /* P <= 2^30: a 32-bit division (a library call on Cortex-M0; 64 bits
+     * cost ~300 instructions more a triangle there), floored first, so the
+     * limit errs low */
+    q = (uint32_t)pmin / adp;
+    if (q >= ((uint32_t)1 << 26) / (1024u * FX_GOURAUD_TOL))
+        return (int32_t)1 << 26;
+    return (int32_t)(q * 1024u * FX_GOURAUD_TOL);
 }
 #endif
 
