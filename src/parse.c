@@ -955,6 +955,7 @@ static int obj_parse(fx_mesh_t *mesh, const char *text, size_t len, const char *
     mesh->normal = out_nrm;
     mesh->tris = tris;
     mesh->convex = (uint8_t)fx_mesh_convex(mesh);
+    (void)fx_mesh_check(mesh); /* (a mesh that fails stays unchecked: the scene's check refuses it) */
     return 0;
 }
 

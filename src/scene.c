@@ -154,11 +154,17 @@ static int normal_ok(fx_vec3_t n)
            len2 <= ((int64_t)1 << 32) + ((int64_t)1 << 26);
 }
 
+/* The mesh's own checks; a checked one's normals and indices (fx_mesh_check)
+ * are not read again. */
 static int mesh_ok(const fx_mesh_t *m)
 {
     if (!name_ok(m->name) || m->nverts < 1 || m->nverts > 65535 || m->ntris < 1)
         return 0;
     if (!m->pos || !m->normal || !m->tris)
+        return 0;
+    if (m->checked == 1)
+        return 1;
+    if (m->checked != 0)
         return 0;
     for (uint32_t i = 0; i < m->nverts; i++)
         if (!normal_ok(m->normal[i]))
@@ -249,9 +255,17 @@ static void object_box(const fx_scene_t *sc, const fx_object_t *o, int64_t wc[3]
     int64_t c[3], h[3];
     fx_mat4_t model;
 
+    if (m->checked) { /* fx_mesh_check's box */
+        lx = m->box_lo.x;
+        ly = m->box_lo.y;
+        lz = m->box_lo.z;
+        hx = m->box_hi.x;
+        hy = m->box_hi.y;
+        hz = m->box_hi.z;
+    }
     /* the bounds in six locals (as arrays they went through memory on
      * every vertex) */
-    for (uint32_t i = 0; i < m->nverts; i++) {
+    for (uint32_t i = 0; i < (m->checked ? 0u : m->nverts); i++) {
         const fx_vec3_t p = m->pos[i];
         lx = p.x < lx ? p.x : lx;
         hx = p.x > hx ? p.x : hx;
@@ -435,6 +449,26 @@ int fx_scene_validate_views(const fx_scene_t *s, fx_mat4_t *view, fx_mat4_t *vie
         if (!object_ok(&s->objects[i], s) || object_range(s, &s->objects[i], &vp) != FX_RANGE_OK)
             return -EINVAL;
     *viewproj = vp;
+    return 0;
+}
+
+int fx_mesh_check(fx_mesh_t *m)
+{
+    FX_ASSERT(m != NULL);
+    m->checked = 0;
+    if (!mesh_ok(m))
+        return -EINVAL;
+    m->box_lo = m->box_hi = m->pos[0];
+    for (uint32_t i = 1; i < m->nverts; i++) {
+        const fx_vec3_t p = m->pos[i];
+        m->box_lo.x = p.x < m->box_lo.x ? p.x : m->box_lo.x;
+        m->box_lo.y = p.y < m->box_lo.y ? p.y : m->box_lo.y;
+        m->box_lo.z = p.z < m->box_lo.z ? p.z : m->box_lo.z;
+        m->box_hi.x = p.x > m->box_hi.x ? p.x : m->box_hi.x;
+        m->box_hi.y = p.y > m->box_hi.y ? p.y : m->box_hi.y;
+        m->box_hi.z = p.z > m->box_hi.z ? p.z : m->box_hi.z;
+    }
+    m->checked = 1;
     return 0;
 }
 

@@ -1129,6 +1129,9 @@ FX_TEST(parse_obj_face_forms)
         CHECK_MSG(vec_eq(m.normal[i], 0, 0, 65536), "normal %u: %d %d %d", i, m.normal[i].x,
                   m.normal[i].y, m.normal[i].z);
     CHECK_EQ(m.name[0], '\0');
+    /* checked once by the parser (fx_mesh_check), with its box */
+    CHECK_EQ(m.checked, 1);
+    CHECK(vec_eq(m.box_lo, 0, 0, 0) && vec_eq(m.box_hi, 65536, 65536, 0));
 }
 
 FX_TEST(parse_obj_negative_indices_and_polygons)

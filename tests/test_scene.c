@@ -220,6 +220,47 @@ FX_TEST(scene_validate_rejects_each_range)
     }
 }
 
+/* fx_mesh_check: a good mesh gets checked and its box; one that fails
+ * each of the mesh mutations above stays unchecked (-EINVAL) and the scene
+ * is refused; the scene's check of a checked mesh agrees with that of the
+ * same mesh unchecked, on the object ranges too (the box it trusts is the
+ * one it would compute); a checked value other than 0 or 1 is refused. */
+FX_TEST(scene_mesh_check)
+{
+    static const int mesh_mut[] = {37, 38, 39, 40, 41, 43}; /* 43: no normals (the default case) */
+    fx_scene_t s;
+
+    good_scene(&s);
+    CHECK_EQ(fx_mesh_check(&meshes[0]), 0);
+    CHECK_EQ(meshes[0].checked, 1);
+    CHECK(meshes[0].box_lo.x == 0 && meshes[0].box_lo.y == 0 && meshes[0].box_lo.z == 0);
+    CHECK(meshes[0].box_hi.x == Q16_ONE && meshes[0].box_hi.y == Q16_ONE && meshes[0].box_hi.z == 0);
+    CHECK_EQ(fx_scene_validate(&s), 0);
+    for (unsigned i = 0; i < sizeof mesh_mut / sizeof mesh_mut[0]; i++) {
+        good_scene(&s);
+        mutate(&s, mesh_mut[i]);
+        CHECK_MSG(fx_mesh_check(&meshes[0]) == -EINVAL && meshes[0].checked == 0, "mutation %d checked",
+                  mesh_mut[i]);
+        CHECK_MSG(fx_scene_validate(&s) == -EINVAL, "mutation %d accepted", mesh_mut[i]);
+    }
+    /* the object ranges from the kept box: the limits of scene_range_codes */
+    for (int checked = 0; checked < 2; checked++) {
+        good_scene(&s);
+        if (checked)
+            CHECK_EQ(fx_mesh_check(&meshes[0]), 0);
+        objs[0].translate = v3i(FX_WORLD_MAX - 2, 0, 0);
+        CHECK_EQ(fx_scene_object_range(&s, 0), FX_RANGE_OK);
+        objs[0].translate = v3i(FX_WORLD_MAX, 0, 0);
+        CHECK_EQ(fx_scene_object_range(&s, 0), FX_RANGE_WORLD);
+        objs[0].translate = v3i(0, 0, 0);
+        objs[0].scale = v3i(9000, 1, 1);
+        CHECK_EQ(fx_scene_validate(&s), -EINVAL);
+    }
+    good_scene(&s);
+    meshes[0].checked = 2;
+    CHECK_EQ(fx_scene_validate(&s), -EINVAL);
+}
+
 /* The range checks one by one: the codes fx_scene_camera_range and
  * fx_scene_object_range give the parser's messages, and the limits are
  * inclusive where README "Ranges" says so. */

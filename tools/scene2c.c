@@ -378,6 +378,11 @@ static void emit_source(out_t *o, const fx_scene_t *s, const char *ident, const 
             emit(o, "%s.normal = %s_normal_%d,\n", mi, ident, first_same(s, m, 1));
             emit(o, "%s.tris = %s_tris_%d,\n", mi, ident, first_same(s, m, 2));
             emit(o, "%s.convex = %d,\n", mi, me->convex);
+            if (me->checked) { /* (the loader's fx_mesh_check: the flash copy is the same) */
+                emit(o, "%s.checked = 1,\n", mi);
+                emit_vec3(o, mi, "box_lo", me->box_lo);
+                emit_vec3(o, mi, "box_hi", me->box_hi);
+            }
             emit(o, "    },\n");
         }
         emit(o, "};\n\n");

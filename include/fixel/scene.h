@@ -105,6 +105,12 @@ typedef struct fx_mesh {
     uint8_t convex;         /* 1: fx_mesh_convex holds (the parser sets it); 0: unknown.
                              * The renderer then skips the depth test in bands
                              * only this mesh's front faces reach (fixel/bin.h). */
+    uint8_t checked;        /* 1: fx_mesh_check passed and box_lo, box_hi hold its
+                             * box (the parser and fixel-scene2c's output set
+                             * them); fx_scene_validate then trusts the normals,
+                             * the indices and the box instead of reading every
+                             * vertex each frame. 0: checked every frame. */
+    fx_vec3_t box_lo, box_hi; /* checked: the smallest and largest pos coordinates */
 } fx_mesh_t;
 
 typedef struct fx_object {
@@ -184,5 +190,14 @@ int64_t fx_scene_object_radius(const fx_scene_t *scene, int index);
  * vertices): call it once per mesh (the parser does), not per frame. */
 #define FX_CONVEX_MAX_TESTS (1u << 22)
 int fx_mesh_convex(const fx_mesh_t *mesh);
+
+/* Check a mesh once (what fx_scene_validate checks of it: its name, counts
+ * and arrays, unit normals, indices below nverts) and record its box; on
+ * success set checked and the box and return 0, else clear checked and
+ * return -EINVAL. The contract: a mesh whose arrays change after the
+ * check must be checked again (or its checked cleared); the renderer
+ * trusts a checked mesh's normals, indices and box, and reads out of its
+ * arrays or overflows when they are wrong. */
+int fx_mesh_check(fx_mesh_t *mesh);
 
 #endif /* FIXEL_SCENE_H */
