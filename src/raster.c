@@ -806,11 +806,11 @@ static FX_ALWAYS_INLINE void gspan_draw(const setup_t *st, uint8_t *px, span32_t
  * interpolated with the weights P, so the line is off by at most
  * |c1 - c0| |P1 - P0| / (4 min P) (at s(1 - s) = 1/4): a run of m <=
  * RUN pixels within the triangle, where P >= its vertices' smallest minus
- * plane32's drift, is within the tolerance when its largest channel
+ * the planes' drift, is within the tolerance when its largest channel
  * change times m is at most st->run_lim (gouraud_run_lim); otherwise it is
  * halved until it is (a run of one pixel is its own knot). The line's
  * steps: (c1 - c0) / m as ((c1 - c0) >> 8) round(2^15 / m) >> 7, within
- * m |c1 - c0| / 2^16 + 2^8 + m of the exact line at the run's end (units
+ * m |c1 - c0| / 2^16 + 2^8 + 2m of the exact line at the run's end (units
  * of 2^-16 LSB; m |c1 - c0| <= 2^26 by the limit: below 1/32 LSB).
  */
 /* Spans shorter than this keep the per-pixel reciprocal: a run's far knot
@@ -967,7 +967,7 @@ static FX_ALWAYS_INLINE void gouraud_runs_loop(const setup_t *st, uint8_t *px, f
             c[j] = c1[j];
         }
         left -= m;
-        if (m < FX_GOURAUD_RUN)
+        if (m < FX_GOURAUD_RUN) /* (a power of two: fixel/config.h) */
             m <<= 1;
     }
     if (depth_pass_zt(zt, st, zb, z))
@@ -2111,16 +2111,18 @@ static FX_NOINLINE void z_setup(setup_t *st, const fx_vert_t *const v[3])
 /* The straight runs' limit (gouraud_runs_loop): a run of m pixels whose
  * channels change by at most d is within FX_GOURAUD_TOL / 256 LSB (2^8
  * FX_GOURAUD_TOL in Q16) when d m |dP| <= 4 tol P_min, P_min the
- * vertices' smallest P less plane32's drift (2^11): the limit on d m is
+ * vertices' smallest P less 2^12 (plane32's drift is below 2^11, the
+ * planes' rounded gradients add tens of units): the limit on d m is
  * 4 tol P_min / |dP|, and at most 2^26, which keeps the line's steps
- * within 2^10 + 2^8 + m units (1/2^16 LSB) of the exact line over the
- * run (run_step); -1 (no runs) when P_min is not positive. The spans scale
+ * within 2^10 + 2^8 + 2m units (1/2^16 LSB) of the exact line over the
+ * run (run_step); -1 (no runs) when P_min is not positive (vertex P is at
+ * least 2^12: a triangle at that floor). The spans scale
  * P and its step by the same 2^k, so the ratio holds for them. */
 static int32_t gouraud_run_lim(const setup_t *st, const int64_t P[3])
 {
     int64_t pmin = P[0] < P[1] ? P[0] : P[1];
     uint32_t adp = st->pv[Q_P].step < 0 ? 0u - (uint32_t)st->pv[Q_P].step : (uint32_t)st->pv[Q_P].step, q;
-    pmin = (P[2] < pmin ? P[2] : pmin) - 2048;
+    pmin = (P[2] < pmin ? P[2] : pmin) - 4096;
     if (pmin <= 0)
         return -1;
     if (adp == 0)

@@ -42,11 +42,13 @@
  * them wherever that line provably stays within FX_GOURAUD_TOL / 256 LSB
  * of the perspective-correct colour (the bound |colour change| |P change|
  * / (4 P_min) over the run, P = 1/w); a run where it does not is halved
- * until it does. FX_GOURAUD_TOL 0..255: 0 = the per-pixel reciprocal
- * everywhere (the images before this option); below 255 a pixel stays
- * within 1 LSB of the exact colour (the knots, the line's steps and the
- * vertex colours add less than 1/8 LSB). Default 128 (1/2 LSB).
- * FX_GOURAUD_RUN 2..64 pixels, default 64. Cost: Cortex-M0 -Os code
+ * until it does. FX_GOURAUD_TOL 0..192: 0 = the per-pixel reciprocal
+ * everywhere (the images before this option); with the knots', the line
+ * steps' and the vertex colours' errors (below 1/8 LSB) a pixel's colour
+ * stays within tol / 256 + 1/8 < 1 LSB of the exact one before rounding,
+ * so its 8-bit value within one step of the exact colour rounded.
+ * Default 128 (1/2 LSB). FX_GOURAUD_RUN a power of two in 2..64, default
+ * 64. Cost: Cortex-M0 -Os code
  * +3.8 KB in the full configuration, +2.5 KB with every other option off
  * (tools/bench/configsize.sh; its min-gouraud sets 0); the peer sphere's
  * Gouraud frame -12.5 % host, -1.3 % Cortex-M0 (README "Benchmark"). */
@@ -278,11 +280,11 @@
 #if FX_SHADE_SPAN_RUN < 1 || FX_SHADE_SPAN_RUN > 64 || (FX_SHADE_SPAN_RUN & (FX_SHADE_SPAN_RUN - 1))
 #error "FX_SHADE_SPAN_RUN must be a power of two in 1..64"
 #endif
-#if FX_GOURAUD_TOL < 0 || FX_GOURAUD_TOL > 255
-#error "FX_GOURAUD_TOL must be 0..255 (1/256 LSB: the straight runs' error bound; 0 = per pixel)"
+#if FX_GOURAUD_TOL < 0 || FX_GOURAUD_TOL > 192
+#error "FX_GOURAUD_TOL must be 0..192 (1/256 LSB: the straight runs' error bound; 0 = per pixel)"
 #endif
-#if FX_GOURAUD_RUN < 2 || FX_GOURAUD_RUN > 64
-#error "FX_GOURAUD_RUN must be 2..64 (pixels between two knots)"
+#if FX_GOURAUD_RUN < 2 || FX_GOURAUD_RUN > 64 || (FX_GOURAUD_RUN & (FX_GOURAUD_RUN - 1))
+#error "FX_GOURAUD_RUN must be a power of two in 2..64 (the most pixels between two knots)"
 #endif
 #if !FX_ENABLE_FLAT && !FX_ENABLE_GOURAUD && !FX_ENABLE_PHONG
 #error "enable at least one of FX_ENABLE_FLAT, FX_ENABLE_GOURAUD, FX_ENABLE_PHONG"
