@@ -37,6 +37,16 @@
 #define FX_NOINLINE
 #endif
 
+/* CALL(f) with f the pixel format fmt (BY_FORMAT: the band's) as a
+ * constant: one copy of the loops it inlines per format compiled in
+ * (FX_ENABLE_RGB888, _RGB565). */
+#if FX_ENABLE_RGB888 && FX_ENABLE_RGB565
+#define BY_FMT(fmt, CALL) ((fmt) == FX_FORMAT_RGB565 ? CALL(FX_FORMAT_RGB565) : CALL(FX_FORMAT_RGB888))
+#else
+#define BY_FMT(fmt, CALL) ((void)(fmt), CALL(FX_ENABLE_RGB565 ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888))
+#endif
+#define BY_FORMAT(band, CALL) BY_FMT((band)->format, CALL)
+
 /* One edge's span bound at a row, and its step to the next:
  * bound = floor(m / d) kept as quotient f and remainder r in [0, d). The
  * bound of a near-horizontal edge can lie far outside the image (64 bits:
@@ -974,32 +984,25 @@ static FX_ALWAYS_INLINE void gouraud_runs_loop(const setup_t *st, uint8_t *px, f
         fx_pixel_put(px, fmt, channel_in(c[0], clamp), channel_in(c[1], clamp), channel_in(c[2], clamp));
 }
 
+/* ... one copy per depth-test flag and clamp (gouraud_span32's). */
+static FX_ALWAYS_INLINE void gouraud_runs_fmt(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
+                                              const fx_format_t fmt, uint32_t z, uint32_t dz, const span32_t *g)
+{
+    if (st->ztest)
+        gouraud_runs_loop(st, px, zb, n, fmt, z, dz, g, 1, 1);
+    else if (st->col_inside)
+        gouraud_runs_loop(st, px, zb, n, fmt, z, dz, g, 0, 0);
+    else
+        gouraud_runs_loop(st, px, zb, n, fmt, z, dz, g, 0, 1);
+}
+
 /* A span from gouraud_span32_init or _fin (steps 1; g->b set) as runs. */
 static FX_NOINLINE void gouraud_runs(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n, const fx_format_t fmt,
                                      uint32_t z, uint32_t dz, const span32_t *g)
 {
-#define RUNS(f)                                                                                            \
-    do {                                                                                                   \
-        if (st->ztest)                                                                                     \
-            gouraud_runs_loop(st, px, zb, n, f, z, dz, g, 1, 1);                                           \
-        else if (st->col_inside)                                                                           \
-            gouraud_runs_loop(st, px, zb, n, f, z, dz, g, 0, 0);                                           \
-        else                                                                                               \
-            gouraud_runs_loop(st, px, zb, n, f, z, dz, g, 0, 1);                                           \
-    } while (0)
-#if FX_ENABLE_RGB888 && FX_ENABLE_RGB565
-    if (fmt == FX_FORMAT_RGB888)
-        RUNS(FX_FORMAT_RGB888);
-    else
-        RUNS(FX_FORMAT_RGB565);
-#elif FX_ENABLE_RGB888
-    (void)fmt;
-    RUNS(FX_FORMAT_RGB888);
-#else
-    (void)fmt;
-    RUNS(FX_FORMAT_RGB565);
-#endif
-#undef RUNS
+#define CALL(f) gouraud_runs_fmt(st, px, zb, n, f, z, dz, g)
+    BY_FMT(fmt, CALL);
+#undef CALL
 }
 #endif
 
@@ -2426,14 +2429,6 @@ static FX_NOINLINE void walk32_rows(walk32_t *w, int32_t *out, int n)
     w->r = r;
 }
 
-/* CALL(fmt) with fmt the band's pixel format as a constant: one copy of the
- * loops it inlines per format compiled in (FX_ENABLE_RGB888, _RGB565). */
-#if FX_ENABLE_RGB888 && FX_ENABLE_RGB565
-#define BY_FORMAT(band, CALL) \
-    ((band)->format == FX_FORMAT_RGB565 ? CALL(FX_FORMAT_RGB565) : CALL(FX_FORMAT_RGB888))
-#else
-#define BY_FORMAT(band, CALL) CALL(FX_ENABLE_RGB565 ? FX_FORMAT_RGB565 : FX_FORMAT_RGB888)
-#endif
 
 #if !FX_ARMV6M
 /* Flat pixels xl..xr of a row where the target has unaligned wide stores

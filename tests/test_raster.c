@@ -373,17 +373,13 @@ static double exact_col(const int32_t X[3], const int32_t Y[3], double area, con
     return c;
 }
 
-/* Rasterize one Gouraud triangle (grey levels col[k], depths q[k]) and
- * return the largest error in 8-bit steps against the exact formula. */
-static int gouraud_error(const int32_t X[3], const int32_t Y[3], const double q[3],
-                         const double col[3], int *checked)
+/* Clear the frame and rasterize one Gouraud triangle: vertex k at (X[k],
+ * Y[k]) with depth q[k] and colour col[k] (channels in [0, 1]). */
+static void draw_gouraud(const int32_t X[3], const int32_t Y[3], const double q[3], const double col[3][3])
 {
     fx_plan_t plan;
     fx_band_t band = full_band();
     fx_vert_t v[3];
-    int worst = 0;
-    double area = (double)(X[1] - X[0]) * (Y[2] - Y[0]) - (double)(X[2] - X[0]) * (Y[1] - Y[0]);
-    int64_t x64[3] = {X[0], X[1], X[2]}, y64[3] = {Y[0], Y[1], Y[2]};
 
     memset(&plan, 0, sizeof plan);
     memset(pixels, 0, sizeof pixels);
@@ -391,9 +387,23 @@ static int gouraud_error(const int32_t X[3], const int32_t Y[3], const double q[
     for (int k = 0; k < 3; k++) {
         v[k] = vert(X[k], Y[k]);
         v[k].q = (uint32_t)llround(q[k] * (1 << 30));
-        v[k].attr[0] = v[k].attr[1] = v[k].attr[2] = (int32_t)llround(col[k] * 65536.0);
+        for (int c = 0; c < 3; c++)
+            v[k].attr[c] = (int32_t)llround(col[k][c] * 65536.0);
     }
     fx_raster_vertices(&plan, &band, &v[0], &v[1], &v[2], FX_SHADE_GOURAUD, NULL, NULL);
+}
+
+/* Rasterize one Gouraud triangle (grey levels col[k], depths q[k]) and
+ * return the largest error in 8-bit steps against the exact formula. */
+static int gouraud_error(const int32_t X[3], const int32_t Y[3], const double q[3],
+                         const double col[3], int *checked)
+{
+    int worst = 0;
+    double area = (double)(X[1] - X[0]) * (Y[2] - Y[0]) - (double)(X[2] - X[0]) * (Y[1] - Y[0]);
+    int64_t x64[3] = {X[0], X[1], X[2]}, y64[3] = {Y[0], Y[1], Y[2]};
+    const double grey[3][3] = {{col[0], col[0], col[0]}, {col[1], col[1], col[1]}, {col[2], col[2], col[2]}};
+
+    draw_gouraud(X, Y, q, grey);
     for (int y = 0; y < H; y++)
         for (int x = 0; x < W; x++) {
             double px = (x + 0.5) * ONE, py = (y + 0.5) * ONE;
@@ -462,9 +472,6 @@ FX_TEST(raster_gouraud_runs_within_tolerance)
         int32_t X[3], Y[3];
         double q[3], col[3][3], area;
         int64_t x64[3], y64[3];
-        fx_plan_t plan;
-        fx_band_t band = full_band();
-        fx_vert_t v[3];
         for (int k = 0; k < 3; k++) {
             X[k] = rng_range(0, (W - 1) * ONE);
             Y[k] = rng_range(0, (H - 1) * ONE);
@@ -477,16 +484,7 @@ FX_TEST(raster_gouraud_runs_within_tolerance)
         area = (double)(X[1] - X[0]) * (Y[2] - Y[0]) - (double)(X[2] - X[0]) * (Y[1] - Y[0]);
         if (fabs(area) < 64.0 * ONE * ONE)
             continue;
-        memset(&plan, 0, sizeof plan);
-        memset(pixels, 0, sizeof pixels);
-        memset(depth, 0, sizeof depth);
-        for (int k = 0; k < 3; k++) {
-            v[k] = vert(X[k], Y[k]);
-            v[k].q = (uint32_t)llround(q[k] * (1 << 30));
-            for (int c = 0; c < 3; c++)
-                v[k].attr[c] = (int32_t)llround(col[k][c] * 65536.0);
-        }
-        fx_raster_vertices(&plan, &band, &v[0], &v[1], &v[2], FX_SHADE_GOURAUD, NULL, NULL);
+        draw_gouraud(X, Y, q, (const double(*)[3])col);
         for (int y = 0; y < H; y++)
             for (int x = 0; x < W; x++) {
                 double px = (x + 0.5) * ONE, py = (y + 0.5) * ONE;
