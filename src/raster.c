@@ -37,6 +37,19 @@
 #define FX_NOINLINE
 #endif
 
+/* Built for size (-Os) on ARMv6-M: the span loops' flags (depth test,
+ * clamp, the colour shift's sign, Phong's 32-bit Newton) tested per pixel
+ * in one copy instead of a copy each. The same pixels (tests/qemu.sh
+ * compares the -Os firmware's frames with the host's); measured (README
+ * "Build configurations"): the full configuration 80,315 -> 75,323 bytes,
+ * the -Os firmware's peer sphere frame +1.8 % Cortex-M0 instructions
+ * (Cortex-M3 would pay +21 %: not there). */
+#if FX_ARMV6M && defined(__OPTIMIZE_SIZE__)
+#define SIZE_FIRST 1
+#else
+#define SIZE_FIRST 0
+#endif
+
 /* CALL(f) with f the pixel format fmt (BY_FORMAT: the band's) as a
  * constant: one copy of the loops it inlines per format compiled in
  * (FX_ENABLE_RGB888, _RGB565). */
@@ -548,6 +561,11 @@ static FX_ALWAYS_INLINE void gouraud_span32(const setup_t *st, uint8_t *px, fx_d
     const int s = 30 - st->sh[0] - k;
     const unsigned ush = (unsigned)(s < 0 ? -s : s);
 
+    if (SIZE_FIRST) {
+        gouraud_span32_loop(st, px, zb, n, fmt, z, dz, p, dp, ush, a0, da, st->ztest, s < 0,
+                            s < 0 || !st->col_inside);
+        return;
+    }
     /* the common right shift without a clamp (corners inside [1, 254]) */
     if (st->ztest) {
         if (s < 0)
@@ -988,7 +1006,9 @@ static FX_ALWAYS_INLINE void gouraud_runs_loop(const setup_t *st, uint8_t *px, f
 static FX_ALWAYS_INLINE void gouraud_runs_fmt(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
                                               const fx_format_t fmt, uint32_t z, uint32_t dz, const span32_t *g)
 {
-    if (st->ztest)
+    if (SIZE_FIRST)
+        gouraud_runs_loop(st, px, zb, n, fmt, z, dz, g, st->ztest, st->ztest || !st->col_inside);
+    else if (st->ztest)
         gouraud_runs_loop(st, px, zb, n, fmt, z, dz, g, 1, 1);
     else if (st->col_inside)
         gouraud_runs_loop(st, px, zb, n, fmt, z, dz, g, 0, 0);
@@ -1276,7 +1296,9 @@ static FX_ALWAYS_INLINE void span_quad_col_loop(const setup_t *st, uint8_t *px, 
 static FX_NOINLINE void span_quad_col(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
                                            const fx_format_t fmt, int64_t dx, int64_t dy)
 {
-    if (st->col_inside)
+    if (SIZE_FIRST)
+        span_quad_col_loop(st, px, zb, n, fmt, dx, dy, !st->col_inside);
+    else if (st->col_inside)
         span_quad_col_loop(st, px, zb, n, fmt, dx, dy, 0);
     else
         span_quad_col_loop(st, px, zb, n, fmt, dx, dy, 1);
@@ -1453,7 +1475,9 @@ static FX_NOINLINE void span_phong_tri(const setup_t *st, uint8_t *px, fx_depth_
     span_persp_t sp;
     int64_t pend = span_persp_init(st, &sp, 3, 6, n, dx, dy);
     const int w32 = persp_steps(&sp) == 1 && pend < ((int64_t)1 << 31) && sp.p < ((int64_t)1 << 31);
-    if (w32 && st->ztest)
+    if (SIZE_FIRST)
+        span_phong_tri_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, w32, st->ztest);
+    else if (w32 && st->ztest)
         span_phong_tri_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, 1, 1);
     else if (w32)
         span_phong_tri_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, 1, 0);
