@@ -255,7 +255,7 @@ static void object_box(const fx_scene_t *sc, const fx_object_t *o, int64_t wc[3]
     int64_t c[3], h[3];
     fx_mat4_t model;
 
-    if (m->checked) { /* fx_mesh_check's box */
+    if (m->checked == 1) { /* fx_mesh_check's box (mesh_ok refuses other marks) */
         lx = m->box_lo.x;
         ly = m->box_lo.y;
         lz = m->box_lo.z;
@@ -265,7 +265,7 @@ static void object_box(const fx_scene_t *sc, const fx_object_t *o, int64_t wc[3]
     }
     /* the bounds in six locals (as arrays they went through memory on
      * every vertex) */
-    for (uint32_t i = 0; i < (m->checked ? 0u : m->nverts); i++) {
+    for (uint32_t i = 0; i < (m->checked == 1 ? 0u : m->nverts); i++) {
         const fx_vec3_t p = m->pos[i];
         lx = p.x < lx ? p.x : lx;
         hx = p.x > hx ? p.x : hx;

@@ -109,7 +109,8 @@ typedef struct fx_mesh {
                              * box (the parser and fixel-scene2c's output set
                              * them); fx_scene_validate then trusts the normals,
                              * the indices and the box instead of reading every
-                             * vertex each frame. 0: checked every frame. */
+                             * vertex each frame. 0: checked every frame (zero a
+                             * mesh built by hand); other values are refused. */
     fx_vec3_t box_lo, box_hi; /* checked: the smallest and largest pos coordinates */
 } fx_mesh_t;
 
@@ -194,10 +195,10 @@ int fx_mesh_convex(const fx_mesh_t *mesh);
 /* Check a mesh once (what fx_scene_validate checks of it: its name, counts
  * and arrays, unit normals, indices below nverts) and record its box; on
  * success set checked and the box and return 0, else clear checked and
- * return -EINVAL. The contract: a mesh whose arrays change after the
- * check must be checked again (or its checked cleared); the renderer
- * trusts a checked mesh's normals, indices and box, and reads out of its
- * arrays or overflows when they are wrong. */
+ * return -EINVAL. The contract: a mesh whose arrays, counts or pointers
+ * change after the check must be checked again (or its checked cleared);
+ * the renderer trusts a checked mesh's normals, indices and box, and
+ * reads out of its arrays or overflows when they are wrong. */
 int fx_mesh_check(fx_mesh_t *mesh);
 
 #endif /* FIXEL_SCENE_H */
