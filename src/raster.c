@@ -152,7 +152,7 @@ typedef struct setup {
     int tri_col;                /* gouraud, phong: the colour as quadratics over the triangle (lc) */
     int col_inside;             /* ... every node at least 1 LSB inside [0, 255]: no clamp */
 #if FX_ENABLE_GOURAUD && FX_PERSPECTIVE && FX_GOURAUD_TOL
-    int32_t run_lim;            /* gouraud: the largest colour change (Q16) a straight run may take, -1 none */
+    int32_t run_lim;            /* gouraud: a straight run's largest channel change (Q16) times its length at most this (gouraud_run_lim), -1 none */
 #endif
 #if FX_ENABLE_PHONG && FX_SHADE_SPAN
     int tri_lit;                /* phong: samples as quadratics over the triangle (lq) */
