@@ -2978,10 +2978,26 @@ static FX_NOINLINE void tri_band_phong(setup_t *st, const fx_vert_t *const v[3],
 }
 #endif
 
+#define ONE_TRI_BAND (SIZE_FIRST && FX_ENABLE_FLAT + FX_ENABLE_GOURAUD + FX_ENABLE_PHONG > 1)
+#if ONE_TRI_BAND
+/* (size first: one copy of the rows for the shading modes compiled in) */
+static FX_NOINLINE void tri_band_any(setup_t *st, const fx_vert_t *const v[3], const fx_band_t *band,
+                                     int64_t r0, int64_t r1, fx_shading_t shading, uint32_t id)
+{
+    tri_band_mode(st, v, band, r0, r1, shading, id);
+}
+#endif
+
 /* Edges and spans of one triangle in rows r0 .. r1 of the band. */
 static void tri_band(setup_t *st, const fx_vert_t *const v[3], const fx_band_t *band, int64_t r0,
                      int64_t r1, fx_shading_t shading, uint32_t id)
 {
+    if (ONE_TRI_BAND) {
+#if ONE_TRI_BAND
+        tri_band_any(st, v, band, r0, r1, shading, id);
+#endif
+        return;
+    }
     switch (shading) {
 #if FX_ENABLE_FLAT
     case FX_SHADE_FLAT:
