@@ -41,9 +41,9 @@
  * clamp, the colour shift's sign, Phong's 32-bit Newton) tested per pixel
  * in one copy instead of a copy each. The same pixels (tests/qemu.sh
  * compares the -Os firmware's frames with the host's); measured (README
- * "Build configurations"): the full configuration 80,315 -> 75,323 bytes,
- * the -Os firmware's peer sphere frame +1.8 % Cortex-M0 instructions
- * (Cortex-M3 would pay +21 %: not there). */
+ * "Build configurations"; with tri_band_any): the full configuration
+ * 80,315 -> 73,307 bytes, the -Os peer sphere frame +2.2 % Cortex-M0
+ * instructions (Cortex-M3 would pay +21 %: not there). */
 #if FX_ARMV6M && defined(__OPTIMIZE_SIZE__)
 #define SIZE_FIRST 1
 #else
