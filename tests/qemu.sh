@@ -86,6 +86,9 @@ targets="$B/fixel-sim $B/fixel-scene2c"
 for cpu in $CPUS; do # the arithmetic check below links these
     targets="$targets $B/fw/$cpu/libfixel.a $B/fw/$cpu/port/startup.o"
 done
+# ... and the workspace check the first scene's -O2 Cortex-M0 objects (also
+# when QEMU_OPTS has no O2)
+targets="$targets $B/fw/cortex-m0/scene/$(echo $SCENES | awk '{print $1}').o $B/fw/cortex-m0/port/systick.o"
 for s in $SCENES; do
     for sh in $SHADINGS; do
         targets="$targets $B/fw/host/$s$(suffix "$sh").elf"
