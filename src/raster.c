@@ -847,6 +847,11 @@ static FX_ALWAYS_INLINE void gspan_draw(const setup_t *st, uint8_t *px, span32_t
  * Cortex-M0 instructions, the host within 0.4 % of its best). The same on
  * every target, so that the images are. */
 #define RUNS_MIN 12
+
+/* The span of n pixels takes the straight runs (both Gouraud row paths;
+ * a macro: as an inline function GCC placed the host's row loop otherwise,
+ * +2,300 instructions on the sphere) */
+#define RUNS_TAKE(st, n) ((st)->run_lim >= 0 && (n) >= RUNS_MIN)
 #define RUN_RECIP(m) (uint16_t)((32768 + (m) / 2) / (m))
 #define RUN_RECIP8(m)                                                                                     \
     RUN_RECIP(m), RUN_RECIP(m + 1), RUN_RECIP(m + 2), RUN_RECIP(m + 3), RUN_RECIP(m + 4), RUN_RECIP(m + 5), \
@@ -1033,7 +1038,7 @@ static FX_ALWAYS_INLINE void gouraud_span32_g(const setup_t *st, uint8_t *px, fx
                                               const fx_format_t fmt, uint32_t z, uint32_t dz, span32_t *g)
 {
 #if FX_GOURAUD_TOL
-    if (st->run_lim >= 0 && n >= RUNS_MIN) {
+    if (RUNS_TAKE(st, n)) {
         gouraud_runs(st, px, zb, n, fmt, z, dz, g);
         return;
     }
@@ -2694,7 +2699,7 @@ static FX_NOINLINE void gouraud_rows_gspan(const setup_t *st, const fx_band_t *b
                 gouraud_span32_steep(st, row + (size_t)xl * 3, band->depth, n, FX_FORMAT_RGB888, 0, 0, g->p,
                                      g->dp, s0 - g->k, g->a, g->da, g->steps);
 #if FX_GOURAUD_TOL
-            } else if (st->run_lim >= 0 && n >= RUNS_MIN) {
+            } else if (RUNS_TAKE(st, n)) {
                 gouraud_runs(st, row + (size_t)xl * 3, band->depth, n, FX_FORMAT_RGB888, 0, 0, g);
 #endif
             } else {
@@ -2956,6 +2961,16 @@ static FX_ALWAYS_INLINE void tri_band_mode(setup_t *stp, const fx_vert_t *const 
 #undef st
 }
 
+/* Size first (ARMv6-M -Os) with several shading modes: one copy of the
+ * rows for the modes compiled in (tri_band_any), else one per mode. */
+#define ONE_TRI_BAND (SIZE_FIRST && FX_ENABLE_FLAT + FX_ENABLE_GOURAUD + FX_ENABLE_PHONG > 1)
+#if ONE_TRI_BAND
+static FX_NOINLINE void tri_band_any(setup_t *st, const fx_vert_t *const v[3], const fx_band_t *band,
+                                     int64_t r0, int64_t r1, fx_shading_t shading, uint32_t id)
+{
+    tri_band_mode(st, v, band, r0, r1, shading, id);
+}
+#else
 #if FX_ENABLE_FLAT
 static FX_NOINLINE void tri_band_flat(setup_t *st, const fx_vert_t *const v[3], const fx_band_t *band,
                                       int64_t r0, int64_t r1, uint32_t id)
@@ -2977,27 +2992,15 @@ static FX_NOINLINE void tri_band_phong(setup_t *st, const fx_vert_t *const v[3],
     tri_band_mode(st, v, band, r0, r1, FX_SHADE_PHONG, id);
 }
 #endif
-
-#define ONE_TRI_BAND (SIZE_FIRST && FX_ENABLE_FLAT + FX_ENABLE_GOURAUD + FX_ENABLE_PHONG > 1)
-#if ONE_TRI_BAND
-/* (size first: one copy of the rows for the shading modes compiled in) */
-static FX_NOINLINE void tri_band_any(setup_t *st, const fx_vert_t *const v[3], const fx_band_t *band,
-                                     int64_t r0, int64_t r1, fx_shading_t shading, uint32_t id)
-{
-    tri_band_mode(st, v, band, r0, r1, shading, id);
-}
 #endif
 
 /* Edges and spans of one triangle in rows r0 .. r1 of the band. */
 static void tri_band(setup_t *st, const fx_vert_t *const v[3], const fx_band_t *band, int64_t r0,
                      int64_t r1, fx_shading_t shading, uint32_t id)
 {
-    if (ONE_TRI_BAND) {
 #if ONE_TRI_BAND
-        tri_band_any(st, v, band, r0, r1, shading, id);
-#endif
-        return;
-    }
+    tri_band_any(st, v, band, r0, r1, shading, id);
+#else
     switch (shading) {
 #if FX_ENABLE_FLAT
     case FX_SHADE_FLAT:
@@ -3017,6 +3020,7 @@ static void tri_band(setup_t *st, const fx_vert_t *const v[3], const fx_band_t *
     default:
         break;
     }
+#endif
 }
 
 #if FX_SETUP_CACHE

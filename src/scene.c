@@ -248,24 +248,12 @@ _Static_assert(FX_CLIP_MAX < 32768 - 512, "FX_CLIP_MAX must leave room below 2^1
 
 /* The world box of an object: centre wc and half extents e (Q16.16 raw),
  * from its mesh's box through the model matrix, rounded outward (+4). */
-static void object_box(const fx_scene_t *sc, const fx_object_t *o, int64_t wc[3], int64_t e[3])
+/* The smallest and largest coordinates of a mesh's positions (nverts >= 1),
+ * in six locals (as arrays they went through memory on every vertex). */
+static void mesh_box(const fx_mesh_t *m, fx_vec3_t *lo, fx_vec3_t *hi)
 {
-    const fx_mesh_t *m = &sc->meshes[o->mesh];
     int32_t lx = INT32_MAX, ly = INT32_MAX, lz = INT32_MAX, hx = INT32_MIN, hy = INT32_MIN, hz = INT32_MIN;
-    int64_t c[3], h[3];
-    fx_mat4_t model;
-
-    if (m->checked == 1) { /* fx_mesh_check's box (mesh_ok refuses other marks) */
-        lx = m->box_lo.x;
-        ly = m->box_lo.y;
-        lz = m->box_lo.z;
-        hx = m->box_hi.x;
-        hy = m->box_hi.y;
-        hz = m->box_hi.z;
-    }
-    /* the bounds in six locals (as arrays they went through memory on
-     * every vertex) */
-    for (uint32_t i = 0; i < (m->checked == 1 ? 0u : m->nverts); i++) {
+    for (uint32_t i = 0; i < m->nverts; i++) {
         const fx_vec3_t p = m->pos[i];
         lx = p.x < lx ? p.x : lx;
         hx = p.x > hx ? p.x : hx;
@@ -274,7 +262,24 @@ static void object_box(const fx_scene_t *sc, const fx_object_t *o, int64_t wc[3]
         lz = p.z < lz ? p.z : lz;
         hz = p.z > hz ? p.z : hz;
     }
-    const int32_t lo[3] = {lx, ly, lz}, hi[3] = {hx, hy, hz};
+    *lo = (fx_vec3_t){lx, ly, lz};
+    *hi = (fx_vec3_t){hx, hy, hz};
+}
+
+static void object_box(const fx_scene_t *sc, const fx_object_t *o, int64_t wc[3], int64_t e[3])
+{
+    const fx_mesh_t *m = &sc->meshes[o->mesh];
+    fx_vec3_t blo, bhi;
+    int64_t c[3], h[3];
+    fx_mat4_t model;
+
+    if (m->checked == 1) { /* fx_mesh_check's box (mesh_ok refuses other marks) */
+        blo = m->box_lo;
+        bhi = m->box_hi;
+    } else {
+        mesh_box(m, &blo, &bhi);
+    }
+    const int32_t lo[3] = {blo.x, blo.y, blo.z}, hi[3] = {bhi.x, bhi.y, bhi.z};
     for (int k = 0; k < 3; k++) {
         c[k] = fx_asr64((int64_t)lo[k] + hi[k], 1);
         h[k] = ((int64_t)hi[k] - lo[k] + 1) / 2;
@@ -458,16 +463,7 @@ int fx_mesh_check(fx_mesh_t *m)
     m->checked = 0;
     if (!mesh_ok(m))
         return -EINVAL;
-    m->box_lo = m->box_hi = m->pos[0];
-    for (uint32_t i = 1; i < m->nverts; i++) {
-        const fx_vec3_t p = m->pos[i];
-        m->box_lo.x = p.x < m->box_lo.x ? p.x : m->box_lo.x;
-        m->box_lo.y = p.y < m->box_lo.y ? p.y : m->box_lo.y;
-        m->box_lo.z = p.z < m->box_lo.z ? p.z : m->box_lo.z;
-        m->box_hi.x = p.x > m->box_hi.x ? p.x : m->box_hi.x;
-        m->box_hi.y = p.y > m->box_hi.y ? p.y : m->box_hi.y;
-        m->box_hi.z = p.z > m->box_hi.z ? p.z : m->box_hi.z;
-    }
+    mesh_box(m, &m->box_lo, &m->box_hi);
     m->checked = 1;
     return 0;
 }
