@@ -1472,14 +1472,225 @@ static FX_ALWAYS_INLINE void span_phong_tri_loop(const setup_t *st, uint8_t *px,
     }
 }
 
+#if FX_PHONG_TOL
+/*
+ * Phong colour runs (FX_PHONG_TOL > 0; the 32-bit spans of tri_lit
+ * triangles): the evaluator's colour (span_phong_tri_loop's, with each
+ * knot's own reciprocal) only at knots, and straight lines between them.
+ * A run of L pixels from knot S takes knots at its end E and its middle
+ * M; if the line S..E passes within 4 FX_PHONG_TOL / 256 LSB of M's colour
+ * and the three knots have the same kinks (a channel clamped at 1, which
+ * lights light them), the halves S..M and M..E are drawn as lines, else E
+ * moves to M and the run halves (runs of 2 are all knots). A colour that
+ * is quadratic over the run is then within FX_PHONG_TOL / 256 LSB of each
+ * half's line; one that is not (a highlight narrower than the run) can
+ * pass the test with a larger error: the benchmark's error columns and
+ * tests/test_span.c measure the images. L: at most FX_PHONG_RUN, at most
+ * twice the last run's.
+ */
+
+/* A span's state at its first pixel: attributes 3..5 (the normal's
+ * numerators) and their steps, P and its step, the samples' quadratics
+ * (value, first and second difference). */
+typedef struct phong_span {
+    int32_t a[6], da[6], p, dp;
+    uint32_t val[SAMPLE_TRI], d[SAMPLE_TRI], dd[SAMPLE_TRI];
+} phong_span_t;
+
+/* round(2^16 / L) for run lengths L = 2 .. 64 (L * 2^16 / L < 2^31 times a
+ * colour difference < 2^16). */
+#define PINV(L) (uint16_t)((65536u + (L) / 2u) / (L))
+static const uint16_t phong_inv[65] = {
+    0,         0,         PINV(2),  PINV(3),  PINV(4),  PINV(5),  PINV(6),  PINV(7),  PINV(8),  PINV(9),
+    PINV(10),  PINV(11),  PINV(12), PINV(13), PINV(14), PINV(15), PINV(16), PINV(17), PINV(18), PINV(19),
+    PINV(20),  PINV(21),  PINV(22), PINV(23), PINV(24), PINV(25), PINV(26), PINV(27), PINV(28), PINV(29),
+    PINV(30),  PINV(31),  PINV(32), PINV(33), PINV(34), PINV(35), PINV(36), PINV(37), PINV(38), PINV(39),
+    PINV(40),  PINV(41),  PINV(42), PINV(43), PINV(44), PINV(45), PINV(46), PINV(47), PINV(48), PINV(49),
+    PINV(50),  PINV(51),  PINV(52), PINV(53), PINV(54), PINV(55), PINV(56), PINV(57), PINV(58), PINV(59),
+    PINV(60),  PINV(61),  PINV(62), PINV(63), PINV(64)};
+#undef PINV
+
+/* The evaluator's colour at pixel k of the span, 255 c in units of 2^-8
+ * (< 2^16): the 8-bit value (c8 + 128) >> 8 is fx_channel8's of the same
+ * c. The quadratics there: v + k d + k (k - 1) / 2 dd, exact mod 2^32 as k
+ * single steps are; the attributes and P values of the span's pixels (no
+ * overflow: each is one, the arithmetic unsigned only for the intermediate
+ * product). Returns the knot's kinks: bit c for a channel clamped at 1,
+ * bit 3 + li for a light that lights it (fx_shade_span_sum2); a run's
+ * knots must agree on them. (Lines between unclamped colours, clamped at
+ * each pixel, were measured: across the highlight's edge the unclamped
+ * colour is too far from quadratic, 3 LSB off at a pixel.) */
+/* (out of line when built for size on ARMv6-M: SIZE_FIRST) */
+#if SIZE_FIRST
+#define PHONG_INLINE FX_NOINLINE
+#else
+#define PHONG_INLINE FX_ALWAYS_INLINE
+#endif
+static PHONG_INLINE unsigned phong_knot(const setup_t *st, const phong_span_t *ps, int k, int nl, int s32,
+                                            uint32_t c8[3])
+{
+    const uint32_t uk = (uint32_t)k, tri = uk * (uk - 1u) / 2u;
+    const int ns = FX_SHADE_SAMPLE_N * nl;
+    int32_t a[6], m[3];
+    uint32_t val[SAMPLE_TRI], acc[3];
+    unsigned lit, sat = 0;
+    FX_UNROLL
+    for (int j = 3; j < 6; j++)
+        a[j] = (int32_t)((uint32_t)ps->a[j] + (uint32_t)ps->da[j] * uk);
+    for (int q = 0; q < ns; q++)
+        val[q] = ps->val[q] + ps->d[q] * uk + ps->dd[q] * tri;
+    span_normal32(a, recip30_16((int32_t)((uint32_t)ps->p + (uint32_t)ps->dp * uk)), s32, m, st->fast);
+    fx_shade_span_sum2(st->mat, nl, m, NULL, (const int32_t *)val, acc, &lit);
+    FX_UNROLL
+    for (int c = 0; c < 3; c++) {
+        uint32_t v = acc[c]; /* fx_shade_span_pixel2's clamp */
+        if (v > (uint32_t)Q16_ONE) {
+            v = (uint32_t)Q16_ONE;
+            sat |= 1u << c;
+        }
+        c8[c] = (v * 255u) >> 8;
+    }
+    return sat | lit << 3;
+}
+
+/* The line's steps from knot colour c0 to c1 over L pixels (2^-24 LSB:
+ * |c1 - c0| <= 65280 times phong_inv[L] <= 2^15 is below 2^31; 0 for
+ * L = 1). */
+static FX_ALWAYS_INLINE void phong_steps(const uint32_t c0[3], const uint32_t c1[3], int L, uint32_t stp[3])
+{
+    FX_UNROLL
+    for (int c = 0; c < 3; c++)
+        stp[c] = L > 1 ? (uint32_t)(((int32_t)c1[c] - (int32_t)c0[c]) * (int32_t)phong_inv[L]) : 0u;
+}
+
+/* Whether the line from cs to ce over L pixels passes within 4 tol of the
+ * knot colour cm at its pixel h (then each half's line, drawn, is within
+ * ~tol of a colour that is quadratic over the run). */
+static FX_ALWAYS_INLINE int phong_mid_ok(const uint32_t cs[3], const uint32_t ce[3], const uint32_t cm[3], int h,
+                                         int L)
+{
+    uint32_t stp[3];
+    int ok = 1;
+    phong_steps(cs, ce, L, stp);
+    FX_UNROLL
+    for (int c = 0; c < 3; c++) {
+        /* the line at h: in [0, 65280 2^16] up to the steps' rounding (< 2^11 each) */
+        int32_t e = (int32_t)(((cs[c] << 16) + stp[c] * (uint32_t)h + 32768u) >> 16) - (int32_t)cm[c];
+        ok &= e <= 4 * FX_PHONG_TOL && e >= -4 * FX_PHONG_TOL;
+    }
+    return ok;
+}
+
+/* Pixels [0, L) of the line from knot colour c0 with steps stp. */
+static PHONG_INLINE void phong_draw(const setup_t *st, uint8_t **px, fx_depth_t **zb, uint32_t *z, uint32_t dz,
+                                        int L, const fx_format_t fmt, const int zt, const uint32_t c0[3],
+                                        const uint32_t stp[3])
+{
+    const int bpp = fx_format_bpp(fmt);
+    uint32_t a0 = (c0[0] << 16) + (1u << 23), a1 = (c0[1] << 16) + (1u << 23), a2 = (c0[2] << 16) + (1u << 23);
+    uint8_t *p = *px;
+    fx_depth_t *zp = *zb;
+    uint32_t zz = *z;
+    for (int j = 0; j < L; j++) {
+        if (depth_pass_zt(zt, st, zp, zz))
+            fx_pixel_put(p, fmt, (uint8_t)(a0 >> 24), (uint8_t)(a1 >> 24), (uint8_t)(a2 >> 24));
+        a0 += stp[0];
+        a1 += stp[1];
+        a2 += stp[2];
+        if (zt)
+            zz += dz;
+        p += bpp;
+        zp++;
+    }
+    *px = p;
+    *zb = zp;
+    *z = zz;
+}
+
+/*
+ * A span in runs: from knot S, a run of L pixels (at most the last run's
+ * doubled, first FX_PHONG_RUN) takes knots at its end E and middle M; the
+ * halves S..M and M..E are drawn as lines when the line S..E passes the
+ * middle test (phong_mid_ok), else E moves to M and the run halves. Runs
+ * of 2 pixels are exact (both pixels knots).
+ */
+static FX_ALWAYS_INLINE void span_phong_tri_runs_loop(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
+                                                      const fx_format_t fmt, int64_t dx, int64_t dy,
+                                                      const int nl, const span_persp_t *sp, const int zt)
+{
+    const int s32 = 31 - st->sh[3] - sp->k; /* span_phong_tri_loop's */
+    uint32_t z = plane32(st, Q_Z, dx, dy);
+    const uint32_t dz = (uint32_t)st->pv[Q_Z].step;
+    uint32_t cbuf[3][3], stp[3];
+    uint32_t *cs = cbuf[0], *ce = cbuf[1], *cm = cbuf[2], *ct;
+    phong_span_t ps;
+    int i = 0, want = FX_PHONG_RUN;
+    unsigned ks, ke, km; /* the knots' kinks (phong_knot) */
+
+    quads_at(st, (const int32_t (*)[6])st->lq, FX_SHADE_SAMPLE_N * nl, dx, dy, ps.val, ps.d, ps.dd);
+    FX_UNROLL
+    for (int j = 3; j < 6; j++) {
+        ps.a[j] = sp->a[j];
+        ps.da[j] = sp->da[j];
+    }
+    ps.p = (int32_t)sp->p;
+    ps.dp = (int32_t)sp->dp; /* the span's P values fit 31 bits: so does its step */
+    ks = phong_knot(st, &ps, 0, nl, s32, cs);
+    for (;;) {
+        int L = n - 1 - i, h;
+        if (L == 0) {
+            phong_steps(cs, cs, 1, stp);
+            phong_draw(st, &px, &zb, &z, dz, 1, fmt, zt, cs, stp); /* the span's last pixel */
+            break;
+        }
+        L = L < want ? L : want;
+        ke = phong_knot(st, &ps, i + L, nl, s32, ce);
+        want = 2 * L < FX_PHONG_RUN ? 2 * L : FX_PHONG_RUN;
+        for (;;) {
+            h = L >> 1;
+            if (h == 0)
+                break;
+            km = phong_knot(st, &ps, i + h, nl, s32, cm);
+            if (L == 2 || (ks == km && km == ke && phong_mid_ok(cs, ce, cm, h, L)))
+                break;
+            ct = ce, ce = cm, cm = ct; /* the middle is the new end */
+            ke = km;
+            L = want = h;
+        }
+        if (h == 0) {
+            phong_steps(cs, ce, 1, stp);
+            phong_draw(st, &px, &zb, &z, dz, 1, fmt, zt, cs, stp);
+        } else {
+            phong_steps(cs, cm, h, stp);
+            phong_draw(st, &px, &zb, &z, dz, h, fmt, zt, cs, stp);
+            phong_steps(cm, ce, L - h, stp);
+            phong_draw(st, &px, &zb, &z, dz, L - h, fmt, zt, cm, stp);
+        }
+        i += L;
+        ct = cs, cs = ce, ce = ct;
+        ks = ke;
+    }
+}
+#endif
+
 /* The 32-bit loop where P fits (see gouraud_span32: one Newton step per
- * pixel, P after scaling below 2^31 on the whole span), else 64-bit. */
+ * pixel, P after scaling below 2^31 on the whole span), else 64-bit;
+ * with colour runs (above: FX_PHONG_TOL > 0) the 32-bit spans in runs. */
 static FX_NOINLINE void span_phong_tri(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
                                        const fx_format_t fmt, int64_t dx, int64_t dy, const int nl)
 {
     span_persp_t sp;
     int64_t pend = span_persp_init(st, &sp, 3, 6, n, dx, dy);
     const int w32 = persp_steps(&sp) == 1 && pend < ((int64_t)1 << 31) && sp.p < ((int64_t)1 << 31);
+#if FX_PHONG_TOL
+    if (w32 && SIZE_FIRST)
+        span_phong_tri_runs_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, st->ztest);
+    else if (w32 && st->ztest)
+        span_phong_tri_runs_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, 1);
+    else if (w32)
+        span_phong_tri_runs_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, 0);
+    else
+#else
     if (SIZE_FIRST)
         span_phong_tri_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, w32, st->ztest);
     else if (w32 && st->ztest)
@@ -1487,6 +1698,7 @@ static FX_NOINLINE void span_phong_tri(const setup_t *st, uint8_t *px, fx_depth_
     else if (w32)
         span_phong_tri_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, 1, 0);
     else
+#endif
         span_phong_tri_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, 0, st->ztest); /* rare: not unswitched */
 }
 

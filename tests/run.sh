@@ -151,7 +151,9 @@ stage panelfw env B=build sh tests/panelfw.sh
 #    colour quadratics (FX_GOURAUD_QUAD, the bench's gquad) without the
 #    Phong path they share code with. gtol0 draws Gouraud with the
 #    per-pixel reciprocal everywhere (FX_GOURAUD_TOL=0, the bench's gtol0:
-#    no straight runs; other images than the golden ones).
+#    no straight runs; other images than the golden ones); ptol0 Phong with
+#    the span evaluator at every pixel (FX_PHONG_TOL=0, the bench's ptol0:
+#    no colour runs).
 MIN_GOURAUD="-DFX_ENABLE_FLAT=0 -DFX_ENABLE_PHONG=0 -DFX_ENABLE_PLANE_SHADOWS=0 -DFX_ENABLE_SPOT=0 \
 -DFX_ENABLE_SPECULAR=0 -DFX_ENABLE_RGB565=0 -DFX_ENABLE_FRAMESTATE=0 -DFX_GOURAUD_TOL=0"
 for cfg in "sub4:-DFX_SUBPIXEL_BITS=4" "depth32:-DFX_DEPTH_BITS=32" "affine:-DFX_PERSPECTIVE=0" \
@@ -162,7 +164,8 @@ for cfg in "sub4:-DFX_SUBPIXEL_BITS=4" "depth32:-DFX_DEPTH_BITS=32" "affine:-DFX
            "no-plane-shadows:-DFX_ENABLE_PLANE_SHADOWS=0" "no-spot:-DFX_ENABLE_SPOT=0" \
            "no-specular:-DFX_ENABLE_SPECULAR=0" "no-rgb888:-DFX_ENABLE_RGB888=0" \
            "no-rgb565:-DFX_ENABLE_RGB565=0" "no-framestate:-DFX_ENABLE_FRAMESTATE=0" \
-           "gquad-nophong:-DFX_GOURAUD_QUAD=1 -DFX_ENABLE_PHONG=0" "gtol0:-DFX_GOURAUD_TOL=0"; do
+           "gquad-nophong:-DFX_GOURAUD_QUAD=1 -DFX_ENABLE_PHONG=0" "gtol0:-DFX_GOURAUD_TOL=0" \
+           "ptol0:-DFX_PHONG_TOL=0"; do
     name=${cfg%%:*}
     flags=${cfg#*:}
     check "cfg-$name-build" $MAKE $JOBS B=build/cfg-$name CFLAGS="-Werror" CPPFLAGS="$flags" build/cfg-$name/fixel-tests

@@ -79,6 +79,15 @@ FX_TEST(span_sphere_phong)
     CHECK(nd * 10 < 240 * 240); /* both approximate the model: < 10 % off by one */
 }
 
+/* The colour runs across terminators and highlights, two lights (the
+ * knots' kinks: a run whose knots a light lights differently is halved). */
+FX_TEST(span_terminators)
+{
+    size_t nd;
+    CHECK(span_vs_general("data/span/terminator.scene", -1, 16, PHONG_RC, &nd) <= 1);
+    CHECK(nd * 10 < 200 * 150);
+}
+
 FX_TEST(span_two_lights)
 {
     size_t nd;

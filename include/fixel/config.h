@@ -55,6 +55,25 @@
 #ifndef FX_GOURAUD_TOL
 #define FX_GOURAUD_TOL 128
 #endif
+
+/* Phong colour runs (FX_SHADE_SPAN; triangles whose samples the set-up
+ * interpolates, their spans where P fits 32 bits; src/raster.c
+ * span_phong_tri_runs_loop): the evaluator's colour only at knots at most
+ * FX_PHONG_RUN pixels apart (2..64), straight lines between them. A run's
+ * two halves are lines where the line over the whole run passes within
+ * 4 FX_PHONG_TOL / 256 LSB of the colour at its middle (a quadratic colour
+ * is then within FX_PHONG_TOL / 256 of each half's line) and its three
+ * knots agree on clamping and on which lights light them; else the run is
+ * halved. FX_PHONG_TOL 0..128: 0 = the evaluator at every pixel (the
+ * images before this option). Default 64 (1/4 LSB), run 32. Cost:
+ * Cortex-M0 -Os code +1.6 KB in the full configuration; the peer sphere's
+ * Phong frame -14 % host, -16 % Cortex-M0 (README "Benchmark"). */
+#ifndef FX_PHONG_TOL
+#define FX_PHONG_TOL 64
+#endif
+#ifndef FX_PHONG_RUN
+#define FX_PHONG_RUN 32
+#endif
 #ifndef FX_GOURAUD_RUN
 #define FX_GOURAUD_RUN 64
 #endif
@@ -282,6 +301,12 @@
 #endif
 #if FX_GOURAUD_TOL < 0 || FX_GOURAUD_TOL > 192
 #error "FX_GOURAUD_TOL must be 0..192 (1/256 LSB: the straight runs' error bound; 0 = per pixel)"
+#endif
+#if FX_PHONG_TOL < 0 || FX_PHONG_TOL > 128
+#error "FX_PHONG_TOL must be 0..128 (1/256 LSB: the colour runs' tolerance at a run's middle; 0 = per pixel)"
+#endif
+#if FX_PHONG_RUN < 2 || FX_PHONG_RUN > 64
+#error "FX_PHONG_RUN must be 2..64 (the most pixels between two Phong colour knots)"
 #endif
 #if FX_GOURAUD_RUN < 2 || FX_GOURAUD_RUN > 64 || (FX_GOURAUD_RUN & (FX_GOURAUD_RUN - 1))
 #error "FX_GOURAUD_RUN must be a power of two in 2..64 (the most pixels between two knots)"

@@ -188,13 +188,18 @@ static inline int32_t fx_shade_sample_q15(const int64_t *s64, const int32_t *s32
     return s32 ? fx_asr32(s32[i], FX_SHADE_SAMPLE_FRAC32) : (int32_t)fx_asr64(s64[i], FX_SHADE_SAMPLE_FRAC);
 }
 
-/* The sum of fx_shade_span_pixel from 64-bit samples (s64) or 32-bit ones (s32, not NULL). */
+/* The sum of fx_shade_span_pixel from 64-bit samples (s64) or 32-bit ones
+ * (s32, not NULL); when lit is not NULL, bit li of *lit set for each light
+ * li that lights the pixel (s.m > 0: where that changes, the colour has a
+ * kink, or a step where the light has a specular term). */
 #if defined(__GNUC__)
 __attribute__((always_inline))
 #endif
 static inline void fx_shade_span_sum2(const fx_shade_mat_t *mat, int nl, const int32_t m[3],
-                                      const int64_t *s64, const int32_t *s32, uint32_t acc[3])
+                                      const int64_t *s64, const int32_t *s32, uint32_t acc[3], unsigned *lit)
 {
+    if (lit)
+        *lit = 0;
     acc[0] = (uint32_t)mat->ambient.r;
     acc[1] = (uint32_t)mat->ambient.g;
     acc[2] = (uint32_t)mat->ambient.b;
@@ -208,6 +213,8 @@ static inline void fx_shade_span_sum2(const fx_shade_mat_t *mat, int nl, const i
 
         if (ndl <= 0)
             continue;
+        if (lit)
+            *lit |= 1u << li;
         /* att, ndl <= 2^15 + 2^4: products < 2^31; kd, ks <= 2^16 */
         sd = (att * (uint32_t)ndl) >> 15;
         acc[0] += ((uint32_t)kd->r * sd) >> 15;
@@ -248,7 +255,7 @@ static inline void fx_shade_span_sum2(const fx_shade_mat_t *mat, int nl, const i
 static inline void fx_shade_span_sum(const fx_shade_mat_t *mat, int nl, const int32_t m[3],
                                      const int64_t *sample, uint32_t acc[3])
 {
-    fx_shade_span_sum2(mat, nl, m, sample, NULL, acc);
+    fx_shade_span_sum2(mat, nl, m, sample, NULL, acc, NULL);
 }
 
 /* fx_shade_span_sum clamped: channels in [0, Q16_ONE]. */
@@ -260,7 +267,7 @@ static inline fx_rgb_t fx_shade_span_pixel2(const fx_shade_mat_t *mat, int nl, c
 {
     uint32_t acc[3];
     fx_rgb_t out;
-    fx_shade_span_sum2(mat, nl, m, s64, s32, acc);
+    fx_shade_span_sum2(mat, nl, m, s64, s32, acc, NULL);
     /* ambient <= 2^16 plus <= 8 lights of two terms <= 2^16 + 2^5 each */
     out.r = acc[0] > (uint32_t)Q16_ONE ? Q16_ONE : (q16_16_t)acc[0];
     out.g = acc[1] > (uint32_t)Q16_ONE ? Q16_ONE : (q16_16_t)acc[1];

@@ -53,7 +53,7 @@ set -u
 ME=fixel-bench
 ALL_SCENES="peer/sphere peer/trio demo dense shadow/spot shadow/point shadow/grazing shadow/plane"
 SHADOW_CONFIGS="n16 n32 n64 n128 n16-pcf n32-pcf n64-pcf n128-pcf"
-ALL_CONFIGS="default sub4 affine depth32 sub4-depth32 band1 bandfull general run4 run16 pow6 pow10 lobe4 gquad cache0 cache8 rowstep0 gtol0 gtol64 gtol192 grun8 grun32 noshadow $SHADOW_CONFIGS"
+ALL_CONFIGS="default sub4 affine depth32 sub4-depth32 band1 bandfull general run4 run16 pow6 pow10 lobe4 gquad cache0 cache8 rowstep0 gtol0 gtol64 gtol192 grun8 grun32 ptol0 ptol32 ptol128 prun16 prun64 noshadow $SHADOW_CONFIGS"
 SHADINGS="flat gouraud phong"
 QUICK_SCENES="peer/sphere"
 QUICK_CONFIGS="default"
@@ -84,6 +84,11 @@ cfg_flags() {
     gtol192) echo "-DFX_GOURAUD_TOL=192" ;;
     grun8) echo "-DFX_GOURAUD_RUN=8" ;;
     grun32) echo "-DFX_GOURAUD_RUN=32" ;;
+    ptol0) echo "-DFX_PHONG_TOL=0" ;;
+    ptol32) echo "-DFX_PHONG_TOL=32" ;;
+    ptol128) echo "-DFX_PHONG_TOL=128" ;;
+    prun16) echo "-DFX_PHONG_RUN=16" ;;
+    prun64) echo "-DFX_PHONG_RUN=64" ;;
     *) return 1 ;;
     esac
 }
@@ -150,6 +155,9 @@ cfg_what() {
     gtol0) echo "Gouraud: the per-pixel reciprocal everywhere (FX_GOURAUD_TOL=0)" ;;
     gtol64 | gtol192) echo "Gouraud: straight runs within ${1#gtol}/256 LSB (FX_GOURAUD_TOL=${1#gtol})" ;;
     grun8 | grun32) echo "Gouraud: runs of at most ${1#grun} pixels (FX_GOURAUD_RUN=${1#grun})" ;;
+    ptol0) echo "Phong: the span evaluator at every pixel (FX_PHONG_TOL=0)" ;;
+    ptol32 | ptol128) echo "Phong: colour runs within ${1#ptol}/256 LSB (FX_PHONG_TOL=${1#ptol})" ;;
+    prun16 | prun64) echo "Phong: colour runs of at most ${1#prun} pixels (FX_PHONG_RUN=${1#prun})" ;;
     noshadow) echo "shadow scenes rendered without shadows (the cost baseline)" ;;
     n*-pcf) _n=${1%-pcf}; echo "shadow buffers of ${_n#n} x ${_n#n} texels, 2 x 2 PCF" ;;
     n*) echo "shadow buffers of ${1#n} x ${1#n} texels, no PCF" ;;
