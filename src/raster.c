@@ -1948,23 +1948,29 @@ static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
         uint32_t acc[3];
         fx_quad_persp(v, fx_quad_node[k], 6, pn);
         fx_shade_sample(fr, fx_vec3(pn[0], pn[1], pn[2]), smp[k]);
-        (void)fx_shade_unit15(pn + 3, nrm[k]);
-        for (int q = 0; q < ns; q++)
-            s64[q] = (int64_t)smp[k][q] * ((int64_t)1 << SF);
-        fx_shade_span_sum(st->mat, nl, nrm[k], s64, acc);
-        FX_UNROLL
-        for (int c = 0; c < 3; c++)
-            col[k][c] = (int64_t)acc[c] * 255; /* < 2^29 */
-        for (int li = 0; li < nl; li++) {
-            /* s.m at the node (Q1.15), for the colour fit's terminator test */
-            const int32_t *sl = smp[k] + FX_SHADE_SAMPLE_N * li;
-            int32_t sm = fx_asr32(nrm[k][0] * sl[0] + nrm[k][1] * sl[1] + nrm[k][2] * sl[2], 15);
-            if (sl[6]) /* the lit test: nodes the light reaches */
-                sm_min[li] = sm < sm_min[li] ? sm : sm_min[li];
-            sm_max[li] = sm > sm_max[li] ? sm : sm_max[li]; /* the unlit test: every node */
+        if (ok) { /* (once the colour fit has failed, its values are not needed) */
+            (void)fx_shade_unit15(pn + 3, nrm[k]);
+            for (int q = 0; q < ns; q++)
+                s64[q] = (int64_t)smp[k][q] * ((int64_t)1 << SF);
+            fx_shade_span_sum(st->mat, nl, nrm[k], s64, acc);
+            FX_UNROLL
+            for (int c = 0; c < 3; c++)
+                col[k][c] = (int64_t)acc[c] * 255; /* < 2^29 */
+            for (int li = 0; li < nl; li++) {
+                /* s.m at the node (Q1.15), for the colour fit's terminator test */
+                const int32_t *sl = smp[k] + FX_SHADE_SAMPLE_N * li;
+                int32_t sm = fx_asr32(nrm[k][0] * sl[0] + nrm[k][1] * sl[1] + nrm[k][2] * sl[2], 15);
+                if (sl[6]) /* the lit test: nodes the light reaches */
+                    sm_min[li] = sm < sm_min[li] ? sm : sm_min[li];
+                sm_max[li] = sm > sm_max[li] ? sm : sm_max[li]; /* the unlit test: every node */
+                /* the terminator test below fails from here on (sm_max only
+                 * grows, sm_min only shrinks) */
+                if (sm_max[li] > -COL_SM_MIN && sm_min[li] < COL_SM_MIN)
+                    ok = 0;
+            }
+            if (k >= FX_QUAD_CENTRE && ok)
+                ok = col_fits(col, k, COL_TOL);
         }
-        if (k >= FX_QUAD_CENTRE && ok)
-            ok = col_fits(col, k, COL_TOL);
         if (k == FX_QUAD_CENTRE && !ok && !samples_fit(st, smp, k))
             return; /* neither fit holds at the centre: runs, without the other six nodes */
     }
