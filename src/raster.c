@@ -1246,12 +1246,13 @@ static FX_NOINLINE void quads_at(const setup_t *st, const int32_t (*qc)[6], int 
 {
     const uint32_t x = (uint32_t)(pixel_of(dx, st->x0) - st->qf.qx);
     const uint32_t y = (uint32_t)(pixel_of(dy, st->y0) - st->qf.qy);
-    const uint32_t xx = x * x, xy = x * y, yy = y * y, x21 = 2u * x + 1u;
+    const uint32_t yy = y * y;
     for (int q = 0; q < nqd; q++) {
+        /* on the row: e + x (f + c3 x); d = f + c3 (2 x + 1) */
         const int32_t *c = qc[q];
-        val[q] = (uint32_t)c[0] + (uint32_t)c[1] * x + (uint32_t)c[2] * y + (uint32_t)c[3] * xx +
-                 (uint32_t)c[4] * xy + (uint32_t)c[5] * yy;
-        d[q] = (uint32_t)c[1] + (uint32_t)c[3] * x21 + (uint32_t)c[4] * y;
+        const uint32_t f = (uint32_t)c[1] + (uint32_t)c[4] * y, c3x = (uint32_t)c[3] * x;
+        val[q] = (uint32_t)c[0] + (uint32_t)c[2] * y + (uint32_t)c[5] * yy + x * (f + c3x);
+        d[q] = f + 2u * c3x + (uint32_t)c[3];
         dd[q] = (uint32_t)c[3] * 2u;
     }
 }
@@ -1491,10 +1492,12 @@ static FX_ALWAYS_INLINE void span_phong_tri_loop(const setup_t *st, uint8_t *px,
 
 /* A span's state at its first pixel: attributes 3..5 (the normal's
  * numerators) and their steps, P and its step, the samples' quadratics
- * (value, first and second difference). */
+ * on its row: v(x) = e + x (f + c x) with x the column from the quadratics'
+ * origin (st->qf.qx; x0 the span's first), e = c0 + c2 y + c5 y^2,
+ * f = c1 + c4 y (mod 2^32, as quads_at). */
 typedef struct phong_span {
     int32_t a[6], da[6], p, dp;
-    uint32_t val[SAMPLE_TRI], d[SAMPLE_TRI], dd[SAMPLE_TRI];
+    uint32_t e[SAMPLE_TRI], f[SAMPLE_TRI], c[SAMPLE_TRI], x0;
 } phong_span_t;
 
 /* round(2^16 / L) for run lengths L = 2 .. 64 (L * 2^16 / L < 2^31 times a
@@ -1512,10 +1515,10 @@ static const uint16_t phong_inv[65] = {
 
 /* The evaluator's colour at pixel k of the span, 255 c in units of 2^-8
  * (< 2^16): the 8-bit value (c8 + 128) >> 8 is fx_channel8's of the same
- * c. The quadratics there: v + k d + k (k - 1) / 2 dd, exact mod 2^32 as k
- * single steps are; the attributes and P values of the span's pixels (no
- * overflow: each is one, the arithmetic unsigned only for the intermediate
- * product). Returns the knot's kinks: bit c for a channel clamped at 1,
+ * c. The quadratics there: e + x (f + c x), x = x0 + k, the values quads_at's
+ * steps reach (exact mod 2^32); the attributes and P values of the span's
+ * pixels (no overflow: each is one, the arithmetic unsigned only for the
+ * intermediate product). Returns the knot's kinks: bit c for a channel clamped at 1,
  * bit 3 + li for a light that lights it (fx_shade_span_sum2); a run's
  * knots must agree on them. (Lines between unclamped colours, clamped at
  * each pixel, were measured: across the highlight's edge the unclamped
@@ -1529,7 +1532,7 @@ static const uint16_t phong_inv[65] = {
 static PHONG_INLINE unsigned phong_knot(const setup_t *st, const phong_span_t *ps, int k, int nl, int s32,
                                             uint32_t c8[3])
 {
-    const uint32_t uk = (uint32_t)k, tri = uk * (uk - 1u) / 2u;
+    const uint32_t uk = (uint32_t)k, x = ps->x0 + uk;
     const int ns = FX_SHADE_SAMPLE_N * nl;
     int32_t a[6], m[3];
     uint32_t val[SAMPLE_TRI], acc[3];
@@ -1538,7 +1541,7 @@ static PHONG_INLINE unsigned phong_knot(const setup_t *st, const phong_span_t *p
     for (int j = 3; j < 6; j++)
         a[j] = (int32_t)((uint32_t)ps->a[j] + (uint32_t)ps->da[j] * uk);
     for (int q = 0; q < ns; q++)
-        val[q] = ps->val[q] + ps->d[q] * uk + ps->dd[q] * tri;
+        val[q] = ps->e[q] + x * (ps->f[q] + ps->c[q] * x);
     span_normal32(a, recip30_16((int32_t)((uint32_t)ps->p + (uint32_t)ps->dp * uk)), s32, m, st->fast);
     fx_shade_span_sum2(st->mat, nl, m, NULL, (const int32_t *)val, acc, &lit);
     FX_UNROLL
@@ -1627,7 +1630,16 @@ static FX_ALWAYS_INLINE void span_phong_tri_runs_loop(const setup_t *st, uint8_t
     int i = 0, want = FX_PHONG_RUN;
     unsigned ks, ke, km; /* the knots' kinks (phong_knot) */
 
-    quads_at(st, (const int32_t (*)[6])st->lq, FX_SHADE_SAMPLE_N * nl, dx, dy, ps.val, ps.d, ps.dd);
+    {
+        const uint32_t y = (uint32_t)(pixel_of(dy, st->y0) - st->qf.qy), yy = y * y;
+        ps.x0 = (uint32_t)(pixel_of(dx, st->x0) - st->qf.qx);
+        for (int q = 0; q < FX_SHADE_SAMPLE_N * nl; q++) {
+            const int32_t *c = st->lq[q];
+            ps.e[q] = (uint32_t)c[0] + (uint32_t)c[2] * y + (uint32_t)c[5] * yy;
+            ps.f[q] = (uint32_t)c[1] + (uint32_t)c[4] * y;
+            ps.c[q] = (uint32_t)c[3];
+        }
+    }
     FX_UNROLL
     for (int j = 3; j < 6; j++) {
         ps.a[j] = sp->a[j];
