@@ -1479,15 +1479,16 @@ static FX_ALWAYS_INLINE void span_phong_tri_loop(const setup_t *st, uint8_t *px,
  * triangles): the evaluator's colour (span_phong_tri_loop's, with each
  * knot's own reciprocal) only at knots, and straight lines between them.
  * A run of L pixels from knot S takes knots at its end E and its middle
- * M; if the line S..E passes within 4 FX_PHONG_TOL / 256 LSB of M's colour
- * and the three knots have the same kinks (a channel clamped at 1, which
- * lights light them), the halves S..M and M..E are drawn as lines, else E
- * moves to M and the run halves (runs of 2 are all knots). A colour that
- * is quadratic over the run is then within FX_PHONG_TOL / 256 LSB of each
- * half's line; one that is not (a highlight narrower than the run) can
- * pass the test with a larger error: the benchmark's error columns and
- * tests/test_span.c measure the images. L: at most FX_PHONG_RUN, at most
- * twice the last run's.
+ * M; if the line S..E passes within 4 FX_PHONG_TOL / 256 LSB of M's colour,
+ * the three knots have the same kinks (a channel clamped at 1, which
+ * lights light them) and no specular term changes faster than the run can
+ * follow (phong_peak_ok), the halves S..M and M..E are drawn as lines,
+ * else E moves to M and the run halves (runs of 2 are all knots). A colour
+ * that is quadratic over the run is then within FX_PHONG_TOL / 256 LSB of
+ * each half's line; the middle test cannot see a cubic part (zero at the
+ * middle), which the specular check bounds only by a width rule: the
+ * benchmark's error columns and tests/test_span.c measure the images. L:
+ * at most FX_PHONG_RUN, at most twice the last run's.
  */
 
 /* A span's state at its first pixel: attributes 3..5 (the normal's
@@ -1500,8 +1501,18 @@ typedef struct phong_span {
     uint32_t e[SAMPLE_TRI], f[SAMPLE_TRI], c[SAMPLE_TRI], x0;
 } phong_span_t;
 
-/* round(2^16 / L) for run lengths L = 2 .. 64 (L * 2^16 / L < 2^31 times a
- * colour difference < 2^16). */
+/* A knot: its colour (phong_knot) and, per light, m - h (the unit normal
+ * minus the half vector) in Q3.12 (|.| <= 2 + 2^-10). */
+typedef struct phong_col {
+    uint32_t c8[3];
+    int16_t d[FX_SPAN_TRI_LIGHTS][3];
+} phong_col_t;
+
+/* round(2^16 / L) for run lengths L = 2 .. 64: at most 2^15, so that a
+ * colour difference (|.| <= 65280) times it stays below 2^31 (phong_steps);
+ * phong_inv[L] (L - 1) < 2^16 and h phong_inv[L] <= 2^15 + L / 4 for
+ * h <= L / 2 (a line's pixels stay between its knots' colours, up to the
+ * rounding). */
 #define PINV(L) (uint16_t)((65536u + (L) / 2u) / (L))
 static const uint16_t phong_inv[65] = {
     0,         0,         PINV(2),  PINV(3),  PINV(4),  PINV(5),  PINV(6),  PINV(7),  PINV(8),  PINV(9),
@@ -1522,16 +1533,26 @@ static const uint16_t phong_inv[65] = {
  * bit 3 + li for a light that lights it (fx_shade_span_sum2); a run's
  * knots must agree on them. (Lines between unclamped colours, clamped at
  * each pixel, were measured: across the highlight's edge the unclamped
- * colour is too far from quadratic, 3 LSB off at a pixel.) */
+ * colour is too far from quadratic: span_sphere_phong 3 LSB off.) */
 /* (out of line when built for size on ARMv6-M: SIZE_FIRST) */
 #if SIZE_FIRST
 #define PHONG_INLINE FX_NOINLINE
 #else
 #define PHONG_INLINE FX_ALWAYS_INLINE
 #endif
+/* Shorter spans keep the per-pixel evaluator: a knot (its reciprocal, the
+ * quadratics at it) costs more than a pixel's Newton step and steps, and
+ * short spans have few pixels a knot. Host instructions a frame (callgrind
+ * of fixel-sim, band 16) with 1, 4, 8 and 12: the peer sphere 8.34 / 8.34 /
+ * 8.36 / 8.49 M, the dense scene 80.21 / 79.89 / 79.36 / 79.26 M (79.45 M
+ * with FX_PHONG_TOL=0): 8 the least that keeps the dense scene from
+ * getting slower on the host. The same on every target, so that the
+ * images are. */
+#define PHONG_RUNS_MIN 8
 static PHONG_INLINE unsigned phong_knot(const setup_t *st, const phong_span_t *ps, int k, int nl, int s32,
-                                            uint32_t c8[3])
+                                        phong_col_t *kc)
 {
+    uint32_t *c8 = kc->c8;
     const uint32_t uk = (uint32_t)k, x = ps->x0 + uk;
     const int ns = FX_SHADE_SAMPLE_N * nl;
     int32_t a[6], m[3];
@@ -1544,6 +1565,11 @@ static PHONG_INLINE unsigned phong_knot(const setup_t *st, const phong_span_t *p
         val[q] = ps->e[q] + x * (ps->f[q] + ps->c[q] * x);
     span_normal32(a, recip30_16((int32_t)((uint32_t)ps->p + (uint32_t)ps->dp * uk)), s32, m, st->fast);
     fx_shade_span_sum2(st->mat, nl, m, NULL, (const int32_t *)val, acc, &lit);
+    for (int li = 0; li < nl; li++)
+        FX_UNROLL
+        for (int j = 0; j < 3; j++)
+            kc->d[li][j] = (int16_t)fx_asr32(m[j] - fx_shade_sample_q15(NULL, (const int32_t *)val,
+                                                                         FX_SHADE_SAMPLE_N * li + 3 + j), 3);
     FX_UNROLL
     for (int c = 0; c < 3; c++) {
         uint32_t v = acc[c]; /* fx_shade_span_pixel2's clamp */
@@ -1577,11 +1603,45 @@ static FX_ALWAYS_INLINE int phong_mid_ok(const uint32_t cs[3], const uint32_t ce
     phong_steps(cs, ce, L, stp);
     FX_UNROLL
     for (int c = 0; c < 3; c++) {
-        /* the line at h: in [0, 65280 2^16] up to the steps' rounding (< 2^11 each) */
+        /* the line at h: within (0, 65280 2^16 + 2^20) (phong_inv) */
         int32_t e = (int32_t)(((cs[c] << 16) + stp[c] * (uint32_t)h + 32768u) >> 16) - (int32_t)cm[c];
         ok &= e <= 4 * FX_PHONG_TOL && e >= -4 * FX_PHONG_TOL;
     }
     return ok;
+}
+
+/* Whether the specular terms are wide enough for a line from knot s to
+ * knot e: along a run m - h moves nearly on the straight line from d_s to
+ * d_e, the term exp(-A |d|^2 / 2) changing on a scale of 1 / (sqrt(A)
+ * |d_e - d_s|) runs. Where that is below one run (|d_e - d_s|^2 > 1 / A)
+ * and the term is not negligible on the run (e^-8 or more: |d|^2 < 16 / A
+ * at a knot, or the line's point nearest 0 inside the run, d_s.(d_e - d_s)
+ * < 0 < d_e.(d_e - d_s)), three knots can miss its shape: the run is
+ * halved. Lights without a specular term or lighting neither knot are
+ * left out. */
+static FX_ALWAYS_INLINE int phong_peak_ok(const setup_t *st, int nl, unsigned ks, const phong_col_t *s,
+                                          const phong_col_t *e)
+{
+    const uint32_t w = st->mat->peak_d24;
+    for (int li = 0; li < nl; li++) {
+        const fx_rgb_t *sp = &st->mat->specular[li];
+        int32_t dl[3], a = 0, b = 0;
+        uint32_t d2 = 0, s2 = 0, e2 = 0;
+        if (!(sp->r | sp->g | sp->b) || !(ks >> (3 + li) & 1u))
+            continue;
+        FX_UNROLL
+        for (int j = 0; j < 3; j++) {
+            dl[j] = e->d[li][j] - s->d[li][j]; /* |.| <= 2^14 + 2: products below 2^28 */
+            d2 += (uint32_t)(dl[j] * dl[j]);
+            a += s->d[li][j] * dl[j];
+            b += e->d[li][j] * dl[j];
+            s2 += (uint32_t)(s->d[li][j] * s->d[li][j]);
+            e2 += (uint32_t)(e->d[li][j] * e->d[li][j]);
+        }
+        if (d2 > w && ((a < 0 && b > 0) || s2 < 16 * w || e2 < 16 * w))
+            return 0;
+    }
+    return 1;
 }
 
 /* Pixels [0, L) of the line from knot colour c0 with steps stp. */
@@ -1624,8 +1684,9 @@ static FX_ALWAYS_INLINE void span_phong_tri_runs_loop(const setup_t *st, uint8_t
     const int s32 = 31 - st->sh[3] - sp->k; /* span_phong_tri_loop's */
     uint32_t z = plane32(st, Q_Z, dx, dy);
     const uint32_t dz = (uint32_t)st->pv[Q_Z].step;
-    uint32_t cbuf[3][3], stp[3];
-    uint32_t *cs = cbuf[0], *ce = cbuf[1], *cm = cbuf[2], *ct;
+    uint32_t stp[3];
+    phong_col_t kbuf[3];
+    phong_col_t *cs = &kbuf[0], *ce = &kbuf[1], *cm = &kbuf[2], *ct;
     phong_span_t ps;
     int i = 0, want = FX_PHONG_RUN;
     unsigned ks, ke, km; /* the knots' kinks (phong_knot) */
@@ -1646,13 +1707,13 @@ static FX_ALWAYS_INLINE void span_phong_tri_runs_loop(const setup_t *st, uint8_t
         ps.da[j] = sp->da[j];
     }
     ps.p = (int32_t)sp->p;
-    ps.dp = (int32_t)sp->dp; /* the span's P values fit 31 bits: so does its step */
+    ps.dp = (int32_t)sp->dp; /* 64 |dP| < P_min < 2^31 (persp_steps 1) */
     ks = phong_knot(st, &ps, 0, nl, s32, cs);
     for (;;) {
         int L = n - 1 - i, h;
         if (L == 0) {
-            phong_steps(cs, cs, 1, stp);
-            phong_draw(st, &px, &zb, &z, dz, 1, fmt, zt, cs, stp); /* the span's last pixel */
+            phong_steps(cs->c8, cs->c8, 1, stp);
+            phong_draw(st, &px, &zb, &z, dz, 1, fmt, zt, cs->c8, stp); /* the span's last pixel */
             break;
         }
         L = L < want ? L : want;
@@ -1663,20 +1724,21 @@ static FX_ALWAYS_INLINE void span_phong_tri_runs_loop(const setup_t *st, uint8_t
             if (h == 0)
                 break;
             km = phong_knot(st, &ps, i + h, nl, s32, cm);
-            if (L == 2 || (ks == km && km == ke && phong_mid_ok(cs, ce, cm, h, L)))
+            if (L == 2 || (ks == km && km == ke && phong_mid_ok(cs->c8, ce->c8, cm->c8, h, L) &&
+                           phong_peak_ok(st, nl, ks, cs, ce)))
                 break;
             ct = ce, ce = cm, cm = ct; /* the middle is the new end */
             ke = km;
             L = want = h;
         }
         if (h == 0) {
-            phong_steps(cs, ce, 1, stp);
-            phong_draw(st, &px, &zb, &z, dz, 1, fmt, zt, cs, stp);
+            phong_steps(cs->c8, ce->c8, 1, stp);
+            phong_draw(st, &px, &zb, &z, dz, 1, fmt, zt, cs->c8, stp);
         } else {
-            phong_steps(cs, cm, h, stp);
-            phong_draw(st, &px, &zb, &z, dz, h, fmt, zt, cs, stp);
-            phong_steps(cm, ce, L - h, stp);
-            phong_draw(st, &px, &zb, &z, dz, L - h, fmt, zt, cm, stp);
+            phong_steps(cs->c8, cm->c8, h, stp);
+            phong_draw(st, &px, &zb, &z, dz, h, fmt, zt, cs->c8, stp);
+            phong_steps(cm->c8, ce->c8, L - h, stp);
+            phong_draw(st, &px, &zb, &z, dz, L - h, fmt, zt, cm->c8, stp);
         }
         i += L;
         ct = cs, cs = ce, ce = ct;
@@ -1695,14 +1757,16 @@ static FX_NOINLINE void span_phong_tri(const setup_t *st, uint8_t *px, fx_depth_
     int64_t pend = span_persp_init(st, &sp, 3, 6, n, dx, dy);
     const int w32 = persp_steps(&sp) == 1 && pend < ((int64_t)1 << 31) && sp.p < ((int64_t)1 << 31);
 #if FX_PHONG_TOL
-    if (w32 && SIZE_FIRST)
-        span_phong_tri_runs_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, st->ztest);
-    else if (w32 && st->ztest)
-        span_phong_tri_runs_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, 1);
-    else if (w32)
-        span_phong_tri_runs_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, 0);
-    else
-#else
+    if (w32 && n >= PHONG_RUNS_MIN) {
+        if (SIZE_FIRST)
+            span_phong_tri_runs_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, st->ztest);
+        else if (st->ztest)
+            span_phong_tri_runs_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, 1);
+        else
+            span_phong_tri_runs_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, 0);
+        return;
+    }
+#endif
     if (SIZE_FIRST)
         span_phong_tri_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, w32, st->ztest);
     else if (w32 && st->ztest)
@@ -1710,7 +1774,6 @@ static FX_NOINLINE void span_phong_tri(const setup_t *st, uint8_t *px, fx_depth_
     else if (w32)
         span_phong_tri_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, 1, 0);
     else
-#endif
         span_phong_tri_loop(st, px, zb, n, fmt, dx, dy, nl, &sp, 0, st->ztest); /* rare: not unswitched */
 }
 

@@ -26,7 +26,8 @@
 # ARM_NM, QEMU_TIMEOUT (s per run, default 600), QEMU_SCENES (default
 # "peer/sphere peer/trio demo dense"), QEMU_SHADINGS (default
 # "own flat gouraud phong"; own = each object's), QEMU_OPTS (default
-# "O2 Os"; the shading overrides run at O2 only), FW_BAND (default 16).
+# "O2 Os"; the shading overrides run at O2 only, but for phong on the first
+# scene at -Os too), FW_BAND (default 16).
 set -u
 cd "$(dirname "$0")/.."
 B=${B:-build}
@@ -39,6 +40,19 @@ TIMEOUT=${QEMU_TIMEOUT:-600}
 SCENES=${QEMU_SCENES:-"peer/sphere peer/trio demo dense"}
 SHADINGS=${QEMU_SHADINGS:-"own flat gouraud phong"}
 OPTS=${QEMU_OPTS:-"O2 Os"}
+# the -Os runs: each scene's own shading, the first scene's also phong
+# (the size-first Phong loops: no bundled scene draws them in its own
+# shading); the reference frames: the shadings and those
+FIRST_SCENE=$(echo $SCENES | awk '{print $1}')
+os_shadings() { [ "$1" = "$FIRST_SCENE" ] && echo "own phong" || echo own; }
+REF_SHADINGS=$SHADINGS
+case " $OPTS " in
+*" Os "*)
+    for sh in own phong; do
+        case " $REF_SHADINGS " in *" $sh "*) ;; *) REF_SHADINGS="$REF_SHADINGS $sh" ;; esac
+    done
+    ;;
+esac
 BAND=${FW_BAND:-16}
 CPUS="cortex-m0 cortex-m3"
 QEMU_FLAGS="-M mps2-an385 -cpu cortex-m3 -nographic -semihosting-config enable=on,target=native -icount shift=0,align=off,sleep=off"
@@ -88,7 +102,7 @@ for cpu in $CPUS; do # the arithmetic check below links these
 done
 # ... and the workspace check the first scene's -O2 Cortex-M0 objects (also
 # when QEMU_OPTS has no O2)
-targets="$targets $B/fw/cortex-m0/scene/$(echo $SCENES | awk '{print $1}').o $B/fw/cortex-m0/port/systick.o"
+targets="$targets $B/fw/cortex-m0/scene/$FIRST_SCENE.o $B/fw/cortex-m0/port/systick.o"
 for s in $SCENES; do
     for sh in $SHADINGS; do
         targets="$targets $B/fw/host/$s$(suffix "$sh").elf"
@@ -102,7 +116,9 @@ for s in $SCENES; do
                     targets="$targets $B/fw/$cfg/$s$(suffix "$sh").elf"
                 done
             else
-                targets="$targets $B/fw/$cfg/$s.elf"
+                for sh in $(os_shadings "$s"); do
+                    targets="$targets $B/fw/$cfg/$s$(suffix "$sh").elf"
+                done
             fi
         done
     done
@@ -198,7 +214,7 @@ fi
 
 # ---- reference frames: the scene file loaded at run time ----------------
 for s in $SCENES; do
-    for sh in $SHADINGS; do
+    for sh in $REF_SHADINGS; do
         ref=$T/ref/$s$(suffix "$sh").ppm
         mkdir -p "$(dirname "$ref")"
         # shellcheck disable=SC2046
@@ -283,7 +299,7 @@ for s in $SCENES; do
             if [ "$o" = O2 ]; then
                 for sh in $SHADINGS; do run_case "$s" "$cpu" "$o" "$sh"; done
             else
-                run_case "$s" "$cpu" "$o" own
+                for sh in $(os_shadings "$s"); do run_case "$s" "$cpu" "$o" "$sh"; done
             fi
         done
     done
@@ -330,7 +346,7 @@ done
 fw_check "gouraud spans" tests/fw/gspan.c cortex-m0 '^fx_gspan888, fx_gspan888c: 20000 spans each, 0 differ; fx_grun888: 20000 runs, 0 differ$'
 
 # a render error (workspace too small) must end QEMU with a non-zero status
-first=$(echo $SCENES | awk '{print $1}')
+first=$FIRST_SCENE
 cfg=cortex-m0
 small=$T/small
 mkdir -p "$small"

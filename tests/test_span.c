@@ -79,13 +79,20 @@ FX_TEST(span_sphere_phong)
     CHECK(nd * 10 < 240 * 240); /* both approximate the model: < 10 % off by one */
 }
 
-/* The colour runs across terminators and highlights, two lights (the
- * knots' kinks: a run whose knots a light lights differently is halved). */
-FX_TEST(span_terminators)
+/* The colour runs (src/raster.c span_phong_tri_runs_loop) across
+ * terminators and highlights, two lights; narrow highlights and the steep
+ * ramps at their edges, where a run's three knots can miss the shape
+ * between them (without phong_peak_ok narrow.scene is 5 LSB off and
+ * ramp.scene 3; without the knots' lit check narrow.scene fails too). */
+FX_TEST(span_runs_terminators_highlights)
 {
     size_t nd;
     CHECK(span_vs_general("data/span/terminator.scene", -1, 16, PHONG_RC, &nd) <= 1);
     CHECK(nd * 10 < 200 * 150);
+    CHECK(span_vs_general("data/span/narrow.scene", -1, 16, PHONG_RC, &nd) <= 1);
+    CHECK(nd * 10 < 800 * 600);
+    CHECK(span_vs_general("data/span/ramp.scene", -1, 16, PHONG_RC, &nd) <= 1);
+    CHECK(nd * 10 < 640 * 480);
 }
 
 FX_TEST(span_two_lights)

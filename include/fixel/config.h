@@ -62,9 +62,11 @@
  * FX_PHONG_RUN pixels apart (2..64), straight lines between them. A run's
  * two halves are lines where the line over the whole run passes within
  * 4 FX_PHONG_TOL / 256 LSB of the colour at its middle (a quadratic colour
- * is then within FX_PHONG_TOL / 256 of each half's line) and its three
- * knots agree on clamping and on which lights light them; else the run is
- * halved. FX_PHONG_TOL 0..128: 0 = the evaluator at every pixel (the
+ * is then within FX_PHONG_TOL / 256 of each half's line), its three
+ * knots agree on clamping and on which lights light them and no specular
+ * lobe is narrower than the run where it matters; else the run is halved
+ * (a heuristic, not a bound: tests/test_span.c keeps its scenes within
+ * 1 LSB of the evaluator at every pixel). FX_PHONG_TOL 0..128: 0 = the evaluator at every pixel (the
  * images before this option). Default 64 (1/4 LSB), run 32. Cost:
  * Cortex-M0 -Os code +1.6 KB in the full configuration; the peer sphere's
  * Phong frame -14 % host, -16 % Cortex-M0 (README "Benchmark"). */

@@ -62,8 +62,10 @@ typedef struct fx_shade_mat {
      * at u_i = i umax / 2^FX_POW_TABLE_BITS, umax = min(1, 16 / A) (beyond it
      * the power is below e^-16); pow_umax20 = umax in Q20, pow_m the index
      * scale (see fx_shade_span_pixel); h_close30[how]: the bound of
-     * fx_shade_samples_close on the half vectors (Q2.30 squared distance). */
-    uint32_t pow_umax20, pow_m, h_close30[2];
+     * fx_shade_samples_close on the half vectors (Q2.30 squared distance);
+     * peak_d24: 1 / A in Q24, the colour runs' bound on the change of m - h
+     * over a run (src/raster.c phong_peak_ok). */
+    uint32_t pow_umax20, pow_m, h_close30[2], peak_d24;
     uint8_t pow_ready;                  /* fx_shade_material_span_init done */
     uint16_t pow_tab[(1 << FX_POW_TABLE_BITS) + 1];
 } fx_shade_mat_t;
