@@ -1543,11 +1543,11 @@ static const uint16_t phong_inv[65] = {
 /* Shorter spans keep the per-pixel evaluator: a knot (its reciprocal, the
  * quadratics at it) costs more than a pixel's Newton step and steps, and
  * short spans have few pixels a knot. Host instructions a frame (callgrind
- * of fixel-sim, band 16) with 1, 4, 8 and 12: the peer sphere 8.34 / 8.34 /
- * 8.36 / 8.49 M, the dense scene 80.21 / 79.89 / 79.36 / 79.26 M (79.45 M
- * with FX_PHONG_TOL=0): 8 the least that keeps the dense scene from
- * getting slower on the host. The same on every target, so that the
- * images are. */
+ * of fixel-sim, band 16, at 415f649) with 1, 4, 8 and 12: the peer sphere
+ * 8.34 / 8.34 / 8.36 / 8.49 M, the dense scene 80.21 / 79.89 / 79.36 /
+ * 79.26 M (79.45 M with FX_PHONG_TOL=0): of those, 8 the least that keeps
+ * the dense scene from getting slower on the host. The same on every
+ * target, so that the images are. */
 #define PHONG_RUNS_MIN 8
 static PHONG_INLINE unsigned phong_knot(const setup_t *st, const phong_span_t *ps, int k, int nl, int s32,
                                         phong_col_t *kc)
@@ -1613,12 +1613,16 @@ static FX_ALWAYS_INLINE int phong_mid_ok(const uint32_t cs[3], const uint32_t ce
 /* Whether the specular terms are wide enough for a line from knot s to
  * knot e: along a run m - h moves nearly on the straight line from d_s to
  * d_e, the term exp(-A |d|^2 / 2) changing on a scale of 1 / (sqrt(A)
- * |d_e - d_s|) runs. Where that is below one run (|d_e - d_s|^2 > 1 / A)
- * and the term is not negligible on the run (e^-8 or more: |d|^2 < 16 / A
- * at a knot, or the line's point nearest 0 inside the run, d_s.(d_e - d_s)
- * < 0 < d_e.(d_e - d_s)), three knots can miss its shape: the run is
- * halved. Lights without a specular term or lighting neither knot are
- * left out. */
+ * |d_e - d_s|) runs. Where that is below sqrt(2) runs (|d_e - d_s|^2 >
+ * 1 / (2 A)) and the term is not negligible on the run (e^-8 or more:
+ * |d|^2 < 16 / A at a knot, or the line's point nearest 0 inside the run,
+ * d_s.(d_e - d_s) < 0 < d_e.(d_e - d_s)), three knots can miss its shape:
+ * the run is halved. Lights without a specular term or lighting neither
+ * knot are left out. A width rule, not a bound: of 300 random scenes (one
+ * or two lights, shininess 1 .. 1000, up to 2048 x 1536) 39 had pixels on
+ * smooth rows 2 to 4 LSB off the per-pixel evaluator with 1 / A, 7 with
+ * 1 / (2 A) (two of them a step of the evaluator one pixel off), 5 with
+ * 1 / (4 A); the peer sphere's host instructions 8.37 / 8.50 / 8.94 M. */
 static FX_ALWAYS_INLINE int phong_peak_ok(const setup_t *st, int nl, unsigned ks, const phong_col_t *s,
                                           const phong_col_t *e)
 {
@@ -1631,14 +1635,14 @@ static FX_ALWAYS_INLINE int phong_peak_ok(const setup_t *st, int nl, unsigned ks
             continue;
         FX_UNROLL
         for (int j = 0; j < 3; j++) {
-            dl[j] = e->d[li][j] - s->d[li][j]; /* |.| <= 2^14 + 2: products below 2^28 */
+            dl[j] = e->d[li][j] - s->d[li][j]; /* |d| < 12,300 (Q3.12): sums below 2^31 */
             d2 += (uint32_t)(dl[j] * dl[j]);
             a += s->d[li][j] * dl[j];
             b += e->d[li][j] * dl[j];
             s2 += (uint32_t)(s->d[li][j] * s->d[li][j]);
             e2 += (uint32_t)(e->d[li][j] * e->d[li][j]);
         }
-        if (d2 > w && ((a < 0 && b > 0) || s2 < 16 * w || e2 < 16 * w))
+        if (d2 > w && ((a < 0 && b > 0) || s2 < 32 * w || e2 < 32 * w))
             return 0;
     }
     return 1;

@@ -720,7 +720,7 @@ void fx_shade_material_span_init(fx_shade_mat_t *mat)
     mat->pow_m = (uint32_t)(((uint64_t)1 << (bits + 20)) / umax20);
     mat->h_close30[FX_SHADE_CLOSE_RUN] = (uint32_t)(((uint64_t)4770000u * (uint32_t)ra) >> 16);
     mat->h_close30[FX_SHADE_CLOSE_TRI] = (uint32_t)(((uint64_t)11930u * (uint32_t)ia) >> 16);
-    mat->peak_d24 = (uint32_t)(((uint64_t)1 << 40) / a); /* A >= 1: <= 2^24 */
+    mat->peak_d24 = (uint32_t)(((uint64_t)1 << 39) / a); /* 1 / (2 A), A >= 1: <= 2^23 */
     for (int i = 0; i <= (1 << bits); i++) {
         /* u_i in UQ0.32: i umax20 2^(12 - bits); 2^32 (u = 1) saturates */
         uint64_t u = ((uint64_t)i * umax20) << (12 - bits);

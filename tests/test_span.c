@@ -80,19 +80,26 @@ FX_TEST(span_sphere_phong)
 }
 
 /* The colour runs (src/raster.c span_phong_tri_runs_loop) across
- * terminators and highlights, two lights; narrow highlights and the steep
- * ramps at their edges, where a run's three knots can miss the shape
- * between them (without phong_peak_ok narrow.scene is 5 LSB off and
- * ramp.scene 3; without the knots' lit check narrow.scene fails too). */
+ * terminators, silhouettes and highlights, one and two lights: narrow
+ * highlights, the steep ramps at their edges and bends between a run's
+ * knots, where three knots can miss the shape between them (phong_peak_ok),
+ * and the specular term's cut at h.m = 0 (a kink). What each scene needs
+ * is in its header. */
 FX_TEST(span_runs_terminators_highlights)
 {
+    static const struct {
+        const char *scene;
+        int w, h;
+    } sc[] = {
+        {"data/span/terminator.scene", 200, 150}, {"data/span/narrow.scene", 800, 600},
+        {"data/span/ramp.scene", 640, 480},       {"data/span/bend.scene", 640, 480},
+        {"data/span/silhouette.scene", 1024, 768},
+    };
     size_t nd;
-    CHECK(span_vs_general("data/span/terminator.scene", -1, 16, PHONG_RC, &nd) <= 1);
-    CHECK(nd * 10 < 200 * 150);
-    CHECK(span_vs_general("data/span/narrow.scene", -1, 16, PHONG_RC, &nd) <= 1);
-    CHECK(nd * 10 < 800 * 600);
-    CHECK(span_vs_general("data/span/ramp.scene", -1, 16, PHONG_RC, &nd) <= 1);
-    CHECK(nd * 10 < 640 * 480);
+    for (size_t i = 0; i < sizeof sc / sizeof sc[0]; i++) {
+        CHECK(span_vs_general(sc[i].scene, -1, 16, PHONG_RC, &nd) <= 1);
+        CHECK(nd * 10 < (size_t)sc[i].w * (size_t)sc[i].h);
+    }
 }
 
 FX_TEST(span_two_lights)

@@ -63,8 +63,8 @@ typedef struct fx_shade_mat {
      * the power is below e^-16); pow_umax20 = umax in Q20, pow_m the index
      * scale (see fx_shade_span_pixel); h_close30[how]: the bound of
      * fx_shade_samples_close on the half vectors (Q2.30 squared distance);
-     * peak_d24: 1 / A in Q24, the colour runs' bound on the change of m - h
-     * over a run (src/raster.c phong_peak_ok). */
+     * peak_d24: 1 / (2 A) in Q24, the colour runs' bound on the squared
+     * change of m - h over a run (src/raster.c phong_peak_ok). */
     uint32_t pow_umax20, pow_m, h_close30[2], peak_d24;
     uint8_t pow_ready;                  /* fx_shade_material_span_init done */
     uint16_t pow_tab[(1 << FX_POW_TABLE_BITS) + 1];
@@ -193,7 +193,9 @@ static inline int32_t fx_shade_sample_q15(const int64_t *s64, const int32_t *s32
 /* The sum of fx_shade_span_pixel from 64-bit samples (s64) or 32-bit ones
  * (s32, not NULL); when lit is not NULL, bit li of *lit set for each light
  * li that lights the pixel (s.m > 0: where that changes, the colour has a
- * kink, or a step where the light has a specular term). */
+ * kink, or a step where the light has a specular term), bit 8 + li where
+ * its specular term is taken (u below the table's end: for A <= 16 that is
+ * h.m > 0, a kink at A near 1). */
 #if defined(__GNUC__)
 __attribute__((always_inline))
 #endif
@@ -240,6 +242,8 @@ static inline void fx_shade_span_sum2(const fx_shade_mat_t *mat, int nl, const i
             }
             if (u20 >= mat->pow_umax20)
                 continue;
+            if (lit)
+                *lit |= 1u << (li + 8);
             /* u20 < umax20 and pow_m = 2^(bits + 20) / umax20: x < 2^(bits + 8) */
             x = (u20 * mat->pow_m) >> 12;
             i = x >> 8;
