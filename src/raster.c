@@ -1238,6 +1238,13 @@ static void gouraud_tri_setup(setup_t *st, const fx_vert_t *const c[3], const in
 #endif
 
 #if FX_QUAD_PATHS
+/* A quadratic on row y (yy = y^2) as e + x (f + c3 x) (mod 2^32). */
+static FX_ALWAYS_INLINE void quad_row(const int32_t c[6], uint32_t y, uint32_t yy, uint32_t *e, uint32_t *f)
+{
+    *e = (uint32_t)c[0] + (uint32_t)c[2] * y + (uint32_t)c[5] * yy;
+    *f = (uint32_t)c[1] + (uint32_t)c[4] * y;
+}
+
 /* The nqd quadratics' value, x-difference and second x-difference at the
  * span's first pixel, (dx, dy) in sub-pixel units from vertex 0, mod 2^32:
  * Q = c0 + c1 X + c2 Y + c3 X^2 + c4 X Y + c5 Y^2. */
@@ -1248,10 +1255,12 @@ static FX_NOINLINE void quads_at(const setup_t *st, const int32_t (*qc)[6], int 
     const uint32_t y = (uint32_t)(pixel_of(dy, st->y0) - st->qf.qy);
     const uint32_t yy = y * y;
     for (int q = 0; q < nqd; q++) {
-        /* on the row: e + x (f + c3 x); d = f + c3 (2 x + 1) */
+        /* d = f + c3 (2 x + 1) */
         const int32_t *c = qc[q];
-        const uint32_t f = (uint32_t)c[1] + (uint32_t)c[4] * y, c3x = (uint32_t)c[3] * x;
-        val[q] = (uint32_t)c[0] + (uint32_t)c[2] * y + (uint32_t)c[5] * yy + x * (f + c3x);
+        const uint32_t c3x = (uint32_t)c[3] * x;
+        uint32_t e, f;
+        quad_row(c, y, yy, &e, &f);
+        val[q] = e + x * (f + c3x);
         d[q] = f + 2u * c3x + (uint32_t)c[3];
         dd[q] = (uint32_t)c[3] * 2u;
     }
@@ -1524,16 +1533,6 @@ static const uint16_t phong_inv[65] = {
     PINV(60),  PINV(61),  PINV(62), PINV(63), PINV(64)};
 #undef PINV
 
-/* The evaluator's colour at pixel k of the span, 255 c in units of 2^-8
- * (< 2^16): the 8-bit value (c8 + 128) >> 8 is fx_channel8's of the same
- * c. The quadratics there: e + x (f + c x), x = x0 + k, the values quads_at's
- * steps reach (exact mod 2^32); the attributes and P values of the span's
- * pixels (no overflow: each is one, the arithmetic unsigned only for the
- * intermediate product). Returns the knot's kinks: bit c for a channel clamped at 1,
- * bit 3 + li for a light that lights it (fx_shade_span_sum2); a run's
- * knots must agree on them. (Lines between unclamped colours, clamped at
- * each pixel, were measured: across the highlight's edge the unclamped
- * colour is too far from quadratic: span_sphere_phong 3 LSB off.) */
 /* (out of line when built for size on ARMv6-M: SIZE_FIRST) */
 #if SIZE_FIRST
 #define PHONG_INLINE FX_NOINLINE
@@ -1549,6 +1548,18 @@ static const uint16_t phong_inv[65] = {
  * the dense scene from getting slower on the host. The same on every
  * target, so that the images are. */
 #define PHONG_RUNS_MIN 8
+
+/* The evaluator's colour at pixel k of the span, 255 c in units of 2^-8
+ * (< 2^16): the 8-bit value (c8 + 128) >> 8 is fx_channel8's of the same
+ * c. The quadratics there: e + x (f + c x), x = x0 + k, the values quads_at's
+ * steps reach (exact mod 2^32); the attributes and P values of the span's
+ * pixels (no overflow: each is one, the arithmetic unsigned only for the
+ * intermediate product). Returns the knot's kinks, on which a run's knots
+ * must agree: bit c for a channel clamped at 1, bits 3 + li and 11 + li
+ * for a light that lights it and whose specular term is taken
+ * (fx_shade_span_sum2's lit). (Lines between unclamped colours, clamped at
+ * each pixel, were measured: across the highlight's edge the unclamped
+ * colour is too far from quadratic: span_sphere_phong 3 LSB off.) */
 static PHONG_INLINE unsigned phong_knot(const setup_t *st, const phong_span_t *ps, int k, int nl, int s32,
                                         phong_col_t *kc)
 {
@@ -1650,8 +1661,8 @@ static FX_ALWAYS_INLINE int phong_peak_ok(const setup_t *st, int nl, unsigned ks
 
 /* Pixels [0, L) of the line from knot colour c0 with steps stp. */
 static PHONG_INLINE void phong_draw(const setup_t *st, uint8_t **px, fx_depth_t **zb, uint32_t *z, uint32_t dz,
-                                        int L, const fx_format_t fmt, const int zt, const uint32_t c0[3],
-                                        const uint32_t stp[3])
+                                    int L, const fx_format_t fmt, const int zt, const uint32_t c0[3],
+                                    const uint32_t stp[3])
 {
     const int bpp = fx_format_bpp(fmt);
     uint32_t a0 = (c0[0] << 16) + (1u << 23), a1 = (c0[1] << 16) + (1u << 23), a2 = (c0[2] << 16) + (1u << 23);
@@ -1674,13 +1685,7 @@ static PHONG_INLINE void phong_draw(const setup_t *st, uint8_t **px, fx_depth_t 
     *z = zz;
 }
 
-/*
- * A span in runs: from knot S, a run of L pixels (at most the last run's
- * doubled, first FX_PHONG_RUN) takes knots at its end E and middle M; the
- * halves S..M and M..E are drawn as lines when the line S..E passes the
- * middle test (phong_mid_ok), else E moves to M and the run halves. Runs
- * of 2 pixels are exact (both pixels knots).
- */
+/* A span of n >= PHONG_RUNS_MIN pixels in colour runs (above). */
 static FX_ALWAYS_INLINE void span_phong_tri_runs_loop(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
                                                       const fx_format_t fmt, int64_t dx, int64_t dy,
                                                       const int nl, const span_persp_t *sp, const int zt)
@@ -1699,10 +1704,8 @@ static FX_ALWAYS_INLINE void span_phong_tri_runs_loop(const setup_t *st, uint8_t
         const uint32_t y = (uint32_t)(pixel_of(dy, st->y0) - st->qf.qy), yy = y * y;
         ps.x0 = (uint32_t)(pixel_of(dx, st->x0) - st->qf.qx);
         for (int q = 0; q < FX_SHADE_SAMPLE_N * nl; q++) {
-            const int32_t *c = st->lq[q];
-            ps.e[q] = (uint32_t)c[0] + (uint32_t)c[2] * y + (uint32_t)c[5] * yy;
-            ps.f[q] = (uint32_t)c[1] + (uint32_t)c[4] * y;
-            ps.c[q] = (uint32_t)c[3];
+            quad_row(st->lq[q], y, yy, &ps.e[q], &ps.f[q]);
+            ps.c[q] = (uint32_t)st->lq[q][3];
         }
     }
     FX_UNROLL
