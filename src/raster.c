@@ -2007,7 +2007,25 @@ static int col_no_highlight(const setup_t *st, const int32_t nrm[][3], const int
  *   - neither: runs along each span (span_phong_runs).
  * Slivers (a barycentric changing by more than 1 per pixel) take runs.
  */
-static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_area_t *ia)
+/* The frame's vertex samples (with the set-up cache, FX_SETUP_CACHE): a
+ * vertex node's sample, unit normal and colour are the vertex's own,
+ * whichever triangle around it asks (fx_quad_persp returns the vertex's
+ * attributes there), so the triangles around a vertex share them; VS_N
+ * entries, direct-mapped by the vertex's address, cleared each frame. */
+#define VS_N 16
+struct vsample {
+    const fx_vert_t *v;
+    int32_t smp[SAMPLE_TRI], nrm[3];
+    int64_t col[3];
+};
+
+static FX_ALWAYS_INLINE struct vsample *vs_entry(struct vsample *vs, const fx_vert_t *v)
+{
+    const uintptr_t a = (uintptr_t)v;
+    return &vs[((a >> 4) ^ (a >> 8)) & (VS_N - 1)];
+}
+
+static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_area_t *ia, struct vsample *vs)
 {
     const fx_shade_frame_t *fr = &st->plan->shade;
     const int nl = fr->nlights, ns = FX_SHADE_SAMPLE_N * nl;
@@ -2028,16 +2046,32 @@ static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
         int32_t pn[6];
         int64_t s64[SAMPLE_TRI];
         uint32_t acc[3];
-        fx_quad_persp(v, fx_quad_node[k], 6, pn);
-        fx_shade_sample(fr, fx_vec3(pn[0], pn[1], pn[2]), smp[k]);
-        if (ok) { /* (once the colour fit has failed, its values are not needed) */
-            (void)fx_shade_unit15(pn + 3, nrm[k]);
-            for (int q = 0; q < ns; q++)
-                s64[q] = (int64_t)smp[k][q] * ((int64_t)1 << SF);
-            fx_shade_span_sum(st->mat, nl, nrm[k], s64, acc);
-            FX_UNROLL
-            for (int c = 0; c < 3; c++)
-                col[k][c] = (int64_t)acc[c] * 255; /* < 2^29 */
+        /* a vertex node (fx_quad_node: the first three) of a projected vertex */
+        struct vsample *e = vs && k < 3 && v[k]->q != 0 ? vs_entry(vs, v[k]) : NULL;
+        if (e && e->v == v[k]) {
+            memcpy(smp[k], e->smp, sizeof e->smp);
+            memcpy(nrm[k], e->nrm, sizeof e->nrm);
+            memcpy(col[k], e->col, sizeof e->col);
+        } else {
+            fx_quad_persp(v, fx_quad_node[k], 6, pn);
+            fx_shade_sample(fr, fx_vec3(pn[0], pn[1], pn[2]), smp[k]);
+            if (ok || e) { /* (once the colour fit has failed, its values are not needed) */
+                (void)fx_shade_unit15(pn + 3, nrm[k]);
+                for (int q = 0; q < ns; q++)
+                    s64[q] = (int64_t)smp[k][q] * ((int64_t)1 << SF);
+                fx_shade_span_sum(st->mat, nl, nrm[k], s64, acc);
+                FX_UNROLL
+                for (int c = 0; c < 3; c++)
+                    col[k][c] = (int64_t)acc[c] * 255; /* < 2^29 */
+            }
+            if (e) {
+                e->v = v[k];
+                memcpy(e->smp, smp[k], sizeof e->smp);
+                memcpy(e->nrm, nrm[k], sizeof e->nrm);
+                memcpy(e->col, col[k], sizeof e->col);
+            }
+        }
+        if (ok) {
             for (int li = 0; li < nl; li++) {
                 /* s.m at the node (Q1.15), for the colour fit's terminator test */
                 const int32_t *sl = smp[k] + FX_SHADE_SAMPLE_N * li;
@@ -2469,15 +2503,19 @@ static int32_t gouraud_run_lim(const setup_t *st, const int64_t P[3])
 }
 #endif
 
+struct vsample; /* (the Phong set-up's vertex samples) */
+
 /* The triangle's set-up that does not depend on the band: its planes and
- * the shading path's data (v and area2 from tri_order). */
+ * the shading path's data (v and area2 from tri_order; vs: the frame's
+ * vertex samples or NULL). */
 static void tri_setup(setup_t *st_, const fx_plan_t *plan, const fx_vert_t *const v[3], int64_t area2,
                       int swapped, fx_shading_t shading, const uint8_t rgb[3], const fx_shade_mat_t *mat,
-                      const fx_raster_shadow_t *shadow)
+                      const fx_raster_shadow_t *shadow, struct vsample *vs)
 {
 #define st (*st_)
     inv_area_t ia;
     (void)swapped;              /* used by the shadow set-up only */
+    (void)vs;                   /* used by the Phong set-up only */
 
     st.plan = plan;
     st.fast = 0;
@@ -2592,7 +2630,7 @@ static void tri_setup(setup_t *st_, const fx_plan_t *plan, const fx_vert_t *cons
             if (!SHADOWED(&st) && fx_shade_span_ok(&plan->shade, mat))
                 st.fast = phong_fast_steps(v);
             if (st.fast)
-                phong_tri_setup(&st, v, &ia);
+                phong_tri_setup(&st, v, &ia, vs);
 #endif
         }
     }
@@ -3339,6 +3377,7 @@ typedef struct cache_slot {
 } cache_slot_t;
 
 struct fx_raster_cache {
+    struct vsample *vs;         /* after the slots where the frame has Phong, else NULL */
     size_t stride;              /* bytes from one slot to the next */
     uint32_t tag[FX_SETUP_CACHE]; /* each slot's tag, apart from the slots: one scan of words */
     int16_t last[FX_SETUP_CACHE]; /* the last row of each slot's triangle */
@@ -3361,9 +3400,23 @@ static cache_slot_t *cache_slot(struct fx_raster_cache *c, int i)
     return (cache_slot_t *)(void *)((unsigned char *)&c->slot0 + (size_t)i * c->stride);
 }
 
+#if FX_ENABLE_PHONG && FX_SHADE_SPAN
+_Static_assert(_Alignof(struct vsample) <= _Alignof(cache_slot_t), "the vertex samples follow the slots");
+
+/* The vertex samples' entries the plan needs (plan NULL: the most). */
+static int vs_count(const fx_plan_t *plan)
+{
+    return !plan || plan->uses[FX_SHADE_PHONG] ? VS_N : 0;
+}
+#endif
+
 size_t fx_raster_cache_size(const fx_plan_t *plan)
 {
-    return offsetof(fx_raster_cache_t, slot0) + (size_t)FX_SETUP_CACHE * slot_stride(plan);
+    size_t n = offsetof(fx_raster_cache_t, slot0) + (size_t)FX_SETUP_CACHE * slot_stride(plan);
+#if FX_ENABLE_PHONG && FX_SHADE_SPAN
+    n += (size_t)vs_count(plan) * sizeof(struct vsample); /* the slots end aligned for it */
+#endif
+    return n;
 }
 
 void fx_raster_cache_init(fx_raster_cache_t *c, const fx_plan_t *plan)
@@ -3371,6 +3424,14 @@ void fx_raster_cache_init(fx_raster_cache_t *c, const fx_plan_t *plan)
     c->stride = slot_stride(plan);
     for (int i = 0; i < FX_SETUP_CACHE; i++)
         c->tag[i] = 0;
+    c->vs = NULL;
+#if FX_ENABLE_PHONG && FX_SHADE_SPAN
+    if (vs_count(plan)) {
+        c->vs = (struct vsample *)(void *)cache_slot(c, FX_SETUP_CACHE);
+        for (int i = 0; i < VS_N; i++)
+            c->vs[i].v = NULL;
+    }
+#endif
 }
 #else
 size_t fx_raster_cache_size(const fx_plan_t *plan)
@@ -3399,6 +3460,7 @@ static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_ve
     int swapped;
     int64_t r0, r1, area2;
     setup_t local, *stp = &local;
+    struct vsample *vs = NULL;
 
     area2 = tri_order(v, &swapped);
     if (area2 == 0)
@@ -3409,6 +3471,7 @@ static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_ve
 #if FX_SETUP_CACHE
     if (f && f->rcache && tri && !shadow) {
         const uint32_t t = (uint32_t)(tri - f->tris) + 1;
+        vs = f->rcache->vs; /* (f and tri: an unclipped triangle's own vertices) */
         const int32_t next = band->y0 + band->lines;
         struct fx_raster_cache *rc = f->rcache;
         /* the slot tried first: t's low bits when the slot count is a power
@@ -3447,7 +3510,7 @@ static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_ve
     (void)f;
     (void)tri;
 #endif
-    tri_setup(stp, plan, v, area2, swapped, shading, rgb, mat, shadow);
+    tri_setup(stp, plan, v, area2, swapped, shading, rgb, mat, shadow, vs);
     stp->lights = f && tri ? f->lights[tri->object] : FX_SHADE_ALL_LIGHTS;
     tri_band(stp, v, band, r0, r1, shading, id);
 }
