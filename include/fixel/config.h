@@ -68,9 +68,10 @@
  * (a heuristic, not a bound: tests/test_span.c keeps its scenes within
  * 1 LSB of the evaluator at every pixel). FX_PHONG_TOL 0..128: 0 = the evaluator at every pixel (the
  * images before this option). Default 64 (1/4 LSB), run 32. Cost:
- * Cortex-M0 -Os code +2.4 KB in the full configuration (75,783 against
- * 73,383 bytes); the peer sphere's Phong frame -10 % host, -13 % Cortex-M0
- * instructions against FX_PHONG_TOL=0 (README "Benchmark"). */
+ * Cortex-M0 -Os code +2.4 KB in the full configuration (at 57d0609:
+ * 75,783 against 73,383 bytes); the peer sphere's Phong frame -10 % host,
+ * -13 % Cortex-M0 instructions against FX_PHONG_TOL=0 (README
+ * "Benchmark"). */
 #ifndef FX_PHONG_TOL
 #define FX_PHONG_TOL 64
 #endif
