@@ -1593,14 +1593,14 @@ static PHONG_INLINE unsigned phong_knot(const setup_t *st, const phong_span_t *p
     return sat | lit << 3;
 }
 
-/* The line's steps from knot colour c0 to c1 over L pixels (2^-24 LSB:
- * |c1 - c0| <= 65280 times phong_inv[L] <= 2^15 is below 2^31; 0 for
- * L = 1). */
+/* The line's steps from knot colour c0 to c1 over L >= 1 pixels (2^-24
+ * LSB: |c1 - c0| <= 65280 times phong_inv[L] <= 2^15 is below 2^31; for
+ * L = 1, phong_inv[1] = 0: no step). */
 static FX_ALWAYS_INLINE void phong_steps(const uint32_t c0[3], const uint32_t c1[3], int L, uint32_t stp[3])
 {
     FX_UNROLL
     for (int c = 0; c < 3; c++)
-        stp[c] = L > 1 ? (uint32_t)(((int32_t)c1[c] - (int32_t)c0[c]) * (int32_t)phong_inv[L]) : 0u;
+        stp[c] = (uint32_t)(((int32_t)c1[c] - (int32_t)c0[c]) * (int32_t)phong_inv[L]);
 }
 
 /* Whether the line from cs to ce over L pixels passes within 4 tol of the
@@ -1694,6 +1694,7 @@ static FX_ALWAYS_INLINE void span_phong_tri_runs_loop(const setup_t *st, uint8_t
     uint32_t z = plane32(st, Q_Z, dx, dy);
     const uint32_t dz = (uint32_t)st->pv[Q_Z].step;
     uint32_t stp[3];
+    static const uint32_t still[3] = {0, 0, 0}; /* the steps of a one-pixel run */
     phong_col_t kbuf[3];
     phong_col_t *cs = &kbuf[0], *ce = &kbuf[1], *cm = &kbuf[2], *ct;
     phong_span_t ps;
@@ -1719,8 +1720,7 @@ static FX_ALWAYS_INLINE void span_phong_tri_runs_loop(const setup_t *st, uint8_t
     for (;;) {
         int L = n - 1 - i, h;
         if (L == 0) {
-            phong_steps(cs->c8, cs->c8, 1, stp);
-            phong_draw(st, &px, &zb, &z, dz, 1, fmt, zt, cs->c8, stp); /* the span's last pixel */
+            phong_draw(st, &px, &zb, &z, dz, 1, fmt, zt, cs->c8, still); /* the span's last pixel */
             break;
         }
         L = L < want ? L : want;
@@ -1739,8 +1739,7 @@ static FX_ALWAYS_INLINE void span_phong_tri_runs_loop(const setup_t *st, uint8_t
             L = want = h;
         }
         if (h == 0) {
-            phong_steps(cs->c8, ce->c8, 1, stp);
-            phong_draw(st, &px, &zb, &z, dz, 1, fmt, zt, cs->c8, stp);
+            phong_draw(st, &px, &zb, &z, dz, 1, fmt, zt, cs->c8, still);
         } else {
             phong_steps(cs->c8, cm->c8, h, stp);
             phong_draw(st, &px, &zb, &z, dz, h, fmt, zt, cs->c8, stp);
@@ -1990,23 +1989,6 @@ static int col_no_highlight(const setup_t *st, const int32_t nrm[][3], const int
     return 1;
 }
 
-/*
- * Set-up of the span evaluator for a whole triangle (at most
- * FX_SPAN_TRI_LIGHTS lights). Samples (fx_shade_sample) at the six fit
- * nodes and the centroid, world points from persp_point, and there the
- * colour of the evaluator with the normal renormalised. Then, the first
- * that holds:
- *   - tri_col: the colour itself is a quadratic of the pixel position
- *     within COL_TOL of the evaluator at the seven check nodes (the cubic
- *     error terms that vanish at the fit nodes show there), gently bent
- *     (col_gentle), no node near a terminator (s.m >= COL_SM_MIN for each
- *     light) and no highlight the nodes could miss (col_no_highlight);
- *   - tri_lit: each sample value is a quadratic, within
- *     fx_shade_samples_close's triangle bound at the seven check nodes (the
- *     error of interpolating those smooth vectors is of third order);
- *   - neither: runs along each span (span_phong_runs).
- * Slivers (a barycentric changing by more than 1 per pixel) take runs.
- */
 /* The frame's vertex samples (with the set-up cache, FX_SETUP_CACHE): a
  * vertex node's sample, unit normal and colour are the vertex's own,
  * whichever triangle around it asks (fx_quad_persp returns the vertex's
@@ -2025,6 +2007,23 @@ static FX_ALWAYS_INLINE struct vsample *vs_entry(struct vsample *vs, const fx_ve
     return &vs[((a >> 4) ^ (a >> 8)) & (VS_N - 1)];
 }
 
+/*
+ * Set-up of the span evaluator for a whole triangle (at most
+ * FX_SPAN_TRI_LIGHTS lights). Samples (fx_shade_sample) at the six fit
+ * nodes and the centroid, world points from persp_point, and there the
+ * colour of the evaluator with the normal renormalised. Then, the first
+ * that holds:
+ *   - tri_col: the colour itself is a quadratic of the pixel position
+ *     within COL_TOL of the evaluator at the seven check nodes (the cubic
+ *     error terms that vanish at the fit nodes show there), gently bent
+ *     (col_gentle), no node near a terminator (s.m >= COL_SM_MIN for each
+ *     light) and no highlight the nodes could miss (col_no_highlight);
+ *   - tri_lit: each sample value is a quadratic, within
+ *     fx_shade_samples_close's triangle bound at the seven check nodes (the
+ *     error of interpolating those smooth vectors is of third order);
+ *   - neither: runs along each span (span_phong_runs).
+ * Slivers (a barycentric changing by more than 1 per pixel) take runs.
+ */
 static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_area_t *ia, struct vsample *vs)
 {
     const fx_shade_frame_t *fr = &st->plan->shade;
@@ -3471,13 +3470,13 @@ static void raster_tri(const fx_plan_t *plan, const fx_band_t *band, const fx_ve
 #if FX_SETUP_CACHE
     if (f && f->rcache && tri && !shadow) {
         const uint32_t t = (uint32_t)(tri - f->tris) + 1;
-        vs = f->rcache->vs; /* (f and tri: an unclipped triangle's own vertices) */
         const int32_t next = band->y0 + band->lines;
         struct fx_raster_cache *rc = f->rcache;
         /* the slot tried first: t's low bits when the slot count is a power
          * of two (the triangles kept at once mostly differ there), then all */
         const int home = (FX_SETUP_CACHE & (FX_SETUP_CACHE - 1)) == 0 ? (int)(t & (FX_SETUP_CACHE - 1)) : 0;
         int i;
+        vs = rc->vs; /* (f and tri: an unclipped triangle's own vertices) */
         if (tri->row_min < band->y0) {
             /* begun above this band: perhaps kept */
             i = home;
