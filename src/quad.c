@@ -21,8 +21,7 @@ int fx_quad_frame_ok(const fx_quad_frame_t *g)
 void fx_quad_persp(const fx_vert_t *const v[3], const uint8_t b[3], int na, int32_t *out)
 {
     uint32_t qw[3], qs = 0, rq, qmax = 0;
-    int64_t d[6];
-    d[0] = d[1] = d[2] = d[3] = d[4] = d[5] = 0; /* not an initialiser: Cortex-M0 -Os calls memset for it */
+    int32_t w[2];
     int c, up;
 
     /* the weights q_i scaled so that the largest is in [2^26, 2^27)
@@ -57,18 +56,33 @@ void fx_quad_persp(const fx_vert_t *const v[3], const uint8_t b[3], int na, int3
     /* w_i = b_i q_i / qs in Q30: 1 / qs = rq 2^(c - 63) */
     c = fx_clz32(qs);
     rq = fx_recip_norm(qs << c);
+    FX_UNROLL
     for (int i = 1; i < 3; i++) {
         /* b_i q_i < 2^30: 32 x 32 products (fx_smul64, fx_umul64: no 64 x 64
          * library call on Cortex-M0) */
-        int32_t w = (int32_t)(fx_umul64(b[i] * qw[i], rq) >> (33 - c)); /* Q30, <= 2^30 */
-        for (int j = 0; j < na; j++) {
-            int64_t a = (int64_t)v[i]->attr[j] - v[0]->attr[j]; /* < 2^32: w a < 2^62 */
-            d[j] += a >= INT32_MIN && a <= INT32_MAX ? fx_smul64(w, (int32_t)a) : w * a;
-        }
+        w[i - 1] = b[i] ? (int32_t)(fx_umul64(b[i] * qw[i], rq) >> (33 - c)) : 0; /* Q30, <= 2^30 */
     }
-    /* a convex combination of int32 values: fits int32 */
-    for (int j = 0; j < na; j++)
-        out[j] = (int32_t)((int64_t)v[0]->attr[j] + fx_asr64(d[j], 30));
+    for (int j = 0; j < na; j++) {
+        const int32_t a0 = v[0]->attr[j];
+        int64_t d = 0;
+        FX_UNROLL
+        for (int i = 0; i < 2; i++) {
+            /* the difference (< 2^32: w a < 2^62); on 32-bit targets in
+             * 32 bits where it fits (a 32 x 32 product instead of 64-bit
+             * arithmetic throughout: Cortex-M0 -2.6 %, Cortex-M3 -2.4 % of
+             * the peer sphere's Phong frame); a zero weight (a node on the opposite edge) adds
+             * nothing */
+            int32_t a;
+            if (w[i] == 0)
+                continue;
+            if (UINTPTR_MAX <= UINT32_MAX && !__builtin_sub_overflow(v[1 + i]->attr[j], a0, &a))
+                d += fx_smul64(w[i], a);
+            else
+                d += w[i] * ((int64_t)v[1 + i]->attr[j] - a0);
+        }
+        /* a convex combination of int32 values: fits int32 */
+        out[j] = (int32_t)((int64_t)a0 + fx_asr64(d, 30));
+    }
 }
 
 int32_t fx_quad_at36_32(const int32_t f[FX_QUAD_FIT], int k)
