@@ -1093,9 +1093,17 @@ static int col_fits(const int64_t col[][3], int k, int64_t tol)
     FX_UNROLL
     for (int c = 0; c < 3; c++) {
         int64_t f[FX_QUAD_FIT], e;
-        for (int i = 0; i < FX_QUAD_FIT; i++)
+        int32_t f32[FX_QUAD_FIT];
+        int small = 1;
+        for (int i = 0; i < FX_QUAD_FIT; i++) {
             f[i] = col[i][c];
-        e = fx_quad_at36(f, k) - 36 * col[k][c];
+            f32[i] = (int32_t)f[i];
+            small &= f[i] > -((int64_t)1 << 24) && f[i] < ((int64_t)1 << 24);
+        }
+        /* on Cortex-M0 colours within 256 LSB (the usual case): the same
+         * value in 32 bits (no 64-bit products, library calls there; on
+         * 64-bit hosts and Cortex-M3 the test costs more than it saves) */
+        e = (FX_ARMV6M && small ? (int64_t)fx_quad_at36_32(f32, k) : fx_quad_at36(f, k)) - 36 * col[k][c];
         if (e > 36 * tol || e < -36 * tol)
             return 0;
     }
