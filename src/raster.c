@@ -1890,7 +1890,7 @@ static int phong_fast_steps(const fx_vert_t *const v[3])
             int64_t d = 0;
             FX_UNROLL
             for (int c = 0; c < 3; c++)
-                d += (int64_t)v[i]->attr[3 + c] * v[j]->attr[3 + c]; /* Q32, < 2^63 / 3 */
+                d += fx_smul64(v[i]->attr[3 + c], v[j]->attr[3 + c]); /* Q32, < 2^63 / 3 */
             lo = d < lo ? d : lo;
             hi = d > hi ? d : hi;
         }
