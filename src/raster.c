@@ -823,6 +823,47 @@ static FX_ALWAYS_INLINE void gspan_draw(const setup_t *st, uint8_t *px, span32_t
 }
 #endif
 
+#if FX_ARMV6M && FX_ENABLE_RGB888
+/*
+ * Straight lines of RGB888 pixels by hand (Cortex-M0; no depth test, no
+ * clamp): name(px, v, m) writes m >= 1 pixels whose channel j is bits sh
+ * .. sh + 7 of v[j] + t v[3 + j] (t = 0 .. m - 1, mod 2^32; v int32 or
+ * uint32, the same bits). Instances:
+ * fx_grun888 (the Gouraud runs, sh 16), fx_prun888 (the Phong colour runs,
+ * sh 24). tests/fw/gspan.c checks them on QEMU against a C model.
+ */
+#define RUN888_ASM(name, sh)                                                                     \
+    __asm__(".pushsection .text." #name ",\"ax\",%progbits\n"                                   \
+            ".syntax unified\n"                                                                  \
+            ".code 16\n"                                                                         \
+            ".balign 2\n"                                                                        \
+            ".global " #name "\n"                                                                \
+            ".type " #name ", %function\n"                                                       \
+            ".thumb_func\n" #name ":\n"                                                          \
+            "    push {r4, r5, r6, r7, lr}\n"                                                    \
+            "    lsls r3, r2, #1\n"                                                              \
+            "    adds r2, r2, r3\n"                                                              \
+            "    adds r2, r2, r0\n"               /* end = px + 3 m */                           \
+            "    ldmia r1!, {r3, r4, r5}\n"       /* the channels */                             \
+            "    ldmia r1, {r1, r6, r7}\n"        /* their steps (no write-back: r1 is loaded) */ \
+            "    mov ip, r7\n"                                                                   \
+            "1:  lsrs r7, r3, #" #sh "\n"                                                         \
+            "    strb r7, [r0, #0]\n"                                                            \
+            "    lsrs r7, r4, #" #sh "\n"                                                         \
+            "    strb r7, [r0, #1]\n"                                                            \
+            "    lsrs r7, r5, #" #sh "\n"                                                         \
+            "    strb r7, [r0, #2]\n"                                                            \
+            "    adds r0, r0, #3\n"                                                              \
+            "    adds r3, r3, r1\n"                                                              \
+            "    adds r4, r4, r6\n"                                                              \
+            "    add r5, ip\n"                                                                   \
+            "    cmp r0, r2\n"                                                                   \
+            "    bne 1b\n"                                                                       \
+            "    pop {r4, r5, r6, r7, pc}\n"                                                     \
+            ".size " #name ", . - " #name "\n"                                                   \
+            ".popsection\n");
+#endif
+
 #if FX_GOURAUD_TOL
 /*
  * Gouraud spans as straight runs between exact knots (FX_GOURAUD_TOL):
@@ -882,36 +923,7 @@ static FX_ALWAYS_INLINE int32_t run_step(int32_t d, int m)
  * between 12 and 14 with the code around it. v: the three channels (with
  * channel()'s rounding), then their steps; m >= 1 pixels. */
 void fx_grun888(uint8_t *px, const int32_t v[6], int m);
-__asm__(".pushsection .text.fx_grun888,\"ax\",%progbits\n"
-        ".syntax unified\n"
-        ".code 16\n"
-        ".balign 2\n"
-        ".global fx_grun888\n"
-        ".type fx_grun888, %function\n"
-        ".thumb_func\n"
-        "fx_grun888:\n"
-        "    push {r4, r5, r6, r7, lr}\n"
-        "    lsls r3, r2, #1\n"
-        "    adds r2, r2, r3\n"
-        "    adds r2, r2, r0\n"                  /* end = px + 3 m */
-        "    ldmia r1!, {r3, r4, r5}\n"          /* the channels */
-        "    ldmia r1, {r1, r6, r7}\n"           /* their steps (no write-back: r1 is loaded) */
-        "    mov ip, r7\n"
-        "1:  lsrs r7, r3, #16\n"
-        "    strb r7, [r0, #0]\n"
-        "    lsrs r7, r4, #16\n"
-        "    strb r7, [r0, #1]\n"
-        "    lsrs r7, r5, #16\n"
-        "    strb r7, [r0, #2]\n"
-        "    adds r0, r0, #3\n"
-        "    adds r3, r3, r1\n"
-        "    adds r4, r4, r6\n"
-        "    add r5, ip\n"
-        "    cmp r0, r2\n"
-        "    bne 1b\n"
-        "    pop {r4, r5, r6, r7, pc}\n"
-        ".size fx_grun888, . - fx_grun888\n"
-        ".popsection\n");
+RUN888_ASM(fx_grun888, 16)
 #endif
 
 /* m pixels on the line from c with steps dc (depth-test flag zt, clamp as
@@ -1314,11 +1326,81 @@ static FX_ALWAYS_INLINE void span_quad_col_loop(const setup_t *st, uint8_t *px, 
     }
 }
 
+#if FX_ARMV6M && FX_ENABLE_RGB888
+/* span_quad_col_loop's common case on Cortex-M0 (RGB888, no depth test, no
+ * clamp) by hand: n >= 1 pixels whose channel j is bits COL_FRAC32 ..
+ * COL_FRAC32 + 7 of w[j], then w[j] += w[3 + j], w[3 + j] += w[6 + j]
+ * (mod 2^32). 15 instructions a pixel against GCC's ~45 (the nine values
+ * spill there); the steps and second steps in r5..r7 and r8..r10, the end
+ * in r11. tests/fw/gspan.c checks it on QEMU against a C model. */
+void fx_qrun888(uint8_t *px, const uint32_t w[9], int n);
+_Static_assert(COL_FRAC32 == 22, "fx_qrun888 takes bits 22 .. 29 of each channel");
+__asm__(".pushsection .text.fx_qrun888,\"ax\",%progbits\n"
+        ".syntax unified\n"
+        ".code 16\n"
+        ".balign 2\n"
+        ".global fx_qrun888\n"
+        ".type fx_qrun888, %function\n"
+        ".thumb_func\n"
+        "fx_qrun888:\n"
+        "    push {r4, r5, r6, r7, lr}\n"
+        "    mov r3, r8\n"
+        "    mov r4, r9\n"
+        "    mov r5, r10\n"
+        "    mov r6, r11\n"
+        "    push {r3, r4, r5, r6}\n"
+        "    lsls r3, r2, #1\n"
+        "    adds r2, r2, r3\n"
+        "    adds r2, r2, r0\n"
+        "    mov r11, r2\n"                     /* end = px + 3 n */
+        "    ldr r2, [r1, #24]\n"
+        "    ldr r3, [r1, #28]\n"
+        "    ldr r4, [r1, #32]\n"
+        "    mov r8, r2\n"
+        "    mov r9, r3\n"
+        "    mov r10, r4\n"                     /* the second steps */
+        "    ldmia r1!, {r2, r3, r4}\n"         /* the channels */
+        "    ldmia r1!, {r5, r6, r7}\n"         /* their steps */
+        "1:  lsrs r1, r2, #22\n"
+        "    strb r1, [r0, #0]\n"
+        "    lsrs r1, r3, #22\n"
+        "    strb r1, [r0, #1]\n"
+        "    lsrs r1, r4, #22\n"
+        "    strb r1, [r0, #2]\n"
+        "    adds r0, r0, #3\n"
+        "    adds r2, r2, r5\n"
+        "    adds r3, r3, r6\n"
+        "    adds r4, r4, r7\n"
+        "    add r5, r8\n"
+        "    add r6, r9\n"
+        "    add r7, r10\n"
+        "    cmp r0, r11\n"
+        "    bne 1b\n"
+        "    pop {r3, r4, r5, r6}\n"
+        "    mov r8, r3\n"
+        "    mov r9, r4\n"
+        "    mov r10, r5\n"
+        "    mov r11, r6\n"
+        "    pop {r4, r5, r6, r7, pc}\n"
+        ".size fx_qrun888, . - fx_qrun888\n"
+        ".popsection\n");
+#endif
+
 /* (kept out of line: inlined into every mode's span loop it costs Cortex-M0
  * the low registers the flat and Gouraud loops need) */
 static FX_NOINLINE void span_quad_col(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
                                            const fx_format_t fmt, int64_t dx, int64_t dy)
 {
+#if FX_ARMV6M && FX_ENABLE_RGB888
+    if (fmt == FX_FORMAT_RGB888 && st->col_inside && !st->ztest && !FX_TRACK_IDS) {
+        uint32_t w[9];
+        quads_at(st, (const int32_t (*)[6])st->lc, 3, dx, dy, w, w + 3, w + 6);
+        for (int c = 0; c < 3; c++)
+            w[c] += (uint32_t)1 << (COL_FRAC32 - 1);
+        fx_qrun888(px, w, n);
+        return;
+    }
+#endif
     if (SIZE_FIRST)
         span_quad_col_loop(st, px, zb, n, fmt, dx, dy, !st->col_inside);
     else if (st->col_inside)
@@ -1667,6 +1749,13 @@ static FX_ALWAYS_INLINE int phong_peak_ok(const setup_t *st, int nl, unsigned ks
     return 1;
 }
 
+#if FX_ARMV6M && FX_ENABLE_RGB888
+/* phong_draw's common case on Cortex-M0 (RGB888, no depth test): 12
+ * instructions a pixel against GCC's ~24 */
+void fx_prun888(uint8_t *px, const uint32_t v[6], int m);
+RUN888_ASM(fx_prun888, 24)
+#endif
+
 /* Pixels [0, L) of the line from knot colour c0 with steps stp. */
 static PHONG_INLINE void phong_draw(const setup_t *st, uint8_t **px, fx_depth_t **zb, uint32_t *z, uint32_t dz,
                                     int L, const fx_format_t fmt, const int zt, const uint32_t c0[3],
@@ -1674,6 +1763,15 @@ static PHONG_INLINE void phong_draw(const setup_t *st, uint8_t **px, fx_depth_t 
 {
     const int bpp = fx_format_bpp(fmt);
     uint32_t a0 = (c0[0] << 16) + (1u << 23), a1 = (c0[1] << 16) + (1u << 23), a2 = (c0[2] << 16) + (1u << 23);
+#if FX_ARMV6M && FX_ENABLE_RGB888
+    if (fmt == FX_FORMAT_RGB888 && !zt && !FX_TRACK_IDS) {
+        const uint32_t v[6] = {a0, a1, a2, stp[0], stp[1], stp[2]};
+        fx_prun888(*px, v, L);
+        *px += (size_t)L * 3u;
+        *zb += L;
+        return;
+    }
+#endif
     uint8_t *p = *px;
     fx_depth_t *zp = *zb;
     uint32_t zz = *z;

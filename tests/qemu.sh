@@ -18,8 +18,10 @@
 #    fx_umul64)
 #    equal the compiler's products on QEMU, per CPU.
 # 6. The Thumb-1 Gouraud span loops (tests/fw/gspan.c: fx_gspan888 and
-#    fx_gspan888c, Cortex-M0) equal a C model of the loop they replace, and
-#    fx_grun888 (the straight runs' line) a model of run_line.
+#    fx_gspan888c, Cortex-M0) equal a C model of the loop they replace,
+#    fx_grun888 (the straight runs' line) a model of run_line, fx_prun888
+#    (the Phong colour runs' line) one of phong_draw and fx_qrun888 (the
+#    colour quadratics' span) one of span_quad_col_loop.
 # One line per case, then "N passed, N failed"; exit status 1 on any failure.
 #
 # Environment: B (build dir, default build), MAKE, JOBS, QEMU, ARM_CC,
@@ -343,7 +345,7 @@ done
 
 # the Thumb-1 Gouraud span loops and the runs' line (Cortex-M0 only)
 # against C models of the loops they replace (tests/fw/gspan.c)
-fw_check "gouraud spans" tests/fw/gspan.c cortex-m0 '^fx_gspan888, fx_gspan888c: 20000 spans each, 0 differ; fx_grun888: 20000 runs, 0 differ$'
+fw_check "gouraud spans" tests/fw/gspan.c cortex-m0 '^fx_gspan888, fx_gspan888c: 20000 spans each, 0 differ; fx_grun888: 20000 runs, 0 differ; fx_prun888: 20000 runs, 0 differ; fx_qrun888: 20000 spans, 0 differ$'
 
 # a render error (workspace too small) must end QEMU with a non-zero status
 first=$FIRST_SCENE

@@ -18,6 +18,13 @@
  * the depth test or the clamp, RGB888): m pixels of the channels' top
  * bytes, the channels stepped mod 2^32, for random values, steps and m in
  * 1..64. Prints "; fx_grun888: N runs, M differ" on the same line.
+ *
+ * Then fx_prun888, the Phong colour runs' line (phong_draw without the
+ * depth test, RGB888: the channels' top bytes), and fx_qrun888, the colour
+ * quadratics' span (span_quad_col_loop without the depth test or the
+ * clamp, RGB888: bits 22 .. 29 of channels stepped by forward
+ * differences), for random values: "; fx_prun888: N runs, M differ;
+ * fx_qrun888: N spans, M differ".
  */
 #include <stdint.h>
 #include <stdio.h>
@@ -25,6 +32,8 @@
 void fx_gspan888(uint8_t *px, const int32_t *w);
 void fx_gspan888c(uint8_t *px, const int32_t *w);
 void fx_grun888(uint8_t *px, const int32_t v[6], int m);
+void fx_prun888(uint8_t *px, const uint32_t v[6], int m);
+void fx_qrun888(uint8_t *px, const uint32_t w[9], int n);
 
 enum { W_DA = 0, W_B = 3, W_DP = 6, W_N = 7, W_R = 8, W_P = 9, W_A = 10, W_SH = 13, W_WORDS = 14 };
 #define MAXN 96
@@ -158,6 +167,62 @@ int main(void)
         }
         runs++;
     }
-    printf("fx_grun888: %u runs, %u differ\n", runs, rbad);
-    return bad != 0 || rbad != 0;
+    printf("fx_grun888: %u runs, %u differ; ", runs, rbad);
+
+    /* fx_prun888: the same line, each channel's top byte */
+    unsigned pruns = 0, pbad = 0;
+    for (int i = 0; i < 20000; i++) {
+        uint32_t v[6];
+        const int m = i % 5 == 0 ? 1 : range(&x, 1, 64);
+        for (int j = 0; j < 6; j++)
+            v[j] = lcg(&x);
+        for (unsigned k = 0; k < sizeof got; k++)
+            got[k] = want[k] = (uint8_t)(k * 11u + 1u);
+        fx_prun888(got + GUARD, v, m);
+        for (int t = 0; t < m; t++)
+            for (int j = 0; j < 3; j++)
+                want[GUARD + 3 * t + j] = (uint8_t)((v[j] + (uint32_t)t * v[3 + j]) >> 24);
+        for (unsigned k = 0; k < sizeof got; k++) {
+            if (got[k] != want[k]) {
+                if (pbad < 8)
+                    printf("fx_prun888 run %d (m %d): byte %u is %02x, want %02x\n", i, m, k, got[k], want[k]);
+                pbad++;
+                break;
+            }
+        }
+        pruns++;
+    }
+    printf("fx_prun888: %u runs, %u differ; ", pruns, pbad);
+
+    /* fx_qrun888: forward-differenced channels (value, step, second
+     * step), bits 22 .. 29 of each, n up to MAXN */
+    unsigned qspans = 0, qbad = 0;
+    for (int i = 0; i < 20000; i++) {
+        uint32_t w[9], c[6];
+        const int n = i % 7 == 0 ? 1 : range(&x, 1, MAXN);
+        for (int j = 0; j < 9; j++)
+            w[j] = lcg(&x);
+        for (int j = 0; j < 6; j++)
+            c[j] = w[j];
+        for (unsigned k = 0; k < sizeof got; k++)
+            got[k] = want[k] = (uint8_t)(k * 5u + 9u);
+        fx_qrun888(got + GUARD, w, n);
+        for (int t = 0; t < n; t++)
+            for (int j = 0; j < 3; j++) {
+                want[GUARD + 3 * t + j] = (uint8_t)(c[j] >> 22);
+                c[j] += c[3 + j];
+                c[3 + j] += w[6 + j];
+            }
+        for (unsigned k = 0; k < sizeof got; k++) {
+            if (got[k] != want[k]) {
+                if (qbad < 8)
+                    printf("fx_qrun888 span %d (n %d): byte %u is %02x, want %02x\n", i, n, k, got[k], want[k]);
+                qbad++;
+                break;
+            }
+        }
+        qspans++;
+    }
+    printf("fx_qrun888: %u spans, %u differ\n", qspans, qbad);
+    return bad != 0 || rbad != 0 || pbad != 0 || qbad != 0;
 }
