@@ -260,8 +260,7 @@ static int plane_init(plane_t *pl, planev_t *pv, const fx_vert_t *const v[3], co
     /* |d| < 2^33, |x|, |y| < 2^23: each product < 2^56. */
     pl->v0 = (uint64_t)f0 << PLANE_F;
     pl->gx = grad(fx_mul64x32(d1, (int32_t)y2) - fx_mul64x32(d2, (int32_t)y1), area2);
-    pl->gy = grad(fx_mul64x32(d2, (int32_t)x1) - fx_mul64x32(d1, (int32_t)x2), area2);
-    g = pl->gx > lim ? lim : pl->gx < -lim ? -lim : pl->gx;
+    pl->gy = grad(fx_mul64x32(d2, (int32_t)x1) - fx_mul64x32(d1, (int32_t)x2), area2);    g = pl->gx > lim ? lim : pl->gx < -lim ? -lim : pl->gx;
     g = fx_rshift_round64(g * ((int64_t)1 << FX_SUBPIXEL_BITS), PLANE_F);
     pv->step = fx_sat32(g);
     int exact = g == pv->step;
@@ -421,6 +420,47 @@ static FX_ALWAYS_INLINE int depth_pass(const setup_t *st, fx_depth_t *zb, uint32
 {
     return depth_pass_zt(st->ztest, st, zb, z);
 }
+
+#if FX_ARMV6M && FX_ENABLE_RGB888
+/*
+ * Straight lines of RGB888 pixels by hand (Cortex-M0; no depth test, no
+ * clamp): name(px, v, m) writes m >= 1 pixels whose channel j is bits sh
+ * .. sh + 7 of v[j] + t v[3 + j] (t = 0 .. m - 1, mod 2^32; v int32 or
+ * uint32, the same bits). Instances:
+ * fx_grun888 (the Gouraud runs, sh 16), fx_prun888 (the Phong colour runs,
+ * sh 24). tests/fw/gspan.c checks them on QEMU against a C model.
+ */
+#define RUN888_ASM(name, sh)                                                                     \
+    __asm__(".pushsection .text." #name ",\"ax\",%progbits\n"                                   \
+            ".syntax unified\n"                                                                  \
+            ".code 16\n"                                                                         \
+            ".balign 2\n"                                                                        \
+            ".global " #name "\n"                                                                \
+            ".type " #name ", %function\n"                                                       \
+            ".thumb_func\n" #name ":\n"                                                          \
+            "    push {r4, r5, r6, r7, lr}\n"                                                    \
+            "    lsls r3, r2, #1\n"                                                              \
+            "    adds r2, r2, r3\n"                                                              \
+            "    adds r2, r2, r0\n"               /* end = px + 3 m */                           \
+            "    ldmia r1!, {r3, r4, r5}\n"       /* the channels */                             \
+            "    ldmia r1, {r1, r6, r7}\n"        /* their steps (no write-back: r1 is loaded) */ \
+            "    mov ip, r7\n"                                                                   \
+            "1:  lsrs r7, r3, #" #sh "\n"                                                         \
+            "    strb r7, [r0, #0]\n"                                                            \
+            "    lsrs r7, r4, #" #sh "\n"                                                         \
+            "    strb r7, [r0, #1]\n"                                                            \
+            "    lsrs r7, r5, #" #sh "\n"                                                         \
+            "    strb r7, [r0, #2]\n"                                                            \
+            "    adds r0, r0, #3\n"                                                              \
+            "    adds r3, r3, r1\n"                                                              \
+            "    adds r4, r4, r6\n"                                                              \
+            "    add r5, ip\n"                                                                   \
+            "    cmp r0, r2\n"                                                                   \
+            "    bne 1b\n"                                                                       \
+            "    pop {r4, r5, r6, r7, pc}\n"                                                     \
+            ".size " #name ", . - " #name "\n"                                                   \
+            ".popsection\n");
+#endif
 
 /*
  * Gouraud span in 32-bit arithmetic only (Cortex-M0 has no 32x32->64
@@ -821,47 +861,6 @@ static FX_ALWAYS_INLINE void gspan_draw(const setup_t *st, uint8_t *px, span32_t
     g->ush = (uint32_t)s;
     (st->col_inside ? fx_gspan888 : fx_gspan888c)(px, g);
 }
-#endif
-
-#if FX_ARMV6M && FX_ENABLE_RGB888
-/*
- * Straight lines of RGB888 pixels by hand (Cortex-M0; no depth test, no
- * clamp): name(px, v, m) writes m >= 1 pixels whose channel j is bits sh
- * .. sh + 7 of v[j] + t v[3 + j] (t = 0 .. m - 1, mod 2^32; v int32 or
- * uint32, the same bits). Instances:
- * fx_grun888 (the Gouraud runs, sh 16), fx_prun888 (the Phong colour runs,
- * sh 24). tests/fw/gspan.c checks them on QEMU against a C model.
- */
-#define RUN888_ASM(name, sh)                                                                     \
-    __asm__(".pushsection .text." #name ",\"ax\",%progbits\n"                                   \
-            ".syntax unified\n"                                                                  \
-            ".code 16\n"                                                                         \
-            ".balign 2\n"                                                                        \
-            ".global " #name "\n"                                                                \
-            ".type " #name ", %function\n"                                                       \
-            ".thumb_func\n" #name ":\n"                                                          \
-            "    push {r4, r5, r6, r7, lr}\n"                                                    \
-            "    lsls r3, r2, #1\n"                                                              \
-            "    adds r2, r2, r3\n"                                                              \
-            "    adds r2, r2, r0\n"               /* end = px + 3 m */                           \
-            "    ldmia r1!, {r3, r4, r5}\n"       /* the channels */                             \
-            "    ldmia r1, {r1, r6, r7}\n"        /* their steps (no write-back: r1 is loaded) */ \
-            "    mov ip, r7\n"                                                                   \
-            "1:  lsrs r7, r3, #" #sh "\n"                                                         \
-            "    strb r7, [r0, #0]\n"                                                            \
-            "    lsrs r7, r4, #" #sh "\n"                                                         \
-            "    strb r7, [r0, #1]\n"                                                            \
-            "    lsrs r7, r5, #" #sh "\n"                                                         \
-            "    strb r7, [r0, #2]\n"                                                            \
-            "    adds r0, r0, #3\n"                                                              \
-            "    adds r3, r3, r1\n"                                                              \
-            "    adds r4, r4, r6\n"                                                              \
-            "    add r5, ip\n"                                                                   \
-            "    cmp r0, r2\n"                                                                   \
-            "    bne 1b\n"                                                                       \
-            "    pop {r4, r5, r6, r7, pc}\n"                                                     \
-            ".size " #name ", . - " #name "\n"                                                   \
-            ".popsection\n");
 #endif
 
 #if FX_GOURAUD_TOL
@@ -2487,6 +2486,38 @@ static void setup_group(setup_t *st, const fx_vert_t *const v[3], const int64_t 
     uint64_t m = 1;
     int sh;
 
+#if FX_ARMV6M
+    {
+        /* the same values where every difference fits 32 bits (the usual
+         * case): 32-bit differences and products (64-bit arithmetic is a
+         * run of instructions and library calls on Cortex-M0) */
+        int32_t d[3][3];
+        uint32_t m32 = 1;
+        int wide = 0;
+        for (int i = 0; i < count; i++) {
+            int j = j0 + i;
+            st->base[j] = relative ? v[0]->attr[j] : 0;
+            FX_UNROLL
+            for (int k = 0; k < 3; k++) {
+                wide |= __builtin_sub_overflow(v[k]->attr[j], st->base[j], &d[k][i]);
+                m32 |= d[k][i] < 0 ? 0u - (uint32_t)d[k][i] : (uint32_t)d[k][i];
+            }
+        }
+        if (!wide) {
+            sh = 32 - fx_clz32(m32);
+            for (int i = 0; i < count; i++) {
+                int64_t A[3];
+                st->sh[j0 + i] = sh;
+                FX_UNROLL
+                for (int k = 0; k < 3; k++)
+                    A[k] = fx_asr64(fx_smul64(d[k][i], (int32_t)P[k]), (unsigned)sh);
+                plane_exact(st, Q_A + j0 + i,
+                            plane_init(&st->pl[Q_A + j0 + i], &st->pv[Q_A + j0 + i], v, area2, A[0], A[1], A[2]));
+            }
+            return;
+        }
+    }
+#endif
     for (int i = 0; i < count; i++) {
         int j = j0 + i;
         st->base[j] = relative ? v[0]->attr[j] : 0;
