@@ -2094,14 +2094,22 @@ static int col_no_highlight(const setup_t *st, const int32_t nrm[][3], const int
     return 1;
 }
 
-/* The frame's vertex samples (with the set-up cache, FX_SETUP_CACHE): a
- * vertex node's sample, unit normal and colour are the vertex's own,
- * whichever triangle around it asks (fx_quad_persp returns the vertex's
- * attributes there), so the triangles around a vertex share them; VS_N
- * entries, direct-mapped by the vertex's address, cleared each frame. */
+/* The frame's vertex and edge samples (with the set-up cache,
+ * FX_SETUP_CACHE): a vertex node's sample, unit normal and colour are the
+ * vertex's own, whichever triangle around it asks (fx_quad_persp returns
+ * the vertex's attributes there), so the triangles around a vertex share
+ * them; an edge's middle node is sampled from the edge's two ends in
+ * address order (phong_tri_setup), so the two triangles of an edge share
+ * it too. VS_N vertex entries direct-mapped by the vertex's address, then
+ * VE_N edge entries by both ends' (16: the peer sphere's Phong frame 8.18
+ * M host instructions, 8 8.19 M, 32 8.13 M, none 8.26 M), cleared each
+ * frame. */
 #define VS_N 16
+#ifndef VE_N
+#define VE_N 16 /* a power of two, or 0 (no edge entries) */
+#endif
 struct vsample {
-    const fx_vert_t *v;
+    const fx_vert_t *v, *v2; /* the vertex (v2 NULL), or an edge's ends in address order */
     int32_t smp[SAMPLE_TRI], nrm[3];
     int64_t col[3];
 };
@@ -2110,6 +2118,35 @@ static FX_ALWAYS_INLINE struct vsample *vs_entry(struct vsample *vs, const fx_ve
 {
     const uintptr_t a = (uintptr_t)v;
     return &vs[((a >> 4) ^ (a >> 8)) & (VS_N - 1)];
+}
+
+/* A node's sample (its ns values), normal and colour: on Cortex-M0 word
+ * by word (memcpy is a byte loop in newlib's nano library), elsewhere
+ * memcpy (the C library's is fewer instructions than the loop). */
+static void vs_copy(int32_t *smp, int32_t *nrm, int64_t *col, const int32_t *smp_s, const int32_t *nrm_s,
+                    const int64_t *col_s, int ns)
+{
+#if FX_ARMV6M
+    for (int q = 0; q < ns; q++)
+        smp[q] = smp_s[q];
+    FX_UNROLL
+    for (int j = 0; j < 3; j++) {
+        nrm[j] = nrm_s[j];
+        col[j] = col_s[j];
+    }
+#else
+    (void)ns;
+    memcpy(smp, smp_s, SAMPLE_TRI * sizeof *smp); /* (a constant size: inline moves) */
+    memcpy(nrm, nrm_s, 3 * sizeof *nrm);
+    memcpy(col, col_s, 3 * sizeof *col);
+#endif
+}
+
+/* an edge's entry (after the VS_N vertex entries), a < b */
+static FX_ALWAYS_INLINE struct vsample *ve_entry(struct vsample *vs, const fx_vert_t *a, const fx_vert_t *b)
+{
+    const uintptr_t h = ((uintptr_t)a >> 4) ^ ((uintptr_t)b >> 5) ^ ((uintptr_t)b >> 9);
+    return &vs[VS_N + (h & (VE_N - 1))];
 }
 
 /*
@@ -2150,14 +2187,35 @@ static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
         int32_t pn[6];
         int64_t s64[SAMPLE_TRI];
         uint32_t acc[3];
-        /* a vertex node (fx_quad_node: the first three) of a projected vertex */
-        struct vsample *e = vs && k < 3 && v[k]->q != 0 ? vs_entry(vs, v[k]) : NULL;
-        if (e && e->v == v[k]) {
-            memcpy(smp[k], e->smp, sizeof e->smp);
-            memcpy(nrm[k], e->nrm, sizeof e->nrm);
-            memcpy(col[k], e->col, sizeof e->col);
+        /* a vertex node (fx_quad_node: the first three) of a projected
+         * vertex, or an edge's middle (3..5) of two: the edge's ends in
+         * address order, so both triangles of an edge sample the same
+         * point the same way */
+        static const uint8_t ends[3][2] = {{0, 1}, {1, 2}, {0, 2}};
+        static const uint8_t mid[3] = {3, 3, 0};
+        const fx_vert_t *ea = NULL, *eb = NULL;
+        struct vsample *e = NULL;
+        if (k < 3) {
+            e = vs && v[k]->q != 0 ? vs_entry(vs, v[k]) : NULL;
+        } else if (k < 6) {
+            ea = v[ends[k - 3][0]];
+            eb = v[ends[k - 3][1]];
+            if ((uintptr_t)eb < (uintptr_t)ea) {
+                const fx_vert_t *t = ea;
+                ea = eb;
+                eb = t;
+            }
+            e = VE_N && vs && ea->q != 0 && eb->q != 0 ? ve_entry(vs, ea, eb) : NULL;
+        }
+        if (e && e->v == (k < 3 ? v[k] : ea) && e->v2 == eb) {
+            vs_copy(smp[k], nrm[k], col[k], e->smp, e->nrm, e->col, ns);
         } else {
-            fx_quad_persp(v, fx_quad_node[k], 6, pn);
+            if (ea) {
+                const fx_vert_t *ev[3] = {ea, eb, eb};
+                fx_quad_persp(ev, mid, 6, pn);
+            } else {
+                fx_quad_persp(v, fx_quad_node[k], 6, pn);
+            }
             fx_shade_sample(fr, fx_vec3(pn[0], pn[1], pn[2]), smp[k]);
             if (ok || e) { /* (once the colour fit has failed, its values are not needed) */
                 (void)fx_shade_unit15(pn + 3, nrm[k]);
@@ -2169,10 +2227,9 @@ static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
                     col[k][c] = (int64_t)acc[c] * 255; /* < 2^29 */
             }
             if (e) {
-                e->v = v[k];
-                memcpy(e->smp, smp[k], sizeof e->smp);
-                memcpy(e->nrm, nrm[k], sizeof e->nrm);
-                memcpy(e->col, col[k], sizeof e->col);
+                e->v = k < 3 ? v[k] : ea;
+                e->v2 = eb;
+                vs_copy(e->smp, e->nrm, e->col, smp[k], nrm[k], col[k], ns);
             }
         }
         if (ok) {
@@ -2639,11 +2696,11 @@ static int32_t gouraud_run_lim(const setup_t *st, const int64_t P[3])
 }
 #endif
 
-struct vsample; /* (the Phong set-up's vertex samples) */
+struct vsample; /* (the Phong set-up's vertex and edge samples) */
 
 /* The triangle's set-up that does not depend on the band: its planes and
  * the shading path's data (v and area2 from tri_order; vs: the frame's
- * vertex samples or NULL). */
+ * vertex and edge samples or NULL). */
 static void tri_setup(setup_t *st_, const fx_plan_t *plan, const fx_vert_t *const v[3], int64_t area2,
                       int swapped, fx_shading_t shading, const uint8_t rgb[3], const fx_shade_mat_t *mat,
                       const fx_raster_shadow_t *shadow, struct vsample *vs)
@@ -3537,12 +3594,12 @@ static cache_slot_t *cache_slot(struct fx_raster_cache *c, int i)
 }
 
 #if FX_ENABLE_PHONG && FX_SHADE_SPAN
-_Static_assert(_Alignof(struct vsample) <= _Alignof(cache_slot_t), "the vertex samples follow the slots");
+_Static_assert(_Alignof(struct vsample) <= _Alignof(cache_slot_t), "the vertex and edge samples follow the slots");
 
-/* The vertex samples' entries the plan needs (plan NULL: the most). */
+/* The vertex and edge samples' entries the plan needs (plan NULL: the most). */
 static int vs_count(const fx_plan_t *plan)
 {
-    return !plan || plan->uses[FX_SHADE_PHONG] ? VS_N : 0;
+    return !plan || plan->uses[FX_SHADE_PHONG] ? VS_N + VE_N : 0;
 }
 #endif
 
@@ -3564,7 +3621,7 @@ void fx_raster_cache_init(fx_raster_cache_t *c, const fx_plan_t *plan)
 #if FX_ENABLE_PHONG && FX_SHADE_SPAN
     if (vs_count(plan)) {
         c->vs = (struct vsample *)(void *)cache_slot(c, FX_SETUP_CACHE);
-        for (int i = 0; i < VS_N; i++)
+        for (int i = 0; i < VS_N + VE_N; i++)
             c->vs[i].v = NULL;
     }
 #endif
