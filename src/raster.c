@@ -1098,27 +1098,41 @@ static int quad_frame_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
 }
 
 /* 1 when the quadratic through the fit nodes' colours is within tol of
- * col[k] (255 c in Q16) on every channel. */
-static int col_fits(const int64_t col[][3], int k, int64_t tol)
+ * col[k] (255 c in Q16) on every channel. c32: the caller found every fit
+ * node's colour below 2^24 in magnitude (col_small), so that on Cortex-M0
+ * fx_quad_at36_32 gives the same value without 64-bit products (library
+ * calls there; on 64-bit hosts and Cortex-M3 fx_quad_at36 is as cheap). */
+static int col_fits(const int64_t col[][3], int k, int64_t tol, int c32)
 {
     FX_UNROLL
     for (int c = 0; c < 3; c++) {
-        int64_t f[FX_QUAD_FIT], e;
-        int32_t f32[FX_QUAD_FIT];
-        int small = 1;
-        for (int i = 0; i < FX_QUAD_FIT; i++) {
-            f[i] = col[i][c];
-            f32[i] = (int32_t)f[i];
-            small &= f[i] > -((int64_t)1 << 24) && f[i] < ((int64_t)1 << 24);
+        int64_t e;
+        if (FX_ARMV6M && c32) {
+            int32_t f32[FX_QUAD_FIT];
+            for (int i = 0; i < FX_QUAD_FIT; i++)
+                f32[i] = (int32_t)col[i][c];
+            e = (int64_t)fx_quad_at36_32(f32, k) - 36 * col[k][c];
+        } else {
+            int64_t f[FX_QUAD_FIT];
+            for (int i = 0; i < FX_QUAD_FIT; i++)
+                f[i] = col[i][c];
+            e = fx_quad_at36(f, k) - 36 * col[k][c];
         }
-        /* on Cortex-M0 colours within 256 LSB (the usual case): the same
-         * value in 32 bits (no 64-bit products, library calls there; on
-         * 64-bit hosts and Cortex-M3 the test costs more than it saves) */
-        e = (FX_ARMV6M && small ? (int64_t)fx_quad_at36_32(f32, k) : fx_quad_at36(f, k)) - 36 * col[k][c];
         if (e > 36 * tol || e < -36 * tol)
             return 0;
     }
     return 1;
+}
+
+/* Every fit node's colour below 2^24 in magnitude (col_fits' c32). */
+static int col_small(const int64_t col[][3])
+{
+    int small = 1;
+    for (int i = 0; i < FX_QUAD_FIT; i++)
+        FX_UNROLL
+        for (int c = 0; c < 3; c++)
+            small &= col[i][c] > -((int64_t)1 << 24) && col[i][c] < ((int64_t)1 << 24);
+    return small;
 }
 
 /* st->col_inside from the fit nodes' colours (255 c in Q16, one channel):
@@ -1250,7 +1264,7 @@ static void gouraud_tri_setup(setup_t *st, const fx_vert_t *const c[3], const in
             col[k][ch] = v[ch];
     }
     for (int k = FX_QUAD_CENTRE; k < FX_QUAD_NODES; k++)
-        if (!col_fits(col, k, GOURAUD_TOL))
+        if (!col_fits(col, k, GOURAUD_TOL, 0))
             return;
     (void)col_quads(st, col); /* else the per-pixel path */
 }
@@ -2175,6 +2189,7 @@ static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
     int ok = 1;
     int32_t sm_min[FX_SPAN_TRI_LIGHTS], sm_max[FX_SPAN_TRI_LIGHTS];
     unsigned unlit = 0; /* lights that light no node (s.m <= -COL_SM_MIN at each) */
+    int c32 = 0;        /* col_fits' 32-bit arithmetic (col_small) */
 
     st->tri_lit = st->tri_col = 0;
     if (nl < 1 || nl > FX_SPAN_TRI_LIGHTS || !quad_frame_setup(st, v, ia) || !quad32_fits(st, v))
@@ -2245,8 +2260,10 @@ static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
                 if (sm_max[li] > -COL_SM_MIN && sm_min[li] < COL_SM_MIN)
                     ok = 0;
             }
+            if (k == FX_QUAD_CENTRE && ok) /* (the fit nodes' colours are set while ok) */
+                c32 = FX_ARMV6M && col_small(col);
             if (k >= FX_QUAD_CENTRE && ok)
-                ok = col_fits(col, k, COL_TOL);
+                ok = col_fits(col, k, COL_TOL, c32);
         }
         if (k == FX_QUAD_CENTRE && !ok && !samples_fit(st, smp, k))
             return; /* neither fit holds at the centre: runs, without the other six nodes */
