@@ -69,8 +69,9 @@ void fx_quad_persp(const fx_vert_t *const v[3], const uint8_t b[3], int na, int3
         for (int i = 0; i < 2; i++) {
             /* the difference (< 2^32: w a < 2^62); on 32-bit targets in
              * 32 bits where it fits (a 32 x 32 product instead of 64-bit
-             * arithmetic throughout: Cortex-M0 -2.6 %, Cortex-M3 -2.4 % of
-             * the peer sphere's Phong frame); a zero weight (a node on the opposite edge) adds
+             * arithmetic throughout: with the rest of this rewrite, one
+             * accumulator per attribute, Cortex-M0 -2.6 %, Cortex-M3
+             * -2.3 % of the peer sphere's Phong frame); a zero weight (a node on the opposite edge) adds
              * nothing */
             int32_t a;
             if (w[i] == 0)

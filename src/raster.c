@@ -260,7 +260,8 @@ static int plane_init(plane_t *pl, planev_t *pv, const fx_vert_t *const v[3], co
     /* |d| < 2^33, |x|, |y| < 2^23: each product < 2^56. */
     pl->v0 = (uint64_t)f0 << PLANE_F;
     pl->gx = grad(fx_mul64x32(d1, (int32_t)y2) - fx_mul64x32(d2, (int32_t)y1), area2);
-    pl->gy = grad(fx_mul64x32(d2, (int32_t)x1) - fx_mul64x32(d1, (int32_t)x2), area2);    g = pl->gx > lim ? lim : pl->gx < -lim ? -lim : pl->gx;
+    pl->gy = grad(fx_mul64x32(d2, (int32_t)x1) - fx_mul64x32(d1, (int32_t)x2), area2);
+    g = pl->gx > lim ? lim : pl->gx < -lim ? -lim : pl->gx;
     g = fx_rshift_round64(g * ((int64_t)1 << FX_SUBPIXEL_BITS), PLANE_F);
     pv->step = fx_sat32(g);
     int exact = g == pv->step;
@@ -1405,7 +1406,7 @@ static FX_NOINLINE void span_quad_col(const setup_t *st, uint8_t *px, fx_depth_t
                                            const fx_format_t fmt, int64_t dx, int64_t dy)
 {
 #if FX_ARMV6M && FX_ENABLE_RGB888
-    if (fmt == FX_FORMAT_RGB888 && st->col_inside && !st->ztest && !FX_TRACK_IDS) {
+    if (fmt == FX_FORMAT_RGB888 && FX_ENABLE_DEPTH_SKIP && st->col_inside && !st->ztest && !FX_TRACK_IDS) {
         uint32_t w[9];
         quads_at(st, (const int32_t (*)[6])st->lc, 3, dx, dy, w, w + 3, w + 6);
         for (int c = 0; c < 3; c++)
@@ -1777,7 +1778,7 @@ static PHONG_INLINE void phong_draw(const setup_t *st, uint8_t **px, fx_depth_t 
     const int bpp = fx_format_bpp(fmt);
     uint32_t a0 = (c0[0] << 16) + (1u << 23), a1 = (c0[1] << 16) + (1u << 23), a2 = (c0[2] << 16) + (1u << 23);
 #if FX_ARMV6M && FX_ENABLE_RGB888
-    if (fmt == FX_FORMAT_RGB888 && !zt && !FX_TRACK_IDS) {
+    if (fmt == FX_FORMAT_RGB888 && FX_ENABLE_DEPTH_SKIP && !zt && !FX_TRACK_IDS) {
         const uint32_t v[6] = {a0, a1, a2, stp[0], stp[1], stp[2]};
         fx_prun888(*px, v, L);
         *px += (size_t)L * 3u;
