@@ -1779,8 +1779,14 @@ static PHONG_INLINE void phong_draw(const setup_t *st, uint8_t **px, fx_depth_t 
     uint32_t a0 = (c0[0] << 16) + (1u << 23), a1 = (c0[1] << 16) + (1u << 23), a2 = (c0[2] << 16) + (1u << 23);
 #if FX_ARMV6M && FX_ENABLE_RGB888
     if (fmt == FX_FORMAT_RGB888 && FX_ENABLE_DEPTH_SKIP && !zt && !FX_TRACK_IDS) {
-        const uint32_t v[6] = {a0, a1, a2, stp[0], stp[1], stp[2]};
-        fx_prun888(*px, v, L);
+        if (L == 1) { /* (2,090 of the peer sphere's 6,025 draws: stored here, without the call) */
+            (*px)[0] = (uint8_t)(a0 >> 24);
+            (*px)[1] = (uint8_t)(a1 >> 24);
+            (*px)[2] = (uint8_t)(a2 >> 24);
+        } else {
+            const uint32_t v[6] = {a0, a1, a2, stp[0], stp[1], stp[2]};
+            fx_prun888(*px, v, L);
+        }
         *px += (size_t)L * 3u;
         *zb += L;
         return;
