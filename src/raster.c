@@ -1765,7 +1765,9 @@ static FX_ALWAYS_INLINE int phong_peak_ok(const setup_t *st, int nl, unsigned ks
 
 #if FX_ARMV6M && FX_ENABLE_RGB888
 /* phong_draw's common case on Cortex-M0 (RGB888, no depth test): 12
- * instructions a pixel against GCC's ~24 */
+ * instructions a pixel against GCC's ~24 (in -Os builds too: without it
+ * and fx_qrun888 the -Os peer sphere's Phong frame took 15,379,640
+ * instructions instead of 14,099,360, for ~500 bytes of code) */
 void fx_prun888(uint8_t *px, const uint32_t v[6], int m);
 RUN888_ASM(fx_prun888, 24)
 #endif
@@ -2268,7 +2270,7 @@ static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
                     ok = 0;
             }
             if (k == FX_QUAD_CENTRE && ok) /* (the fit nodes' colours are set while ok) */
-                c32 = FX_ARMV6M && col_small(col);
+                c32 = FX_ARMV6M && !SIZE_FIRST && col_small(col); /* (-Os: 380 bytes less) */
             if (k >= FX_QUAD_CENTRE && ok)
                 ok = col_fits(col, k, COL_TOL, c32);
         }
@@ -2567,11 +2569,12 @@ static void setup_group(setup_t *st, const fx_vert_t *const v[3], const int64_t 
     uint64_t m = 1;
     int sh;
 
-#if FX_ARMV6M
+#if FX_ARMV6M && !SIZE_FIRST
     {
         /* the same values where every difference fits 32 bits (the usual
          * case): 32-bit differences and products (64-bit arithmetic is a
-         * run of instructions and library calls on Cortex-M0) */
+         * run of instructions and library calls on Cortex-M0; not in -Os
+         * builds, where its 324 bytes of code weigh more) */
         int32_t d[3][3];
         uint32_t m32 = 1;
         int wide = 0;
