@@ -59,6 +59,23 @@ static int32_t s32(uint32_t u)
 
 static int32_t asr(int32_t v, unsigned s) { return v >> s; }
 
+static uint8_t got[3 * MAXN + 2 * GUARD], want[3 * MAXN + 2 * GUARD];
+
+/* got against want, guard bytes included: the first difference of case i
+ * (length len) printed for the first 8 failing cases; 1 when they differ */
+static int differs(const char *name, const char *unit, int i, int len, unsigned failed)
+{
+    for (unsigned k = 0; k < sizeof got; k++) {
+        if (got[k] != want[k]) {
+            if (failed < 8)
+                printf("%s %s %d (length %d): byte %u is %02x, want %02x\n", name, unit, i, len, k, got[k],
+                       want[k]);
+            return 1;
+        }
+    }
+    return 0;
+}
+
 /* the loop of gouraud_span32_loop (zt = 0, neg = 0), products and sums mod 2^32 */
 static void model(uint8_t *px, const int32_t *w, int clamp)
 {
@@ -89,7 +106,6 @@ static void model(uint8_t *px, const int32_t *w, int clamp)
 
 int main(void)
 {
-    static uint8_t got[3 * MAXN + 2 * GUARD], want[3 * MAXN + 2 * GUARD];
     uint32_t x = 12345u;
     unsigned n = 0, bad = 0;
 
@@ -157,14 +173,7 @@ int main(void)
         for (int t = 0; t < m; t++)
             for (int j = 0; j < 3; j++)
                 want[GUARD + 3 * t + j] = (uint8_t)(((uint32_t)v[j] + (uint32_t)t * (uint32_t)v[3 + j]) >> 16);
-        for (unsigned k = 0; k < sizeof got; k++) {
-            if (got[k] != want[k]) {
-                if (rbad < 8)
-                    printf("fx_grun888 run %d (m %d): byte %u is %02x, want %02x\n", i, m, k, got[k], want[k]);
-                rbad++;
-                break;
-            }
-        }
+        rbad += (unsigned)differs("fx_grun888", "run", i, m, rbad);
         runs++;
     }
     printf("fx_grun888: %u runs, %u differ; ", runs, rbad);
@@ -182,14 +191,7 @@ int main(void)
         for (int t = 0; t < m; t++)
             for (int j = 0; j < 3; j++)
                 want[GUARD + 3 * t + j] = (uint8_t)((v[j] + (uint32_t)t * v[3 + j]) >> 24);
-        for (unsigned k = 0; k < sizeof got; k++) {
-            if (got[k] != want[k]) {
-                if (pbad < 8)
-                    printf("fx_prun888 run %d (m %d): byte %u is %02x, want %02x\n", i, m, k, got[k], want[k]);
-                pbad++;
-                break;
-            }
-        }
+        pbad += (unsigned)differs("fx_prun888", "run", i, m, pbad);
         pruns++;
     }
     printf("fx_prun888: %u runs, %u differ; ", pruns, pbad);
@@ -213,14 +215,7 @@ int main(void)
                 c[j] += c[3 + j];
                 c[3 + j] += w[6 + j];
             }
-        for (unsigned k = 0; k < sizeof got; k++) {
-            if (got[k] != want[k]) {
-                if (qbad < 8)
-                    printf("fx_qrun888 span %d (n %d): byte %u is %02x, want %02x\n", i, n, k, got[k], want[k]);
-                qbad++;
-                break;
-            }
-        }
+        qbad += (unsigned)differs("fx_qrun888", "span", i, n, qbad);
         qspans++;
     }
     printf("fx_qrun888: %u spans, %u differ\n", qspans, qbad);
