@@ -2124,9 +2124,10 @@ static int col_no_highlight(const setup_t *st, const int32_t nrm[][3], const int
  * them; an edge's middle node is sampled from the edge's two ends in
  * address order (phong_tri_setup), so the two triangles of an edge share
  * it too. VS_N vertex entries direct-mapped by the vertex's address, then
- * VE_N edge entries by both ends' (16: the peer sphere's Phong frame 8.18
- * M host instructions, 8 8.19 M, 32 8.13 M, none 8.26 M), cleared each
- * frame. */
+ * VE_N edge entries by both ends' (the peer sphere's Phong frame,
+ * callgrind of fixel-sim with 16-line bands before vs_copy: 16 entries
+ * 8,154,147 host instructions, 8 8,181,275, 32 8,132,242, none 8,260,290),
+ * cleared each frame. */
 #define VS_N 16
 #ifndef VE_N
 #define VE_N 16 /* a power of two, or 0 (no edge entries) */
