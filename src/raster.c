@@ -2121,9 +2121,9 @@ static int col_no_highlight(const setup_t *st, const int32_t nrm[][3], const int
  * FX_SETUP_CACHE): a vertex node's sample, unit normal and colour are the
  * vertex's own, whichever triangle around it asks (fx_quad_persp returns
  * the vertex's attributes there), so the triangles around a vertex share
- * them; an edge's middle node is sampled from the edge's two ends in
- * address order (phong_tri_setup), so the two triangles of an edge share
- * it too. VS_N vertex entries direct-mapped by the vertex's address, then
+ * them; an edge's middle node is sampled from the edge's two ends in a
+ * fixed order (vert_after: by screen position), so the two triangles of an
+ * edge share it too. VS_N vertex entries direct-mapped by the vertex's address, then
  * VE_N edge entries by both ends' (the peer sphere's Phong frame,
  * callgrind of fixel-sim with 16-line bands before vs_copy: 16 entries
  * 8,154,147 host instructions, 8 8,181,275, 32 8,132,242, none 8,260,290),
@@ -2133,7 +2133,7 @@ static int col_no_highlight(const setup_t *st, const int32_t nrm[][3], const int
 #define VE_N 16 /* a power of two, or 0 (no edge entries) */
 #endif
 struct vsample {
-    const fx_vert_t *v, *v2; /* the vertex (v2 NULL), or an edge's ends in address order */
+    const fx_vert_t *v, *v2; /* the vertex (v2 NULL), or an edge's ends in their order (vert_after) */
     int32_t smp[SAMPLE_TRI], nrm[3];
     int64_t col[3];
 };
@@ -2166,10 +2166,24 @@ static void vs_copy(int32_t *smp, int32_t *nrm, int64_t *col, const int32_t *smp
 #endif
 }
 
-/* an edge's entry (after the VS_N vertex entries), a < b */
+/* Whether vertex a comes after b in an edge's canonical order: by screen
+ * row, then column (a drawn triangle's corners differ there), then address.
+ * By position rather than address, so that a scene's bits do not depend on
+ * where its vertices are in memory (host and firmware, or callers of
+ * fx_raster_vertices). */
+static int vert_after(const fx_vert_t *a, const fx_vert_t *b)
+{
+    if (a->sy != b->sy)
+        return a->sy > b->sy;
+    if (a->sx != b->sx)
+        return a->sx > b->sx;
+    return (uintptr_t)a > (uintptr_t)b;
+}
+
+/* an edge's entry (after the VS_N vertex entries), a before b (vert_after) */
 static FX_ALWAYS_INLINE struct vsample *ve_entry(struct vsample *vs, const fx_vert_t *a, const fx_vert_t *b)
 {
-    const uintptr_t h = ((uintptr_t)a >> 4) ^ ((uintptr_t)b >> 5) ^ ((uintptr_t)b >> 9);
+    const uintptr_t h = (((uintptr_t)a + (uintptr_t)b) >> 4) ^ (((uintptr_t)a + (uintptr_t)b) >> 8);
     return &vs[VS_N + (h & (VE_N - 1))];
 }
 
@@ -2214,8 +2228,8 @@ static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
         uint32_t acc[3];
         /* a vertex node (fx_quad_node: the first three) of a projected
          * vertex, or an edge's middle (3..5) of two: the edge's ends in
-         * address order, so both triangles of an edge sample the same
-         * point the same way */
+         * their fixed order (vert_after), so both triangles of an edge
+         * sample the same point the same way */
         static const uint8_t ends[3][2] = {{0, 1}, {1, 2}, {0, 2}};
         static const uint8_t mid[3] = {3, 3, 0};
         const fx_vert_t *ea = NULL, *eb = NULL;
@@ -2225,7 +2239,7 @@ static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
         } else if (k < 6) {
             ea = v[ends[k - 3][0]];
             eb = v[ends[k - 3][1]];
-            if ((uintptr_t)eb < (uintptr_t)ea) {
+            if (vert_after(ea, eb)) {
                 const fx_vert_t *t = ea;
                 ea = eb;
                 eb = t;
