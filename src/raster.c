@@ -2132,6 +2132,7 @@ static int col_no_highlight(const setup_t *st, const int32_t nrm[][3], const int
 #ifndef VE_N
 #define VE_N 16 /* a power of two, or 0 (no edge entries) */
 #endif
+_Static_assert((VE_N & (VE_N - 1)) == 0, "VE_N: a power of two, or 0");
 struct vsample {
     const fx_vert_t *v, *v2; /* the vertex (v2 NULL), or an edge's ends in their order (vert_after) */
     int32_t smp[SAMPLE_TRI], nrm[3];
@@ -2244,7 +2245,7 @@ static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
                 ea = eb;
                 eb = t;
             }
-            e = VE_N && vs && ea->q != 0 && eb->q != 0 ? ve_entry(vs, ea, eb) : NULL;
+            e = VE_N && vs ? ve_entry(vs, ea, eb) : NULL; /* (the middle depends on its two ends alone) */
         }
         if (e && e->v == (k < 3 ? v[k] : ea) && e->v2 == eb) {
             vs_copy(smp[k], nrm[k], col[k], e->smp, e->nrm, e->col, ns);
