@@ -1125,17 +1125,6 @@ static int col_fits(const int64_t col[][3], int k, int64_t tol, int c32)
     return 1;
 }
 
-/* Every fit node's colour below 2^24 in magnitude (col_fits' c32). */
-static int col_small(const int64_t col[][3])
-{
-    int small = 1;
-    for (int i = 0; i < FX_QUAD_FIT; i++)
-        FX_UNROLL
-        for (int c = 0; c < 3; c++)
-            small &= col[i][c] > -((int64_t)1 << 24) && col[i][c] < ((int64_t)1 << 24);
-    return small;
-}
-
 /* st->col_inside from the fit nodes' colours (255 c in Q16, one channel):
  * the quadratic through six values stays within their range widened by a
  * third of it on either side (the six-node triangle's Lebesgue constant is
@@ -1150,7 +1139,18 @@ static int col_inside(const int64_t f[FX_QUAD_FIT])
     return lo - (hi - lo) / 3 >= 32768 && hi + (hi - lo) / 3 <= 254 * 65536 + 32768;
 }
 
-#if FX_ENABLE_PHONG && FX_SHADE_SPAN /* (Phong's set-up alone uses it) */
+#if FX_ENABLE_PHONG && FX_SHADE_SPAN /* (Phong's set-up alone uses them) */
+/* Every fit node's colour below 2^24 in magnitude (col_fits' c32). */
+static int col_small(const int64_t col[][3])
+{
+    int small = 1;
+    for (int i = 0; i < FX_QUAD_FIT; i++)
+        FX_UNROLL
+        for (int c = 0; c < 3; c++)
+            small &= col[i][c] > -((int64_t)1 << 24) && col[i][c] < ((int64_t)1 << 24);
+    return small;
+}
+
 /* The colours' second differences: each edge's middle within lim of the
  * mean of its ends, on every channel. A colour that bends more across the
  * triangle than that is not smooth at this scale, whatever the checks say. */
