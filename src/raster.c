@@ -1710,17 +1710,80 @@ static FX_ALWAYS_INLINE void phong_steps(const uint32_t c0[3], const uint32_t c1
 /* Whether the line from cs to ce over L pixels passes within 4 tol of the
  * knot colour cm at its pixel h (then each half's line, drawn, is within
  * ~tol of a colour that is quadratic over the run). */
+/*
+ * Bent runs: where the line over a run misses its middle knot by more than
+ * 4 tol (its halves' lines would be off by more than tol) but by at most
+ * 4 PHONG_BEND tol, the run is drawn as four chords of the parabola
+ * through its three knots (each within 1/16 of the miss, tol, of the
+ * parabola) if the parabola passes within PHONG_BEND_TOL of a fourth knot
+ * at the first quarter (phong_bend_ok); else the run is halved as before,
+ * that knot then its half's middle (no knot wasted). Measured (peer
+ * sphere, callgrind of fixel-sim, 16-line bands): 8,154,518 host
+ * instructions without, 8,003,562 with PHONG_BEND 4 and PHONG_BEND_TOL
+ * tol / 2 (7,964,351 with tol, 8,118,825 with tol / 4, 8,070,910 with
+ * PHONG_BEND 2 and tol / 2; the parabola's ratio then taken with one
+ * division for three channels: 7,991,206). Over 252 scenes (240 random:
+ * spheres and tori, shininess 1 .. 1000, one or two point or directional
+ * lights, 320 x 240 to 800 x 600; 12 from an earlier review) the scenes
+ * with pixels more than 1 LSB from the evaluator at every pixel
+ * (FX_PHONG_TOL 0) are the same 6 as without (terminator steps, 11 to 128
+ * LSB at single pixels); with tol instead of tol / 2 one more had a pixel
+ * 2 LSB off. PHONG_BEND 1: no bent runs.
+ */
+#define PHONG_BEND 4
+#define PHONG_BEND_TOL (FX_PHONG_TOL / 2)
+
+/* 1: the line passes within 4 tol of cm; 2: within 4 PHONG_BEND tol (a
+ * bent run, to be checked at a quarter: phong_bend_ok); 0: neither. e:
+ * the line's miss per channel. */
 static FX_ALWAYS_INLINE int phong_mid_ok(const uint32_t cs[3], const uint32_t ce[3], const uint32_t cm[3], int h,
-                                         int L)
+                                         int L, int32_t e[3])
 {
     uint32_t stp[3];
-    int ok = 1;
+    int ok = 1, bent = 1;
     phong_steps(cs, ce, L, stp);
     FX_UNROLL
     for (int c = 0; c < 3; c++) {
         /* the line at h: within (0, 65280 2^16 + 2^20) (phong_inv) */
-        int32_t e = (int32_t)(((cs[c] << 16) + stp[c] * (uint32_t)h + 32768u) >> 16) - (int32_t)cm[c];
-        ok &= e <= 4 * FX_PHONG_TOL && e >= -4 * FX_PHONG_TOL;
+        e[c] = (int32_t)(((cs[c] << 16) + stp[c] * (uint32_t)h + 32768u) >> 16) - (int32_t)cm[c];
+        ok &= e[c] <= 4 * FX_PHONG_TOL && e[c] >= -4 * FX_PHONG_TOL;
+        bent &= e[c] <= 4 * PHONG_BEND * FX_PHONG_TOL && e[c] >= -4 * PHONG_BEND * FX_PHONG_TOL;
+    }
+    return ok ? 1 : bent ? 2 : 0;
+}
+
+/* The parabola through cs (pixel 0), cm (h) and ce (L), e its line's miss
+ * at h (phong_mid_ok), at pixel q, clamped to [0, 65280]: the line at q
+ * less e q (L - q) / (h (L - h)). */
+static FX_ALWAYS_INLINE void phong_bend_at(const uint32_t cs[3], const uint32_t ce[3], const int32_t e[3], int h,
+                                           int L, int q, uint32_t out[3])
+{
+    uint32_t stp[3];
+    /* q (L - q) / (h (L - h)) < 1 in Q16, rounded: one division (a library
+     * call on Cortex-M0) for the three channels; |e| <= 4 PHONG_BEND 128 =
+     * 2^11, so e r below 2^27 */
+    const uint32_t num = (uint32_t)(q * (L - q)), den = (uint32_t)(h * (L - h));
+    const int32_t r = (int32_t)(((num << 17) / den + 1u) >> 1);
+    phong_steps(cs, ce, L, stp);
+    FX_UNROLL
+    for (int c = 0; c < 3; c++) {
+        int32_t v = (int32_t)(((cs[c] << 16) + stp[c] * (uint32_t)q + 32768u) >> 16);
+        v -= fx_asr32(e[c] * r + 32768, 16);
+        out[c] = v < 0 ? 0u : v > 65280 ? 65280u : (uint32_t)v;
+    }
+}
+
+/* A bent run's parabola within tol of the knot colour cq at pixel q. */
+static FX_ALWAYS_INLINE int phong_bend_ok(const uint32_t cs[3], const uint32_t ce[3], const uint32_t cq[3],
+                                          const int32_t e[3], int h, int L, int q)
+{
+    uint32_t p[3];
+    int ok = 1;
+    phong_bend_at(cs, ce, e, h, L, q, p);
+    FX_UNROLL
+    for (int c = 0; c < 3; c++) {
+        int32_t d = (int32_t)p[c] - (int32_t)cq[c];
+        ok &= d <= PHONG_BEND_TOL && d >= -PHONG_BEND_TOL;
     }
     return ok;
 }
@@ -1823,11 +1886,11 @@ static FX_ALWAYS_INLINE void span_phong_tri_runs_loop(const setup_t *st, uint8_t
     const uint32_t dz = (uint32_t)st->pv[Q_Z].step;
     uint32_t stp[3];
     static const uint32_t still[3] = {0, 0, 0}; /* the steps of a one-pixel run */
-    phong_col_t kbuf[3];
-    phong_col_t *cs = &kbuf[0], *ce = &kbuf[1], *cm = &kbuf[2], *ct;
+    phong_col_t kbuf[4];
+    phong_col_t *cs = &kbuf[0], *ce = &kbuf[1], *cm = &kbuf[2], *cq = &kbuf[3], *ct;
     phong_span_t ps;
     int i = 0, want = FX_PHONG_RUN;
-    unsigned ks, ke, km; /* the knots' kinks (phong_knot) */
+    unsigned ks, ke, km, kq; /* the knots' kinks (phong_knot) */
 
     {
         const uint32_t y = (uint32_t)(pixel_of(dy, st->y0) - st->qf.qy), yy = y * y;
@@ -1854,20 +1917,53 @@ static FX_ALWAYS_INLINE void span_phong_tri_runs_loop(const setup_t *st, uint8_t
         L = L < want ? L : want;
         ke = phong_knot(st, &ps, i + L, nl, s32, ce);
         want = 2 * L < FX_PHONG_RUN ? 2 * L : FX_PHONG_RUN;
+        int have_q = 0, bend = 0; /* the knot at h / 2 kept from a failed bend check */
+        int32_t dev[3];
         for (;;) {
+            int mid;
             h = L >> 1;
             if (h == 0)
                 break;
-            km = phong_knot(st, &ps, i + h, nl, s32, cm);
-            if (L == 2 || (ks == km && km == ke && phong_mid_ok(cs->c8, ce->c8, cm->c8, h, L) &&
-                           phong_peak_ok(st, nl, ks, cs, ce)))
+            if (have_q) { /* the quarter knot of the run just halved is this one's middle */
+                ct = cm, cm = cq, cq = ct;
+                km = kq;
+                have_q = 0;
+            } else {
+                km = phong_knot(st, &ps, i + h, nl, s32, cm);
+            }
+            if (L == 2)
                 break;
+            mid = ks == km && km == ke ? phong_mid_ok(cs->c8, ce->c8, cm->c8, h, L, dev) : 0;
+            if (mid && phong_peak_ok(st, nl, ks, cs, ce)) {
+                if (mid == 1)
+                    break;
+                if (PHONG_BEND > 1 && L >= 4) {
+                    kq = phong_knot(st, &ps, i + (h >> 1), nl, s32, cq);
+                    have_q = 1;
+                    if (kq == ks && phong_bend_ok(cs->c8, ce->c8, cq->c8, dev, h, L, h >> 1)) {
+                        bend = 1;
+                        break;
+                    }
+                }
+            }
             ct = ce, ce = cm, cm = ct; /* the middle is the new end */
             ke = km;
             L = want = h;
         }
         if (h == 0) {
             phong_draw(st, &px, &zb, &z, dz, 1, fmt, zt, cs->c8, still);
+        } else if (bend) {
+            /* four chords: the knots at 0, h / 2, h and L, the parabola at
+             * h + (L - h) / 2 */
+            const uint32_t *nd[5];
+            uint32_t p3[3];
+            const int q[5] = {0, h >> 1, h, h + ((L - h) >> 1), L};
+            phong_bend_at(cs->c8, ce->c8, dev, h, L, q[3], p3);
+            nd[0] = cs->c8, nd[1] = cq->c8, nd[2] = cm->c8, nd[3] = p3, nd[4] = ce->c8;
+            for (int t = 0; t < 4; t++) {
+                phong_steps(nd[t], nd[t + 1], q[t + 1] - q[t], stp);
+                phong_draw(st, &px, &zb, &z, dz, q[t + 1] - q[t], fmt, zt, nd[t], stp);
+            }
         } else {
             phong_steps(cs->c8, cm->c8, h, stp);
             phong_draw(st, &px, &zb, &z, dz, h, fmt, zt, cs->c8, stp);
