@@ -1755,8 +1755,8 @@ static FX_ALWAYS_INLINE int phong_mid_ok(const uint32_t cs[3], const uint32_t ce
 /* The parabola through cs (pixel 0), cm (h) and ce (L), e its line's miss
  * at h (phong_mid_ok), at pixel q, clamped to [0, 65280]: the line at q
  * less e q (L - q) / (h (L - h)). */
-static FX_ALWAYS_INLINE void phong_bend_at(const uint32_t cs[3], const uint32_t ce[3], const int32_t e[3], int h,
-                                           int L, int q, uint32_t out[3])
+static PHONG_INLINE void phong_bend_at(const uint32_t cs[3], const uint32_t ce[3], const int32_t e[3], int h,
+                                       int L, int q, uint32_t out[3])
 {
     uint32_t stp[3];
     /* q (L - q) / (h (L - h)) < 1 in Q16, rounded: one division (a library
