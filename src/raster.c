@@ -1735,11 +1735,10 @@ static FX_ALWAYS_INLINE void phong_steps(const uint32_t c0[3], const uint32_t c1
 
 /* 1: the line passes within 4 tol of cm; 2: within 4 PHONG_BEND tol (a
  * bent run, to be checked at a quarter: phong_bend_ok); 0: neither. e:
- * the line's miss per channel. */
+ * the line's miss per channel, stp: its steps (phong_steps over L). */
 static FX_ALWAYS_INLINE int phong_mid_ok(const uint32_t cs[3], const uint32_t ce[3], const uint32_t cm[3], int h,
-                                         int L, int32_t e[3])
+                                         int L, int32_t e[3], uint32_t stp[3])
 {
-    uint32_t stp[3];
     int ok = 1, bent = 1;
     phong_steps(cs, ce, L, stp);
     FX_UNROLL
@@ -1752,19 +1751,17 @@ static FX_ALWAYS_INLINE int phong_mid_ok(const uint32_t cs[3], const uint32_t ce
     return ok ? 1 : bent ? 2 : 0;
 }
 
-/* The parabola through cs (pixel 0), cm (h) and ce (L), e its line's miss
- * at h (phong_mid_ok), at pixel q, clamped to [0, 65280]: the line at q
- * less e q (L - q) / (h (L - h)). */
-static PHONG_INLINE void phong_bend_at(const uint32_t cs[3], const uint32_t ce[3], const int32_t e[3], int h,
+/* The parabola through cs (pixel 0), cm (h) and ce (L), stp and e its
+ * line's steps and miss at h (phong_mid_ok), at pixel q, clamped to
+ * [0, 65280]: the line at q less e q (L - q) / (h (L - h)). */
+static PHONG_INLINE void phong_bend_at(const uint32_t cs[3], const uint32_t stp[3], const int32_t e[3], int h,
                                        int L, int q, uint32_t out[3])
 {
-    uint32_t stp[3];
     /* q (L - q) / (h (L - h)) < 1 in Q16, rounded: one division (a library
      * call on Cortex-M0) for the three channels; |e| <= 4 PHONG_BEND 128 =
      * 2^11, so e r below 2^27 */
     const uint32_t num = (uint32_t)(q * (L - q)), den = (uint32_t)(h * (L - h));
     const int32_t r = (int32_t)(((num << 17) / den + 1u) >> 1);
-    phong_steps(cs, ce, L, stp);
     FX_UNROLL
     for (int c = 0; c < 3; c++) {
         int32_t v = (int32_t)(((cs[c] << 16) + stp[c] * (uint32_t)q + 32768u) >> 16);
@@ -1774,12 +1771,12 @@ static PHONG_INLINE void phong_bend_at(const uint32_t cs[3], const uint32_t ce[3
 }
 
 /* A bent run's parabola within tol of the knot colour cq at pixel q. */
-static FX_ALWAYS_INLINE int phong_bend_ok(const uint32_t cs[3], const uint32_t ce[3], const uint32_t cq[3],
+static FX_ALWAYS_INLINE int phong_bend_ok(const uint32_t cs[3], const uint32_t stp[3], const uint32_t cq[3],
                                           const int32_t e[3], int h, int L, int q)
 {
     uint32_t p[3];
     int ok = 1;
-    phong_bend_at(cs, ce, e, h, L, q, p);
+    phong_bend_at(cs, stp, e, h, L, q, p);
     FX_UNROLL
     for (int c = 0; c < 3; c++) {
         int32_t d = (int32_t)p[c] - (int32_t)cq[c];
@@ -1919,6 +1916,7 @@ static FX_ALWAYS_INLINE void span_phong_tri_runs_loop(const setup_t *st, uint8_t
         want = 2 * L < FX_PHONG_RUN ? 2 * L : FX_PHONG_RUN;
         int have_q = 0, bend = 0; /* the knot at h / 2 kept from a failed bend check */
         int32_t dev[3];
+        uint32_t lstp[3]; /* the line's steps over the run (phong_mid_ok) */
         for (;;) {
             int mid;
             h = L >> 1;
@@ -1933,14 +1931,14 @@ static FX_ALWAYS_INLINE void span_phong_tri_runs_loop(const setup_t *st, uint8_t
             }
             if (L == 2)
                 break;
-            mid = ks == km && km == ke ? phong_mid_ok(cs->c8, ce->c8, cm->c8, h, L, dev) : 0;
+            mid = ks == km && km == ke ? phong_mid_ok(cs->c8, ce->c8, cm->c8, h, L, dev, lstp) : 0;
             if (mid && phong_peak_ok(st, nl, ks, cs, ce)) {
                 if (mid == 1)
                     break;
                 if (PHONG_BEND > 1 && L >= 4) {
                     kq = phong_knot(st, &ps, i + (h >> 1), nl, s32, cq);
                     have_q = 1;
-                    if (kq == ks && phong_bend_ok(cs->c8, ce->c8, cq->c8, dev, h, L, h >> 1)) {
+                    if (kq == ks && phong_bend_ok(cs->c8, lstp, cq->c8, dev, h, L, h >> 1)) {
                         bend = 1;
                         break;
                     }
@@ -1958,7 +1956,7 @@ static FX_ALWAYS_INLINE void span_phong_tri_runs_loop(const setup_t *st, uint8_t
             const uint32_t *nd[5];
             uint32_t p3[3];
             const int q[5] = {0, h >> 1, h, h + ((L - h) >> 1), L};
-            phong_bend_at(cs->c8, ce->c8, dev, h, L, q[3], p3);
+            phong_bend_at(cs->c8, lstp, dev, h, L, q[3], p3);
             nd[0] = cs->c8, nd[1] = cq->c8, nd[2] = cm->c8, nd[3] = p3, nd[4] = ce->c8;
             for (int t = 0; t < 4; t++) {
                 phong_steps(nd[t], nd[t + 1], q[t + 1] - q[t], stp);

@@ -76,6 +76,33 @@ static int differs(const char *name, const char *unit, int i, int len, unsigned 
     return 0;
 }
 
+/* fx_grun888 (sh 16) or fx_prun888 (sh 24): 20,000 random lines of m in
+ * 1..64 pixels, channel j bits sh .. sh + 7 of v[j] + t v[3 + j] (mod
+ * 2^32); prints "NAME: N runs, M differ; " and returns M. */
+static unsigned line_cases(uint32_t *x, unsigned sh)
+{
+    const char *name = sh == 16 ? "fx_grun888" : "fx_prun888";
+    unsigned bad = 0;
+    for (int i = 0; i < 20000; i++) {
+        uint32_t v[6];
+        const int m = i % 5 == 0 ? 1 : range(x, 1, 64);
+        for (int j = 0; j < 6; j++)
+            v[j] = lcg(x);
+        for (unsigned k = 0; k < sizeof got; k++)
+            got[k] = want[k] = (uint8_t)(k * 7u + 3u);
+        if (sh == 16)
+            fx_grun888(got + GUARD, (const int32_t *)v, m); /* (the same bits as int32) */
+        else
+            fx_prun888(got + GUARD, v, m);
+        for (int t = 0; t < m; t++)
+            for (int j = 0; j < 3; j++)
+                want[GUARD + 3 * t + j] = (uint8_t)((v[j] + (uint32_t)t * v[3 + j]) >> sh);
+        bad += (unsigned)differs(name, "run", i, m, bad);
+    }
+    printf("%s: 20000 runs, %u differ; ", name, bad);
+    return bad;
+}
+
 /* the loop of gouraud_span32_loop (zt = 0, neg = 0), products and sums mod 2^32 */
 static void model(uint8_t *px, const int32_t *w, int clamp)
 {
@@ -161,40 +188,7 @@ int main(void)
     }
     printf("fx_gspan888, fx_gspan888c: %u spans each, %u differ; ", n, bad);
 
-    unsigned runs = 0, rbad = 0;
-    for (int i = 0; i < 20000; i++) {
-        int32_t v[6];
-        const int m = i % 5 == 0 ? 1 : range(&x, 1, 64);
-        for (int j = 0; j < 6; j++)
-            v[j] = s32(lcg(&x));
-        for (unsigned k = 0; k < sizeof got; k++)
-            got[k] = want[k] = (uint8_t)(k * 7u + 3u);
-        fx_grun888(got + GUARD, v, m);
-        for (int t = 0; t < m; t++)
-            for (int j = 0; j < 3; j++)
-                want[GUARD + 3 * t + j] = (uint8_t)(((uint32_t)v[j] + (uint32_t)t * (uint32_t)v[3 + j]) >> 16);
-        rbad += (unsigned)differs("fx_grun888", "run", i, m, rbad);
-        runs++;
-    }
-    printf("fx_grun888: %u runs, %u differ; ", runs, rbad);
-
-    /* fx_prun888: the same line, each channel's top byte */
-    unsigned pruns = 0, pbad = 0;
-    for (int i = 0; i < 20000; i++) {
-        uint32_t v[6];
-        const int m = i % 5 == 0 ? 1 : range(&x, 1, 64);
-        for (int j = 0; j < 6; j++)
-            v[j] = lcg(&x);
-        for (unsigned k = 0; k < sizeof got; k++)
-            got[k] = want[k] = (uint8_t)(k * 11u + 1u);
-        fx_prun888(got + GUARD, v, m);
-        for (int t = 0; t < m; t++)
-            for (int j = 0; j < 3; j++)
-                want[GUARD + 3 * t + j] = (uint8_t)((v[j] + (uint32_t)t * v[3 + j]) >> 24);
-        pbad += (unsigned)differs("fx_prun888", "run", i, m, pbad);
-        pruns++;
-    }
-    printf("fx_prun888: %u runs, %u differ; ", pruns, pbad);
+    const unsigned rbad = line_cases(&x, 16), pbad = line_cases(&x, 24);
 
     /* fx_qrun888: forward-differenced channels (value, step, second
      * step), bits 22 .. 29 of each, n up to MAXN */
