@@ -1307,7 +1307,7 @@ static FX_NOINLINE void quads_at(const setup_t *st, const int32_t (*qc)[6], int 
  * (st->col_inside; the fit's error is far below one LSB). */
 static FX_ALWAYS_INLINE void span_quad_col_loop(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
                                                 const fx_format_t fmt, int64_t dx, int64_t dy,
-                                                const int clamp)
+                                                const int clamp, const int zt)
 {
     const int bpp = fx_format_bpp(fmt);
     uint32_t z = plane32(st, Q_Z, dx, dy);
@@ -1318,7 +1318,7 @@ static FX_ALWAYS_INLINE void span_quad_col_loop(const setup_t *st, uint8_t *px, 
     for (int c = 0; c < 3; c++)
         val[c] += (uint32_t)1 << (COL_FRAC32 - 1);
     for (;;) {
-        if (depth_pass(st, zb, z)) {
+        if (depth_pass_zt(zt, st, zb, z)) {
             uint8_t ch[3];
             FX_UNROLL
             for (int c = 0; c < 3; c++) {
@@ -1415,12 +1415,23 @@ static FX_NOINLINE void span_quad_col(const setup_t *st, uint8_t *px, fx_depth_t
         return;
     }
 #endif
+#if FX_ARMV6M
     if (SIZE_FIRST)
-        span_quad_col_loop(st, px, zb, n, fmt, dx, dy, !st->col_inside);
+        span_quad_col_loop(st, px, zb, n, fmt, dx, dy, !st->col_inside, st->ztest);
     else if (st->col_inside)
-        span_quad_col_loop(st, px, zb, n, fmt, dx, dy, 0);
+        span_quad_col_loop(st, px, zb, n, fmt, dx, dy, 0, st->ztest);
     else
-        span_quad_col_loop(st, px, zb, n, fmt, dx, dy, 1);
+        span_quad_col_loop(st, px, zb, n, fmt, dx, dy, 1, st->ztest);
+#else
+    /* elsewhere one copy per format, clamp and depth-test flag (peer
+     * sphere Phong, callgrind of fixel-sim: 7,877,654 -> 7,675,411
+     * instructions) */
+#define CALL(f) (st->ztest ? span_quad_col_loop(st, px, zb, n, f, dx, dy, 1, 1)                    \
+                 : st->col_inside ? span_quad_col_loop(st, px, zb, n, f, dx, dy, 0, 0)            \
+                                  : span_quad_col_loop(st, px, zb, n, f, dx, dy, 1, 0))
+    BY_FMT(fmt, CALL);
+#undef CALL
+#endif
 }
 #endif
 
@@ -1832,28 +1843,13 @@ void fx_prun888(uint8_t *px, const uint32_t v[6], int m);
 RUN888_ASM(fx_prun888, 24)
 #endif
 
-/* Pixels [0, L) of the line from knot colour c0 with steps stp. */
-static PHONG_INLINE void phong_draw(const setup_t *st, uint8_t **px, fx_depth_t **zb, uint32_t *z, uint32_t dz,
-                                    int L, const fx_format_t fmt, const int zt, const uint32_t c0[3],
-                                    const uint32_t stp[3])
+/* phong_draw's loop: pixels [0, L) from a0..a2 (2^-24 LSB, rounding
+ * included) with steps stp. */
+static FX_ALWAYS_INLINE void phong_line(const setup_t *st, uint8_t **px, fx_depth_t **zb, uint32_t *z, uint32_t dz,
+                                        int L, const fx_format_t fmt, const int zt, uint32_t a0, uint32_t a1,
+                                        uint32_t a2, const uint32_t stp[3])
 {
     const int bpp = fx_format_bpp(fmt);
-    uint32_t a0 = (c0[0] << 16) + (1u << 23), a1 = (c0[1] << 16) + (1u << 23), a2 = (c0[2] << 16) + (1u << 23);
-#if FX_ARMV6M && FX_ENABLE_RGB888
-    if (fmt == FX_FORMAT_RGB888 && FX_ENABLE_DEPTH_SKIP && !zt && !FX_TRACK_IDS) {
-        if (L == 1) { /* (2,090 of the peer sphere's 6,025 draws: stored here, without the call) */
-            (*px)[0] = (uint8_t)(a0 >> 24);
-            (*px)[1] = (uint8_t)(a1 >> 24);
-            (*px)[2] = (uint8_t)(a2 >> 24);
-        } else {
-            const uint32_t v[6] = {a0, a1, a2, stp[0], stp[1], stp[2]};
-            fx_prun888(*px, v, L);
-        }
-        *px += (size_t)L * 3u;
-        *zb += L;
-        return;
-    }
-#endif
     uint8_t *p = *px;
     fx_depth_t *zp = *zb;
     uint32_t zz = *z;
@@ -1871,6 +1867,39 @@ static PHONG_INLINE void phong_draw(const setup_t *st, uint8_t **px, fx_depth_t 
     *px = p;
     *zb = zp;
     *z = zz;
+}
+
+/* Pixels [0, L) of the line from knot colour c0 with steps stp. */
+static PHONG_INLINE void phong_draw(const setup_t *st, uint8_t **px, fx_depth_t **zb, uint32_t *z, uint32_t dz,
+                                    int L, const fx_format_t fmt, const int zt, const uint32_t c0[3],
+                                    const uint32_t stp[3])
+{
+    uint32_t a0 = (c0[0] << 16) + (1u << 23), a1 = (c0[1] << 16) + (1u << 23), a2 = (c0[2] << 16) + (1u << 23);
+#if FX_ARMV6M && FX_ENABLE_RGB888
+    if (fmt == FX_FORMAT_RGB888 && FX_ENABLE_DEPTH_SKIP && !zt && !FX_TRACK_IDS) {
+        if (L == 1) { /* (2,090 of the peer sphere's 6,025 draws: stored here, without the call) */
+            (*px)[0] = (uint8_t)(a0 >> 24);
+            (*px)[1] = (uint8_t)(a1 >> 24);
+            (*px)[2] = (uint8_t)(a2 >> 24);
+        } else {
+            const uint32_t v[6] = {a0, a1, a2, stp[0], stp[1], stp[2]};
+            fx_prun888(*px, v, L);
+        }
+        *px += (size_t)L * 3u;
+        *zb += L;
+        return;
+    }
+#endif
+#if FX_ARMV6M
+    phong_line(st, px, zb, z, dz, L, fmt, zt, a0, a1, a2, stp); /* (RGB888 above) */
+#else
+    /* one loop per format: span_phong_tri takes the format as a value
+     * (peer sphere Phong, callgrind of fixel-sim: 8,007,167 -> 7,877,654
+     * instructions) */
+#define CALL(f) phong_line(st, px, zb, z, dz, L, f, zt, a0, a1, a2, stp)
+    BY_FMT(fmt, CALL);
+#undef CALL
+#endif
 }
 
 /* A span of n >= PHONG_RUNS_MIN pixels in colour runs (above). */
