@@ -1318,7 +1318,10 @@ static FX_ALWAYS_INLINE void span_quad_col_loop(const setup_t *st, uint8_t *px, 
     for (int c = 0; c < 3; c++)
         val[c] += (uint32_t)1 << (COL_FRAC32 - 1);
     for (;;) {
-        if (depth_pass_zt(zt, st, zb, z)) {
+        /* (Cortex-M0: the band's flag read at each pixel, as before the
+         * copies per flag elsewhere; zt in a register costs it 2,880
+         * instructions of the peer sphere's Phong frame) */
+        if (FX_ARMV6M ? depth_pass(st, zb, z) : depth_pass_zt(zt, st, zb, z)) {
             uint8_t ch[3];
             FX_UNROLL
             for (int c = 0; c < 3; c++) {
@@ -1874,6 +1877,11 @@ static PHONG_INLINE void phong_draw(const setup_t *st, uint8_t **px, fx_depth_t 
                                     int L, const fx_format_t fmt, const int zt, const uint32_t c0[3],
                                     const uint32_t stp[3])
 {
+#if FX_ARMV6M
+    /* (the loop here, not phong_line, and bpp first: GCC's registers in
+     * span_phong_tri otherwise cost the Cortex-M0 Phong frame +0.5 %) */
+    const int bpp = fx_format_bpp(fmt);
+#endif
     uint32_t a0 = (c0[0] << 16) + (1u << 23), a1 = (c0[1] << 16) + (1u << 23), a2 = (c0[2] << 16) + (1u << 23);
 #if FX_ARMV6M && FX_ENABLE_RGB888
     if (fmt == FX_FORMAT_RGB888 && FX_ENABLE_DEPTH_SKIP && !zt && !FX_TRACK_IDS) {
@@ -1891,7 +1899,23 @@ static PHONG_INLINE void phong_draw(const setup_t *st, uint8_t **px, fx_depth_t 
     }
 #endif
 #if FX_ARMV6M
-    phong_line(st, px, zb, z, dz, L, fmt, zt, a0, a1, a2, stp); /* (RGB888 above) */
+    uint8_t *p = *px;
+    fx_depth_t *zp = *zb;
+    uint32_t zz = *z;
+    for (int j = 0; j < L; j++) {
+        if (depth_pass_zt(zt, st, zp, zz))
+            fx_pixel_put(p, fmt, (uint8_t)(a0 >> 24), (uint8_t)(a1 >> 24), (uint8_t)(a2 >> 24));
+        a0 += stp[0];
+        a1 += stp[1];
+        a2 += stp[2];
+        if (zt)
+            zz += dz;
+        p += bpp;
+        zp++;
+    }
+    *px = p;
+    *zb = zp;
+    *z = zz;
 #else
     /* one loop per format: span_phong_tri takes the format as a value
      * (peer sphere Phong, callgrind of fixel-sim: 8,007,167 -> 7,877,654
