@@ -123,9 +123,13 @@ void fx_quad_coeffs(const int64_t f[FX_QUAD_FIT], const fx_quad_frame_t *g, int 
 {
     for (int i = 0; i < FX_QUAD_FIT; i++) /* the 32-bit products below rely on it */
         FX_ASSERT(f[i] > -((int64_t)1 << 24) && f[i] < ((int64_t)1 << 24));
-    const int64_t a1 = 4 * f[3] - 3 * f[0] - f[1], a2 = 4 * f[5] - 3 * f[0] - f[2];
-    const int64_t b11 = 2 * f[0] + 2 * f[1] - 4 * f[3], b22 = 2 * f[0] + 2 * f[2] - 4 * f[5];
-    const int64_t b12 = 4 * (f[0] - f[3] + f[4] - f[5]);
+    /* |f| < 2^24: the combinations in 32 bits (|a|, |b11|, |b22| < 2^27,
+     * |b12| < 2^28; Cortex-M0 pays for 64-bit ones in registers) */
+    const int32_t f0 = (int32_t)f[0], f1 = (int32_t)f[1], f2 = (int32_t)f[2], f3 = (int32_t)f[3],
+                  f4 = (int32_t)f[4], f5 = (int32_t)f[5];
+    const int32_t a1 = 4 * f3 - 3 * f0 - f1, a2 = 4 * f5 - 3 * f0 - f2;
+    const int32_t b11 = 2 * f0 + 2 * f1 - 4 * f3, b22 = 2 * f0 + 2 * f2 - 4 * f5;
+    const int32_t b12 = 4 * (f0 - f3 + f4 - f5);
     /* copies of the barycentric terms with at most 16 significant bits,
      * Q(28 - r) for the largest of them: the second-order parts' precision
      * follows the triangle's own scale (relative 2^-16) */
@@ -151,19 +155,19 @@ void fx_quad_coeffs(const int64_t f[FX_QUAD_FIT], const fx_quad_frame_t *g, int 
      * 2B(x,y), B(y,y), the same integers as the expanded sums. Products as
      * 32 x 32 and 64 x 32 ones (|a| < 2^27 and the frame's terms <= 2^28
      * fit int32; |b| < 2^27 and |w| < 2^16: |M w| < 2^44). */
-    const int32_t h = (int32_t)(b12 / 2);
+    const int32_t h = b12 / 2;
     const int32_t wu[3] = {(int32_t)u0s, (int32_t)uxs, (int32_t)uys};
     const int32_t wv[3] = {(int32_t)v0s, (int32_t)vxs, (int32_t)vys};
     int64_t mu[3], mv[3]; /* M w_i */
     FX_UNROLL
     for (int i = 0; i < 3; i++) {
-        mu[i] = fx_smul64((int32_t)b11, wu[i]) + fx_smul64(h, wv[i]);
-        mv[i] = fx_smul64(h, wu[i]) + fx_smul64((int32_t)b22, wv[i]);
+        mu[i] = fx_smul64(b11, wu[i]) + fx_smul64(h, wv[i]);
+        mv[i] = fx_smul64(h, wu[i]) + fx_smul64(b22, wv[i]);
     }
 #define QB(i, j) (fx_mul64x32(mu[j], wu[i]) + fx_mul64x32(mv[j], wv[i]))
-    t1[0] = fx_smul64((int32_t)a1, (int32_t)g->u0) + fx_smul64((int32_t)a2, (int32_t)g->v0);
-    t1[1] = fx_smul64((int32_t)a1, (int32_t)g->ux) + fx_smul64((int32_t)a2, (int32_t)g->vx);
-    t1[2] = fx_smul64((int32_t)a1, (int32_t)g->uy) + fx_smul64((int32_t)a2, (int32_t)g->vy);
+    t1[0] = fx_smul64(a1, (int32_t)g->u0) + fx_smul64(a2, (int32_t)g->v0);
+    t1[1] = fx_smul64(a1, (int32_t)g->ux) + fx_smul64(a2, (int32_t)g->vx);
+    t1[2] = fx_smul64(a1, (int32_t)g->uy) + fx_smul64(a2, (int32_t)g->vy);
     t2[0] = QB(0, 0);
     t2[1] = 2 * QB(0, 1);
     t2[2] = 2 * QB(0, 2);
@@ -177,5 +181,5 @@ void fx_quad_coeffs(const int64_t f[FX_QUAD_FIT], const fx_quad_frame_t *g, int 
             v += sc >= 28 ? shl64(t1[k], (unsigned)(sc - 28)) : fx_asr64(t1[k], (unsigned)(28 - sc));
         c[k] = v;
     }
-    c[0] += shl64(f[0], (unsigned)sc);
+    c[0] += shl64(f0, (unsigned)sc);
 }
