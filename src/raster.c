@@ -1103,7 +1103,7 @@ static int quad_frame_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
  * node's colour below 2^24 in magnitude (col_small), so that on Cortex-M0
  * fx_quad_at36_32 gives the same value without 64-bit products (library
  * calls there; on 64-bit hosts and Cortex-M3 fx_quad_at36 is as cheap). */
-static int col_fits(const int64_t col[][3], int k, int64_t tol, int c32)
+static int col_fits(const int32_t col[][3], int k, int64_t tol, int c32)
 {
     FX_UNROLL
     for (int c = 0; c < 3; c++) {
@@ -1111,13 +1111,13 @@ static int col_fits(const int64_t col[][3], int k, int64_t tol, int c32)
         if (FX_ARMV6M && c32) {
             int32_t f32[FX_QUAD_FIT];
             for (int i = 0; i < FX_QUAD_FIT; i++)
-                f32[i] = (int32_t)col[i][c];
-            e = (int64_t)fx_quad_at36_32(f32, k) - 36 * col[k][c];
+                f32[i] = col[i][c];
+            e = (int64_t)fx_quad_at36_32(f32, k) - 36 * (int64_t)col[k][c];
         } else {
             int64_t f[FX_QUAD_FIT];
             for (int i = 0; i < FX_QUAD_FIT; i++)
                 f[i] = col[i][c];
-            e = fx_quad_at36(f, k) - 36 * col[k][c];
+            e = fx_quad_at36(f, k) - 36 * (int64_t)col[k][c];
         }
         if (e > 36 * tol || e < -36 * tol)
             return 0;
@@ -1141,27 +1141,27 @@ static int col_inside(const int64_t f[FX_QUAD_FIT])
 
 #if FX_ENABLE_PHONG && FX_SHADE_SPAN /* (Phong's set-up alone uses them) */
 /* Every fit node's colour below 2^24 in magnitude (col_fits' c32). */
-static int col_small(const int64_t col[][3])
+static int col_small(const int32_t col[][3])
 {
     int small = 1;
     for (int i = 0; i < FX_QUAD_FIT; i++)
         FX_UNROLL
         for (int c = 0; c < 3; c++)
-            small &= col[i][c] > -((int64_t)1 << 24) && col[i][c] < ((int64_t)1 << 24);
+            small &= col[i][c] > -(1 << 24) && col[i][c] < (1 << 24);
     return small;
 }
 
 /* The colours' second differences: each edge's middle within lim of the
  * mean of its ends, on every channel. A colour that bends more across the
  * triangle than that is not smooth at this scale, whatever the checks say. */
-static int col_gentle(const int64_t col[][3], int64_t lim)
+static int col_gentle(const int32_t col[][3], int64_t lim)
 {
     static const uint8_t ends[3][2] = {{0, 1}, {1, 2}, {0, 2}}; /* nodes 3, 4, 5 */
     FX_UNROLL
     for (int e = 0; e < 3; e++)
         FX_UNROLL
         for (int c = 0; c < 3; c++) {
-            int64_t d = 2 * col[3 + e][c] - col[ends[e][0]][c] - col[ends[e][1]][c];
+            int64_t d = 2 * (int64_t)col[3 + e][c] - col[ends[e][0]][c] - col[ends[e][1]][c];
             if (d > 2 * lim || d < -2 * lim)
                 return 0;
         }
@@ -1217,7 +1217,7 @@ static int quad32_fits(const setup_t *st, const fx_vert_t *const v[3])
  * colours col (255 c in Q16, < 2^24: coefficients in units of 2^-24, so the
  * channel is val / 2^40, quad32: 2^-22), and st->col_inside; 0 when the
  * coefficients do not fit quad32. */
-static int col_quads(setup_t *st, const int64_t col[][3])
+static int col_quads(setup_t *st, const int32_t col[][3])
 {
     int64_t f[FX_QUAD_FIT], c64[6];
     st->col_inside = 1;
@@ -1253,7 +1253,7 @@ static int col_quads(setup_t *st, const int64_t col[][3])
  */
 static void gouraud_tri_setup(setup_t *st, const fx_vert_t *const c[3], const inv_area_t *ia)
 {
-    int64_t col[FX_QUAD_NODES][3];
+    int32_t col[FX_QUAD_NODES][3];
 
     st->tri_col = 0;
     if (!quad_frame_setup(st, c, ia) || !quad32_fits(st, c))
@@ -2292,8 +2292,7 @@ static int col_no_highlight(const setup_t *st, const int32_t nrm[][3], const int
 _Static_assert((VE_N & (VE_N - 1)) == 0, "VE_N: a power of two, or 0");
 struct vsample {
     const fx_vert_t *v, *v2; /* the vertex (v2 NULL), or an edge's ends in their order (vert_after) */
-    int32_t smp[SAMPLE_TRI], nrm[3];
-    int64_t col[3];
+    int32_t smp[SAMPLE_TRI], nrm[3], col[3];
 };
 
 static FX_ALWAYS_INLINE struct vsample *vs_entry(struct vsample *vs, const fx_vert_t *v)
@@ -2305,8 +2304,8 @@ static FX_ALWAYS_INLINE struct vsample *vs_entry(struct vsample *vs, const fx_ve
 /* A node's sample (its ns values), normal and colour: on Cortex-M0 word
  * by word (memcpy is a byte loop in newlib's nano library), elsewhere
  * memcpy (the C library's is fewer instructions than the loop). */
-static void vs_copy(int32_t *smp, int32_t *nrm, int64_t *col, const int32_t *smp_s, const int32_t *nrm_s,
-                    const int64_t *col_s, int ns)
+static void vs_copy(int32_t *smp, int32_t *nrm, int32_t *col, const int32_t *smp_s, const int32_t *nrm_s,
+                    const int32_t *col_s, int ns)
 {
 #if FX_ARMV6M
     for (int q = 0; q < ns; q++)
@@ -2367,7 +2366,8 @@ static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
     const fx_shade_frame_t *fr = &st->plan->shade;
     const int nl = fr->nlights, ns = FX_SHADE_SAMPLE_N * nl;
     int32_t smp[FX_QUAD_NODES][SAMPLE_TRI], nrm[FX_QUAD_NODES][3];
-    int64_t col[FX_QUAD_NODES][3], f[FX_QUAD_FIT];
+    int32_t col[FX_QUAD_NODES][3]; /* 255 c in Q16, below 2^29 */
+    int64_t f[FX_QUAD_FIT];
     int ok = 1;
     int32_t sm_min[FX_SPAN_TRI_LIGHTS], sm_max[FX_SPAN_TRI_LIGHTS];
     unsigned unlit = 0; /* lights that light no node (s.m <= -COL_SM_MIN at each) */
@@ -2421,7 +2421,7 @@ static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
                 fx_shade_span_sum(st->mat, nl, nrm[k], s64, acc);
                 FX_UNROLL
                 for (int c = 0; c < 3; c++)
-                    col[k][c] = (int64_t)acc[c] * 255; /* < 2^29 */
+                    col[k][c] = (int32_t)(acc[c] * 255u); /* < 2^29 */
             }
             if (e) {
                 e->v = k < 3 ? v[k] : ea;

@@ -167,13 +167,14 @@
  * 24.7 M with 8, 16.05 M / 31.8 M with none; Gouraud 2.86 M / 5.40 M
  * against 3.09 M / 6.30 M without; flat 1.28 M / 2.55 M against 1.31 M /
  * 2.68 M. Images are the same. With it a Phong frame also keeps 16
- * vertex samples and 16 edge samples (112 bytes each on a 64-bit host,
- * 104 on Cortex-M0: the triangles around a vertex share its sample, the
+ * vertex samples and 16 edge samples (96 bytes each on a 64-bit host,
+ * 88 on Cortex-M0: the triangles around a vertex share its sample, the
  * two of an edge its middle's; src/raster.c struct vsample): the peer
  * sphere's Phong 8,498,398 -> 8,306,249 host, 14,642,520 -> 14,406,600
  * Cortex-M0 instructions with the vertex samples (make bench-quick), the
  * edge samples then 8,267,140 -> 8,168,122 and 13,403,000 -> 13,247,080
- * (and 1,920 bytes more workspace on the host: 74,312 with both). */
+ * (and 1,920 bytes more workspace on the host: 74,312 with both; 73,800
+ * since the colours are kept in 32 bits). */
 #ifndef FX_SETUP_CACHE
 #define FX_SETUP_CACHE 16
 #endif
