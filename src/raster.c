@@ -676,10 +676,12 @@ static FX_ALWAYS_INLINE int64_t span_persp_init(const setup_t *st, span_persp_t 
     if (k < 0)
         k = 0;
     sp->k = k;
-    sp->p = (p < 1 ? 1 : p) * ((int64_t)1 << k);
-    sp->dp = dp * ((int64_t)1 << k);
+    /* times 2^k as shifts of the two's complement (a product by a variable
+     * power of two is a 64 x 64 library call on Cortex-M0) */
+    sp->p = (int64_t)((uint64_t)(p < 1 ? 1 : p) << k);
+    sp->dp = (int64_t)((uint64_t)dp << k);
     sp->pmin = pmin << k;
-    return pend * ((int64_t)1 << k);
+    return (int64_t)((uint64_t)pend << k);
 }
 
 #if FX_ENABLE_GOURAUD && FX_PERSPECTIVE
@@ -1093,8 +1095,14 @@ static int quad_frame_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
     g->vy = grad(x1 * SUB_ONE * 4096, ia);
     if (!fx_quad_frame_ok(g))
         return 0;
-    g->u0 = grad((ex * y2 - ey * x2) * 4096, ia);
-    g->v0 = grad((ey * x1 - ex * y1) * 4096, ia);
+    /* |ex|, |ey| <= S / 2 <= 2^7 and the differences below 2^23
+     * (plane_init's budget): each product below 2^30, a 32-bit one (not a
+     * 64-bit library product on Cortex-M0) */
+    {
+        const int32_t e_x = (int32_t)ex, e_y = (int32_t)ey;
+        g->u0 = grad(((int64_t)(e_x * (int32_t)y2) - (int64_t)(e_y * (int32_t)x2)) * 4096, ia);
+        g->v0 = grad(((int64_t)(e_y * (int32_t)x1) - (int64_t)(e_x * (int32_t)y1)) * 4096, ia);
+    }
     return 1;
 }
 
@@ -1136,7 +1144,10 @@ static int col_inside(const int64_t f[FX_QUAD_FIT])
         lo = f[i] < lo ? f[i] : lo;
         hi = f[i] > hi ? f[i] : hi;
     }
-    return lo - (hi - lo) / 3 >= 32768 && hi + (hi - lo) / 3 <= 254 * 65536 + 32768;
+    /* |f| < 2^24 (col_quads): (hi - lo) / 3 from fx_udiv3, without the
+     * 64-bit library division of Cortex-M0 (~340 instructions) */
+    const int64_t t = fx_udiv3((uint32_t)(hi - lo));
+    return lo - t >= 32768 && hi + t <= 254 * 65536 + 32768;
 }
 
 #if FX_ENABLE_PHONG && FX_SHADE_SPAN /* (Phong's set-up alone uses them) */
@@ -1775,7 +1786,10 @@ static PHONG_INLINE void phong_bend_at(const uint32_t cs[3], const uint32_t stp[
      * call on Cortex-M0) for the three channels; |e| <= 4 PHONG_BEND 128 =
      * 2^11, so e r below 2^27 */
     const uint32_t num = (uint32_t)(q * (L - q)), den = (uint32_t)(h * (L - h));
-    const int32_t r = (int32_t)(((num << 17) / den + 1u) >> 1);
+    /* (the knots of a run of L = 2 h pixels, h even, at h / 2 and 3 h / 2:
+     * 3 / 4 exactly, without the division; the division a library call of
+     * ~130 instructions on Cortex-M0) */
+    const int32_t r = 4 * num == 3 * den ? 49152 : (int32_t)(((num << 17) / den + 1u) >> 1);
     FX_UNROLL
     for (int c = 0; c < 3; c++) {
         int32_t v = (int32_t)(((cs[c] << 16) + stp[c] * (uint32_t)q + 32768u) >> 16);
