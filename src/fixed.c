@@ -211,9 +211,9 @@ q16_16_t fx_sqrt(q16_16_t x)
 /* ------------------------------------------------------------------ */
 /* Reciprocal and reciprocal square root                               */
 
-/* recip_tab[i] = round(2^25 / (513 + 2i)): 1/d at the midpoint of
+/* fx_recip_tab[i] = round(2^25 / (513 + 2i)): 1/d at the midpoint of
  * d in [(256+i)/512, (257+i)/512), Q15. Max |1 - d*y0| = 2^-9 (1 - 2^-9). */
-static const uint16_t recip_tab[256] = {
+const uint16_t fx_recip_tab[256] = {
     65408, 65154, 64902, 64652, 64404, 64158, 63913, 63671, 63430, 63191,
     62954, 62719, 62485, 62253, 62023, 61795, 61568, 61343, 61119, 60897,
     60677, 60458, 60241, 60026, 59812, 59599, 59388, 59179, 58971, 58764,
@@ -294,7 +294,7 @@ uint32_t fx_recip_norm(uint32_t m)
 {
     FX_ASSERT(m >= 0x80000000u);
     m |= 0x80000000u; /* out-of-range input stays defined with asserts off */
-    uint32_t y0 = recip_tab[(m >> 23) - 256u];
+    uint32_t y0 = fx_recip_tab[(m >> 23) - 256u];
     /* d = m / 2^32. Exact residual e = 1 - d*y0 = (2^47 - m*y0) / 2^47 with
      * m*y0 = A*2^16 + B; |2^31 - A| <= 2^22 + 2^16 so *256 fits. Q39,
      * floor of B/256 makes e at most 2^-39 too large. */
@@ -315,26 +315,7 @@ uint32_t fx_udiv30(uint32_t d)
     FX_ASSERT(d >= (1u << 14) && d < (1u << 16));
     d &= 0xFFFFu; /* out-of-range input stays defined with asserts off */
     d |= ((d >> 15) ^ 1u) << 14;
-    /* recip_tab's y0 ~ 2^31 / dn for dn = d 2^c in [2^15, 2^16): q0 =
-     * y0 2^(c-1) is within 2^-9 (relative) of 2^30 / d */
-    const unsigned c = d < (1u << 15);
-    uint32_t y0 = recip_tab[((d << c) >> 7) - 256u];
-    uint32_t q = c ? y0 : y0 >> 1;
-    /* one Newton step from the exact residual (|e| < 2^22: q d within
-     * 2^-9 of 2^30; |e >> 7| q < 2^31) leaves q within 2 of the quotient */
-    int32_t e = s32((1u << 30) - q * d);
-    q = (uint32_t)((int32_t)q + asr32(asr32(e, 7) * (int32_t)q, 23));
-    /* then the exact floor from the remainder */
-    e = s32((1u << 30) - q * d);
-    while (e < 0) {
-        q--;
-        e += (int32_t)d;
-    }
-    while (e >= (int32_t)d) {
-        q++;
-        e -= (int32_t)d;
-    }
-    return q;
+    return fx_udiv30_in(d);
 }
 
 uint32_t fx_rsqrt_norm(uint32_t m)

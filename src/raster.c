@@ -485,8 +485,10 @@ static FX_ALWAYS_INLINE int32_t shift_signed(int32_t v, int s)
  * r ~ 2^30 / (P >> 15) in (2^14, 2^16], and its Newton step. */
 static FX_ALWAYS_INLINE int32_t recip30_16(int32_t p)
 {
-#if FX_ARMV6M
+#if FX_ARMV6M && SIZE_FIRST
     return (int32_t)fx_udiv30((uint32_t)p >> 15); /* no divide instruction: the same quotient */
+#elif FX_ARMV6M
+    return (int32_t)fx_udiv30_in((uint32_t)p >> 15); /* (inline: P in [2^29, 2^31) here) */
 #else
     return (int32_t)((1u << 30) / ((uint32_t)p >> 15));
 #endif

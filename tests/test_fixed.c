@@ -349,16 +349,20 @@ FX_TEST(fixed_recip_norm)
     CHECK_EQ(fx_recip_norm(0x80000001u), 0xFFFFFFFEu);
 }
 
-/* fx_udiv30 against the division over its whole domain (48k inputs). */
+/* fx_udiv30 and its inline arithmetic against the division over the whole
+ * domain (48k inputs). */
 FX_TEST(fixed_udiv30_exact)
 {
-    long bad = 0;
-    uint32_t first = 0;
+    long bad = 0, bad_in = 0;
+    uint32_t first = 0, first_in = 0;
     for (uint32_t d = 1u << 14; d < 1u << 16; d++) {
         if (fx_udiv30(d) != (1u << 30) / d && bad++ == 0)
             first = d;
+        if (fx_udiv30_in(d) != (1u << 30) / d && bad_in++ == 0)
+            first_in = d;
     }
     CHECK_MSG(bad == 0, "fx_udiv30: %ld of 49152 quotients wrong, first d = %u", bad, first);
+    CHECK_MSG(bad_in == 0, "fx_udiv30_in: %ld of 49152 quotients wrong, first d = %u", bad_in, first_in);
     CHECK_EQ(fx_udiv30(1u << 14), 1u << 16);
     CHECK_EQ(fx_udiv30(0xFFFFu), 16384u);
     CHECK_EQ(fx_udiv30(3u << 14), 21845u);

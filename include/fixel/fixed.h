@@ -313,6 +313,39 @@ uint32_t fx_recip_norm(uint32_t m);
  * error (FX_ASSERT; with asserts off d is brought into it). */
 uint32_t fx_udiv30(uint32_t d);
 
+/* fx_recip_norm's table (src/fixed.c): fx_recip_tab[i] ~ 2^25 / (513 + 2 i) */
+extern const uint16_t fx_recip_tab[256];
+
+/* fx_udiv30's arithmetic inline, for callers whose d is in [2^14, 2^16) by
+ * construction (the rasterizer's spans: P scaled into [2^29, 2^31)): no
+ * call, no check (on Cortex-M0 the check and the call cost more than the
+ * quotient's own instructions: peer sphere Phong -1.1 %). Outside the
+ * range the quotient is wrong, the table read stays inside it, and the
+ * corrections end (d > 0). */
+static inline uint32_t fx_udiv30_in(uint32_t d)
+{
+    /* fx_recip_tab's y0 ~ 2^31 / dn for dn = d 2^c in [2^15, 2^16): q0 =
+     * y0 2^(c-1) is within 2^-9 (relative) of 2^30 / d */
+    const unsigned c = d < (1u << 15);
+    const uint32_t y0 = fx_recip_tab[(((d << c) >> 7) - 256u) & 255u];
+    uint32_t q = c ? y0 : y0 >> 1;
+    /* one Newton step from the exact residual (|e| < 2^22: q d within
+     * 2^-9 of 2^30; |e >> 7| q < 2^31) leaves q within 2 of the quotient */
+    int32_t e = (int32_t)((1u << 30) - q * d);
+    q = (uint32_t)((int32_t)q + fx_asr32(fx_asr32(e, 7) * (int32_t)q, 23));
+    /* then the exact floor from the remainder */
+    e = (int32_t)((1u << 30) - q * d);
+    while (e < 0) {
+        q--;
+        e += (int32_t)d;
+    }
+    while (e >= (int32_t)d) {
+        q++;
+        e -= (int32_t)d;
+    }
+    return q;
+}
+
 /* Normalised reciprocal square root, no divide (table + Newton):
  * m in [2^30, 2^32) -> r ~ 2^47 / sqrt(m), clamped to <= 2^32 - 1.
  * Error: |r - min(2^47/sqrt(m), 2^32 - 1)| < 0.6 (max 0.562 over all

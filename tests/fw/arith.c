@@ -8,7 +8,7 @@
  * fx_cross64 (32-bit products for small factors) the difference of the
  * compiler's products and fx_floor_divmod a floor division (n = q d + r,
  * 0 <= r < d), fx_mat4_apply_rows (a Thumb-1 row routine there)
- * fx_mat4_apply, fx_udiv30 (no division on ARMv6-M) must equal the division
+ * fx_mat4_apply, fx_udiv30 and fx_udiv30_in (no division on ARMv6-M) must equal the division
  * for every input, and fx_pixel_fill (word and STMIA stores there) the pixel-by-pixel
  * fx_pixel_put for every format, start alignment and run length up to 160,
  * and fx_clz32 (a portable search there) a bit-by-bit count. Prints
@@ -146,9 +146,10 @@ int main(void)
     }
     unsigned nq = 0, badq = 0;
     for (uint32_t d = 1u << 14; d < 1u << 16; d++, nq++) {
-        if (fx_udiv30(d) != (1u << 30) / d) {
+        if (fx_udiv30(d) != (1u << 30) / d || fx_udiv30_in(d) != (1u << 30) / d) {
             if (badq++ < 8)
-                printf("fx_udiv30(%lu): got %lu, want %lu\n", (unsigned long)d, (unsigned long)fx_udiv30(d),
+                printf("fx_udiv30(%lu): got %lu (inline %lu), want %lu\n", (unsigned long)d,
+                       (unsigned long)fx_udiv30(d), (unsigned long)fx_udiv30_in(d),
                        (unsigned long)((1u << 30) / d));
         }
     }
