@@ -1146,9 +1146,9 @@ static int col_inside(const int64_t f[FX_QUAD_FIT])
         lo = f[i] < lo ? f[i] : lo;
         hi = f[i] > hi ? f[i] : hi;
     }
-    /* |f| < 2^24 (col_quads): (hi - lo) / 3 from fx_udiv3, without the
-     * 64-bit library division of Cortex-M0 (~340 instructions) */
-    const int64_t t = fx_udiv3((uint32_t)(hi - lo));
+    /* |f| < 2^24 (col_quads): on Cortex-M0 (hi - lo) / 3 from fx_udiv3,
+     * without the 64-bit library division (~340 instructions) */
+    const int64_t t = FX_ARMV6M ? (int64_t)fx_udiv3((uint32_t)(hi - lo)) : (hi - lo) / 3;
     return lo - t >= 32768 && hi + t <= 254 * 65536 + 32768;
 }
 
@@ -1703,8 +1703,19 @@ static PHONG_INLINE unsigned phong_knot(const setup_t *st, const phong_span_t *p
     FX_UNROLL
     for (int j = 3; j < 6; j++)
         a[j] = (int32_t)((uint32_t)ps->a[j] + (uint32_t)ps->da[j] * uk);
+#if FX_ARMV6M
+    /* (unrolled as below, GCC's registers cost the Cortex-M0 Phong frame
+     * +0.8 %) */
     for (int q = 0; q < ns; q++)
         val[q] = ps->e[q] + x * (ps->f[q] + ps->c[q] * x);
+#else
+    /* a light's seven unrolled (peer sphere Phong, callgrind of fixel-sim:
+     * 7,703,293 -> 7,534,285 instructions) */
+    for (int q0 = 0; q0 < ns; q0 += FX_SHADE_SAMPLE_N)
+        FX_UNROLL
+        for (int q = q0; q < q0 + FX_SHADE_SAMPLE_N; q++)
+            val[q] = ps->e[q] + x * (ps->f[q] + ps->c[q] * x);
+#endif
     span_normal32(a, recip30_16((int32_t)((uint32_t)ps->p + (uint32_t)ps->dp * uk)), s32, m, st->fast);
     fx_shade_span_sum2(st->mat, nl, m, NULL, (const int32_t *)val, acc, &lit);
     for (int li = 0; li < nl; li++)
@@ -1788,10 +1799,10 @@ static PHONG_INLINE void phong_bend_at(const uint32_t cs[3], const uint32_t stp[
      * call on Cortex-M0) for the three channels; |e| <= 4 PHONG_BEND 128 =
      * 2^11, so e r below 2^27 */
     const uint32_t num = (uint32_t)(q * (L - q)), den = (uint32_t)(h * (L - h));
-    /* (the knots of a run of L = 2 h pixels, h even, at h / 2 and 3 h / 2:
-     * 3 / 4 exactly, without the division; the division a library call of
-     * ~130 instructions on Cortex-M0) */
-    const int32_t r = 4 * num == 3 * den ? 49152 : (int32_t)(((num << 17) / den + 1u) >> 1);
+    /* (on Cortex-M0, where the division is a library call of ~130
+     * instructions, the knots of a run of L = 2 h pixels, h even, at h / 2
+     * and 3 h / 2 without it: 3 / 4 exactly) */
+    const int32_t r = FX_ARMV6M && 4 * num == 3 * den ? 49152 : (int32_t)(((num << 17) / den + 1u) >> 1);
     FX_UNROLL
     for (int c = 0; c < 3; c++) {
         int32_t v = (int32_t)(((cs[c] << 16) + stp[c] * (uint32_t)q + 32768u) >> 16);
