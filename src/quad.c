@@ -65,6 +65,24 @@ void fx_quad_persp(const fx_vert_t *const v[3], const uint8_t b[3], int na, int3
     for (int j = 0; j < na; j++) {
         const int32_t a0 = v[0]->attr[j];
         int64_t d = 0;
+#if defined(__ARM_ARCH_6M__)
+        /* both differences below 2^15 (a small triangle's positions and
+         * normals): w = wh 2^15 + wl (0 <= w <= 2^30), the two products of
+         * each half summed in 32 bits (each below 2^30), not fx_smul64
+         * calls (Cortex-M0) */
+        {
+            int32_t e1, e2;
+            if (!__builtin_sub_overflow(v[1]->attr[j], a0, &e1) && !__builtin_sub_overflow(v[2]->attr[j], a0, &e2) &&
+                (fx_mag32(e1) | fx_mag32(e2)) < 32768u) {
+                const int32_t hi = (w[0] >> 15) * e1 + (w[1] >> 15) * e2;
+                const int32_t lo = (w[0] & 32767) * e1 + (w[1] & 32767) * e2;
+                /* floor((2^15 hi + lo) / 2^30) = floor((hi + floor(lo / 2^15)) / 2^15),
+                 * |hi| <= 2^30 (w_1 + w_2 <= 2^30) */
+                out[j] = a0 + fx_asr32(hi + fx_asr32(lo, 15), 15);
+                continue;
+            }
+        }
+#endif
         FX_UNROLL
         for (int i = 0; i < 2; i++) {
             /* the difference (< 2^32: w a < 2^62); on 32-bit targets in

@@ -312,7 +312,7 @@ done
 # against them, fx_floor_divmod against its definition,
 # fx_mat4_apply_rows (its Thumb-1 row routine) against fx_mat4_apply, fx_udiv30
 # against the division, fx_clz32 against a bit count, fx_pixel_fill
-# against fx_pixel_put
+# against fx_pixel_put, fx_quad_persp against its 64-bit value
 # (tests/fw/arith.c)
 # fw_check NAME SRC CPU PATTERN: SRC (tests/fw) built for CPU against its
 # libfixel, run on QEMU; its output must match the grep PATTERN
@@ -340,7 +340,7 @@ fw_check() {
     fi
 }
 for cfg in $CPUS; do
-    fw_check arithmetic tests/fw/arith.c $cfg '^fx_smul64, fx_umul64, fx_mul64_32: [0-9]* products each, 0 differ; fx_cross64, fx_floor_divmod, fx_mat4_apply_rows: 78641 cases, 0 differ; fx_udiv30: 49152 quotients, 0 differ; fx_clz32: 2112 values, 0 differ; fx_pixel_fill: 1288 runs, 0 differ$'
+    fw_check arithmetic tests/fw/arith.c $cfg '^fx_smul64, fx_umul64, fx_mul64_32: [0-9]* products each, 0 differ; fx_cross64, fx_floor_divmod, fx_mat4_apply_rows: 78641 cases, 0 differ; fx_udiv30: 49152 quotients, 0 differ; fx_clz32: 2112 values, 0 differ; fx_pixel_fill: 1288 runs, 0 differ; fx_quad_persp: 5200 nodes, 0 differ$'
 done
 
 # the Thumb-1 Gouraud span loops and the runs' line (Cortex-M0 only)

@@ -11,17 +11,20 @@
  * fx_mat4_apply, fx_udiv30 and fx_udiv30_in (no division on ARMv6-M) must equal the division
  * for every input, and fx_pixel_fill (word and STMIA stores there) the pixel-by-pixel
  * fx_pixel_put for every format, start alignment and run length up to 160,
- * and fx_clz32 (a portable search there) a bit-by-bit count. Prints
+ * fx_clz32 (a portable search there) a bit-by-bit count, and fx_quad_persp
+ * (32-bit products for small differences there) its value from 64-bit
+ * products. Prints
  * "fx_smul64, fx_umul64, fx_mul64_32: N products each, M differ; fx_cross64,
  * fx_floor_divmod, fx_mat4_apply_rows: X cases, Y differ; fx_udiv30: Q quotients, D differ;
- * fx_clz32: C values, L differ; fx_pixel_fill: F runs, E differ"; exit
- * status 0 when M, Y, D, L and E are 0.
+ * fx_clz32: C values, L differ; fx_pixel_fill: F runs, E differ; fx_quad_persp:
+ * P nodes, B differ"; exit status 0 when M, Y, D, L, E and B are 0.
  */
 #include <stdint.h>
 #include <stdio.h>
 
 #include "fixel/fixed.h"
 #include "fixel/pixel.h"
+#include "fixel/quad.h"
 #include "fixel/vecmat.h"
 
 static uint32_t lcg(uint32_t *x)
@@ -71,6 +74,36 @@ static void check(int32_t a, int32_t b)
                    (unsigned long)((uint64_t)got >> 32), (unsigned long)(uint32_t)got,
                    (unsigned long)((uint64_t)want >> 32), (unsigned long)(uint32_t)want);
         bad++;
+    }
+}
+
+/* fx_quad_persp's value from its weights in 64-bit arithmetic (the
+ * compiler's products): the reference for its 32-bit paths. */
+static void persp_ref(const fx_vert_t *const v[3], const uint8_t b[3], int na, int32_t *out)
+{
+    uint32_t qw[3], qs = 0, qmax = 0;
+    int64_t w[2];
+    for (int i = 0; i < 3; i++)
+        if (b[i] == 6 && v[i]->q != 0) {
+            for (int j = 0; j < na; j++)
+                out[j] = v[i]->attr[j];
+            return;
+        }
+    for (int i = 0; i < 3; i++)
+        qmax = v[i]->q > qmax ? v[i]->q : qmax;
+    const int up = fx_clz32(qmax | 1u) - 5;
+    for (int i = 0; i < 3; i++) {
+        qw[i] = up >= 0 ? v[i]->q << up : v[i]->q >> -up;
+        qs += b[i] * qw[i];
+    }
+    const int c = fx_clz32(qs);
+    const uint32_t rq = fx_recip_norm(qs << c);
+    for (int i = 1; i < 3; i++)
+        w[i - 1] = (int64_t)(((uint64_t)(b[i] * qw[i]) * rq) >> (33 - c));
+    for (int j = 0; j < na; j++) {
+        const int64_t a0 = v[0]->attr[j];
+        const int64_t d = w[0] * (v[1]->attr[j] - a0) + w[1] * (v[2]->attr[j] - a0);
+        out[j] = (int32_t)(a0 + fx_asr64(d, 30));
     }
 }
 
@@ -194,10 +227,41 @@ int main(void)
             }
         }
     }
+    /* fx_quad_persp at every node of random triangles: attribute
+     * differences below 2^15 (its 32-bit products on ARMv6-M, the extremes
+     * included) and up to the int32 range */
+    unsigned np = 0, badp = 0;
+    for (unsigned t = 0; t < 400; t++) {
+        fx_vert_t tv[3];
+        const fx_vert_t *pv[3] = {&tv[0], &tv[1], &tv[2]};
+        const int small = t % 4 != 3;
+        for (int i = 0; i < 3; i++) {
+            tv[i].q = (lcg(&x) >> (2 + lcg(&x) % 20)) | 1u;
+            for (int j = 0; j < 6; j++) {
+                const int32_t base = s32(lcg(&x)) >> 2;
+                int32_t e = small ? s32(lcg(&x)) >> 17 : s32(lcg(&x)) >> 2;
+                if (small && t % 8 == 1)
+                    e = j & 1 ? 32767 : -32768;
+                tv[i].attr[j] = i == 0 ? base : tv[0].attr[j] + e;
+            }
+        }
+        for (int k = 0; k < FX_QUAD_NODES; k++, np++) {
+            int32_t got6[6], want6[6];
+            fx_quad_persp(pv, fx_quad_node[k], 6, got6);
+            persp_ref(pv, fx_quad_node[k], 6, want6);
+            for (int j = 0; j < 6; j++)
+                if (got6[j] != want6[j]) {
+                    if (badp++ < 8)
+                        printf("fx_quad_persp: triangle %u node %d attribute %d: got %ld, want %ld\n", t, k, j,
+                               (long)got6[j], (long)want6[j]);
+                    break;
+                }
+        }
+    }
     printf("fx_smul64, fx_umul64, fx_mul64_32: %u products each, %u differ; fx_cross64, fx_floor_divmod, "
            "fx_mat4_apply_rows: %u cases, "
            "%u differ; fx_udiv30: %u quotients, %u differ; fx_clz32: %u values, %u differ; fx_pixel_fill: %u "
-           "runs, %u differ\n",
-           n, bad, nx, badx, nq, badq, nc, badc, nf, badf);
-    return bad != 0 || badx != 0 || badq != 0 || badc != 0 || badf != 0;
+           "runs, %u differ; fx_quad_persp: %u nodes, %u differ\n",
+           n, bad, nx, badx, nq, badq, nc, badc, nf, badf, np, badp);
+    return bad != 0 || badx != 0 || badq != 0 || badc != 0 || badf != 0 || badp != 0;
 }
