@@ -678,12 +678,21 @@ static FX_ALWAYS_INLINE int64_t span_persp_init(const setup_t *st, span_persp_t 
     if (k < 0)
         k = 0;
     sp->k = k;
+#if FX_ARMV6M
     /* times 2^k as shifts of the two's complement (a product by a variable
      * power of two is a 64 x 64 library call on Cortex-M0) */
     sp->p = (int64_t)((uint64_t)(p < 1 ? 1 : p) << k);
     sp->dp = (int64_t)((uint64_t)dp << k);
     sp->pmin = pmin << k;
     return (int64_t)((uint64_t)pend << k);
+#else
+    /* (as products GCC's host code for the Gouraud rows is 3,426
+     * instructions shorter on the peer sphere) */
+    sp->p = (p < 1 ? 1 : p) * ((int64_t)1 << k);
+    sp->dp = dp * ((int64_t)1 << k);
+    sp->pmin = pmin << k;
+    return pend * ((int64_t)1 << k);
+#endif
 }
 
 #if FX_ENABLE_GOURAUD && FX_PERSPECTIVE
