@@ -1131,6 +1131,13 @@ static int col_fits(const int32_t col[][3], int k, int64_t tol, int c32)
             int32_t f32[FX_QUAD_FIT];
             for (int i = 0; i < FX_QUAD_FIT; i++)
                 f32[i] = col[i][c];
+            if (fx_mag32(col[k][c]) < (1u << 24)) {
+                /* both terms below 2^30: the difference and the test in 32 bits */
+                const int32_t e32 = fx_quad_at36_32(f32, k) - 36 * col[k][c], t36 = (int32_t)(36 * tol);
+                if (e32 > t36 || e32 < -t36) /* (tol: COL_TOL, GOURAUD_TOL) */
+                    return 0;
+                continue;
+            }
             e = (int64_t)fx_quad_at36_32(f32, k) - 36 * (int64_t)col[k][c];
         } else {
             int64_t f[FX_QUAD_FIT];
@@ -2418,7 +2425,7 @@ static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
     }
     for (int k = 0; k < FX_QUAD_NODES; k++) {
         int32_t pn[6];
-        int64_t s64[SAMPLE_TRI];
+        int32_t s32[SAMPLE_TRI];
         uint32_t acc[3];
         /* a vertex node (fx_quad_node: the first three) of a projected
          * vertex, or an edge's middle (3..5) of two: the edge's ends in
@@ -2452,9 +2459,11 @@ static void phong_tri_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
             fx_shade_sample(fr, fx_vec3(pn[0], pn[1], pn[2]), smp[k]);
             if (ok || e) { /* (once the colour fit has failed, its values are not needed) */
                 (void)fx_shade_unit15(pn + 3, nrm[k]);
+                /* the sample in the evaluator's 32-bit form (|s| <= 2^15 + 2:
+                 * below 2^31 in Q1.30; the same Q1.15 values as from 64 bits) */
                 for (int q = 0; q < ns; q++)
-                    s64[q] = (int64_t)smp[k][q] * ((int64_t)1 << SF);
-                fx_shade_span_sum(st->mat, nl, nrm[k], s64, acc);
+                    s32[q] = smp[k][q] * (1 << FX_SHADE_SAMPLE_FRAC32);
+                fx_shade_span_sum2(st->mat, nl, nrm[k], NULL, s32, acc, NULL);
                 FX_UNROLL
                 for (int c = 0; c < 3; c++)
                     col[k][c] = (int32_t)(acc[c] * 255u); /* < 2^29 */
