@@ -1120,31 +1120,31 @@ static int quad_frame_setup(setup_t *st, const fx_vert_t *const v[3], const inv_
 /* 1 when the quadratic through the fit nodes' colours is within tol of
  * col[k] (255 c in Q16) on every channel. c32: the caller found every fit
  * node's colour below 2^24 in magnitude (col_small), so that on Cortex-M0
- * fx_quad_at36_32 gives the same value without 64-bit products (library
- * calls there; on 64-bit hosts and Cortex-M3 fx_quad_at36 is as cheap). */
+ * the sum is taken without 64-bit products (library calls there; on
+ * 64-bit hosts and Cortex-M3 the 64-bit one is as cheap). */
 static int col_fits(const int32_t col[][3], int k, int64_t tol, int c32)
 {
+    int32_t w[FX_QUAD_FIT];
+    fx_quad_w36(k, w); /* 36 Q(k) = sum w_i col_i (fx_quad_at36) */
     FX_UNROLL
     for (int c = 0; c < 3; c++) {
         int64_t e;
-        if (FX_ARMV6M && c32) {
-            int32_t f32[FX_QUAD_FIT];
+        if (FX_ARMV6M && c32 && fx_mag32(col[k][c]) < (1u << 24)) {
+            /* every term below 2^24 times at most 96 in all: the sum and
+             * the test in 32 bits */
+            const int32_t t36 = (int32_t)(36 * tol); /* (tol: COL_TOL, GOURAUD_TOL) */
+            int32_t e32 = -36 * col[k][c];
+            FX_UNROLL
             for (int i = 0; i < FX_QUAD_FIT; i++)
-                f32[i] = col[i][c];
-            if (fx_mag32(col[k][c]) < (1u << 24)) {
-                /* both terms below 2^30: the difference and the test in 32 bits */
-                const int32_t e32 = fx_quad_at36_32(f32, k) - 36 * col[k][c], t36 = (int32_t)(36 * tol);
-                if (e32 > t36 || e32 < -t36) /* (tol: COL_TOL, GOURAUD_TOL) */
-                    return 0;
-                continue;
-            }
-            e = (int64_t)fx_quad_at36_32(f32, k) - 36 * (int64_t)col[k][c];
-        } else {
-            int64_t f[FX_QUAD_FIT];
-            for (int i = 0; i < FX_QUAD_FIT; i++)
-                f[i] = col[i][c];
-            e = fx_quad_at36(f, k) - 36 * (int64_t)col[k][c];
+                e32 += w[i] * col[i][c];
+            if (e32 > t36 || e32 < -t36)
+                return 0;
+            continue;
         }
+        e = -36 * (int64_t)col[k][c];
+        FX_UNROLL
+        for (int i = 0; i < FX_QUAD_FIT; i++)
+            e += fx_smul64(w[i], col[i][c]);
         if (e > 36 * tol || e < -36 * tol)
             return 0;
     }
@@ -2247,13 +2247,15 @@ static uint64_t dist2q(const int32_t *a, const int32_t *b)
 static int samples_fit(const setup_t *st, const int32_t smp[][SAMPLE_TRI], int k)
 {
     const fx_shade_frame_t *fr = &st->plan->shade;
-    int32_t qc[SAMPLE_TRI];
+    int32_t qc[SAMPLE_TRI], w[FX_QUAD_FIT];
+    fx_quad_w36(k, w);
     for (int q = 0; q < FX_SHADE_SAMPLE_N * fr->nlights; q++) {
-        int32_t f[FX_QUAD_FIT];
+        /* |s| <= 2^15 + 2: fx_quad_at36_32's sum in 32 bits, below 2^21 */
+        int32_t t = 0;
+        FX_UNROLL
         for (int i = 0; i < FX_QUAD_FIT; i++)
-            f[i] = smp[i][q];
-        /* |s| <= 2^15 + 2: 32-bit arithmetic (fx_quad_at36_32), below 2^21 */
-        qc[q] = fx_quad_div36(fx_quad_at36_32(f, k));
+            t += w[i] * smp[i][q];
+        qc[q] = fx_quad_div36(t);
     }
     return fx_shade_samples_close(fr, st->mat, qc, smp[k], FX_SHADE_CLOSE_TRI);
 }

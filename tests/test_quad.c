@@ -168,8 +168,9 @@ FX_TEST(quad_frame_rejects_slivers)
     CHECK(!fx_quad_frame_ok(&g));
 }
 
-/* fx_quad_at36_32 equals fx_quad_at36 at every check node for values up to
- * its bound |f| < 2^24: the extremes of each sign and pseudo-random ones. */
+/* fx_quad_at36_32 and the sum with fx_quad_w36's weights equal fx_quad_at36
+ * at every check node for values up to its bound |f| < 2^24: the extremes
+ * of each sign and pseudo-random ones. */
 FX_TEST(quad_at36_32_equals_64)
 {
     const int32_t lim = (1 << 24) - 1;
@@ -185,8 +186,16 @@ FX_TEST(quad_at36_32_equals_64)
                 f32[i] = (int32_t)(seed % (2u * (uint32_t)lim + 1u)) - lim; /* [-lim, lim] */
             f64[i] = f32[i];
         }
-        for (int k = FX_QUAD_FIT; k < FX_QUAD_NODES; k++)
+        for (int k = FX_QUAD_FIT; k < FX_QUAD_NODES; k++) {
+            int32_t w[FX_QUAD_FIT];
+            int64_t s = 0;
             CHECK_EQ(fx_quad_at36_32(f32, k), fx_quad_at36(f64, k));
+            /* the weights (the rasterizer's sums at a node) give the same */
+            fx_quad_w36(k, w);
+            for (int i = 0; i < FX_QUAD_FIT; i++)
+                s += (int64_t)w[i] * f32[i];
+            CHECK_EQ(s, fx_quad_at36(f64, k));
+        }
     }
 }
 

@@ -51,6 +51,19 @@ int64_t fx_quad_at36(const int64_t f[FX_QUAD_FIT], int k);
  * no 64-bit product, which Cortex-M0 makes a library call. */
 int32_t fx_quad_at36_32(const int32_t f[FX_QUAD_FIT], int k);
 
+/* fx_quad_at36's weights at node k: 36 Q(k) = sum w_i f_i, |w| summing to
+ * at most 60 (for several values at one node without copying them). */
+static inline void fx_quad_w36(int k, int32_t w[FX_QUAD_FIT])
+{
+    const uint8_t *b = fx_quad_node[k];
+    w[0] = b[0] * (2 * b[0] - 6);
+    w[1] = b[1] * (2 * b[1] - 6);
+    w[2] = b[2] * (2 * b[2] - 6);
+    w[3] = 4 * b[0] * b[1];
+    w[4] = 4 * b[1] * b[2];
+    w[5] = 4 * b[0] * b[2];
+}
+
 /* n / 36 as C divides (toward zero) for every int32 n, by the reciprocal
  * M = ceil(2^37 / 36) (36 M = 2^37 + 16: floor(|n| M / 2^37) =
  * floor(|n| / 36) while |n| 16 < 2^37 / 36 * 36, i.e. |n| < 2^33): one
