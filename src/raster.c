@@ -259,8 +259,18 @@ static int plane_init(plane_t *pl, planev_t *pv, const fx_vert_t *const v[3], co
 
     /* |d| < 2^33, |x|, |y| < 2^23: each product < 2^56. */
     pl->v0 = (uint64_t)f0 << PLANE_F;
-    pl->gx = grad(fx_mul64x32(d1, (int32_t)y2) - fx_mul64x32(d2, (int32_t)y1), area2);
-    pl->gy = grad(fx_mul64x32(d2, (int32_t)x1) - fx_mul64x32(d1, (int32_t)x2), area2);
+#if FX_ARMV6M
+    if ((((uint64_t)d1 + 0x80000000u) | ((uint64_t)d2 + 0x80000000u)) >> 32 == 0) { /* both int32 */
+        /* (the usual case, P and the attributes: 32 x 32 products, fewer
+         * instructions on Cortex-M0 than 64 x 32 ones) */
+        pl->gx = grad(fx_smul64((int32_t)d1, (int32_t)y2) - fx_smul64((int32_t)d2, (int32_t)y1), area2);
+        pl->gy = grad(fx_smul64((int32_t)d2, (int32_t)x1) - fx_smul64((int32_t)d1, (int32_t)x2), area2);
+    } else
+#endif
+    {
+        pl->gx = grad(fx_mul64x32(d1, (int32_t)y2) - fx_mul64x32(d2, (int32_t)y1), area2);
+        pl->gy = grad(fx_mul64x32(d2, (int32_t)x1) - fx_mul64x32(d1, (int32_t)x2), area2);
+    }
     g = pl->gx > lim ? lim : pl->gx < -lim ? -lim : pl->gx;
     g = fx_rshift_round64(g * ((int64_t)1 << FX_SUBPIXEL_BITS), PLANE_F);
     pv->step = fx_sat32(g);
