@@ -219,7 +219,9 @@ static inv_area_t inv_area(int64_t area2)
 static int64_t grad(int64_t num, const inv_area_t *ia)
 {
     uint64_t u = num < 0 ? (uint64_t)-num : (uint64_t)num;
-    uint64_t hi = fx_umul64((uint32_t)(u >> 32), ia->m), lo = fx_umul64((uint32_t)u, ia->m);
+    /* (Cortex-M0: no product for a zero high word) */
+    uint64_t hi = FX_ARMV6M && (u >> 32) == 0 ? 0u : fx_umul64((uint32_t)(u >> 32), ia->m),
+             lo = fx_umul64((uint32_t)u, ia->m);
     int t = ia->sh - PLANE_F; /* 16 .. 60 */
     uint64_t g;
 
