@@ -1751,6 +1751,14 @@ static PHONG_INLINE unsigned phong_knot(const setup_t *st, const phong_span_t *p
         for (int j = 0; j < 3; j++)
             kc->d[li][j] = (int16_t)fx_asr32(m[j] - fx_shade_sample_q15(NULL, (const int32_t *)val,
                                                                          FX_SHADE_SAMPLE_N * li + 3 + j), 3);
+#if FX_ARMV6M
+    if ((acc[0] | acc[1] | acc[2]) <= (uint32_t)Q16_ONE) { /* (each at most the OR: none clamped) */
+        FX_UNROLL
+        for (int c = 0; c < 3; c++)
+            c8[c] = (acc[c] * 255u) >> 8;
+        return lit << 3;
+    }
+#endif
     FX_UNROLL
     for (int c = 0; c < 3; c++) {
         uint32_t v = acc[c]; /* fx_shade_span_pixel2's clamp */
