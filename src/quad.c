@@ -151,18 +151,20 @@ void fx_quad_coeffs(const int64_t f[FX_QUAD_FIT], const fx_quad_frame_t *g, int 
     /* copies of the barycentric terms with at most 16 significant bits,
      * Q(28 - r) for the largest of them: the second-order parts' precision
      * follows the triangle's own scale (relative 2^-16) */
-    uint64_t mx = 0;
+    /* (each term at most 2^28 in magnitude: 32-bit values) */
+    const int32_t gt[6] = {(int32_t)g->ux, (int32_t)g->uy, (int32_t)g->vx,
+                           (int32_t)g->vy, (int32_t)g->u0, (int32_t)g->v0};
+    uint32_t mx = 0;
     int r;
-    const int64_t *gt[6] = {&g->ux, &g->uy, &g->vx, &g->vy, &g->u0, &g->v0};
     for (int k = 0; k < 6; k++)
-        mx |= *gt[k] < 0 ? (uint64_t)-*gt[k] : (uint64_t)*gt[k];
-    r = 64 - fx_clz64(mx | 1u) - 16; /* bit length - 16, <= 13 (each <= 2^28) */
+        mx |= gt[k] < 0 ? 0u - (uint32_t)gt[k] : (uint32_t)gt[k];
+    r = 32 - fx_clz32(mx | 1u) - 16; /* bit length - 16, <= 13 */
     if (r < 0)
         r = 0;
-    const int64_t uxs = fx_asr64(g->ux, (unsigned)r), uys = fx_asr64(g->uy, (unsigned)r),
-                  vxs = fx_asr64(g->vx, (unsigned)r);
-    const int64_t vys = fx_asr64(g->vy, (unsigned)r), u0s = fx_asr64(g->u0, (unsigned)r),
-                  v0s = fx_asr64(g->v0, (unsigned)r);
+    const int32_t uxs = fx_asr32(gt[0], (unsigned)r), uys = fx_asr32(gt[1], (unsigned)r),
+                  vxs = fx_asr32(gt[2], (unsigned)r);
+    const int32_t vys = fx_asr32(gt[3], (unsigned)r), u0s = fx_asr32(gt[4], (unsigned)r),
+                  v0s = fx_asr32(gt[5], (unsigned)r);
     const int q2 = 56 - 2 * r; /* the second-order parts' format */
     int64_t t1[3], t2[6];
 
@@ -174,8 +176,8 @@ void fx_quad_coeffs(const int64_t f[FX_QUAD_FIT], const fx_quad_frame_t *g, int 
      * 32 x 32 and 64 x 32 ones (|a| < 2^27 and the frame's terms <= 2^28
      * fit int32; |b| < 2^27 and |w| < 2^16: |M w| < 2^44). */
     const int32_t h = b12 / 2;
-    const int32_t wu[3] = {(int32_t)u0s, (int32_t)uxs, (int32_t)uys};
-    const int32_t wv[3] = {(int32_t)v0s, (int32_t)vxs, (int32_t)vys};
+    const int32_t wu[3] = {u0s, uxs, uys};
+    const int32_t wv[3] = {v0s, vxs, vys};
     int64_t mu[3], mv[3]; /* M w_i */
     FX_UNROLL
     for (int i = 0; i < 3; i++) {
@@ -183,9 +185,9 @@ void fx_quad_coeffs(const int64_t f[FX_QUAD_FIT], const fx_quad_frame_t *g, int 
         mv[i] = fx_smul64(h, wu[i]) + fx_smul64(b22, wv[i]);
     }
 #define QB(i, j) (fx_mul64x32(mu[j], wu[i]) + fx_mul64x32(mv[j], wv[i]))
-    t1[0] = fx_smul64(a1, (int32_t)g->u0) + fx_smul64(a2, (int32_t)g->v0);
-    t1[1] = fx_smul64(a1, (int32_t)g->ux) + fx_smul64(a2, (int32_t)g->vx);
-    t1[2] = fx_smul64(a1, (int32_t)g->uy) + fx_smul64(a2, (int32_t)g->vy);
+    t1[0] = fx_smul64(a1, gt[4]) + fx_smul64(a2, gt[5]);
+    t1[1] = fx_smul64(a1, gt[0]) + fx_smul64(a2, gt[2]);
+    t1[2] = fx_smul64(a1, gt[1]) + fx_smul64(a2, gt[3]);
     t2[0] = QB(0, 0);
     t2[1] = 2 * QB(0, 1);
     t2[2] = 2 * QB(0, 2);
