@@ -1941,8 +1941,8 @@ static PHONG_INLINE void phong_draw(const setup_t *st, uint8_t **px, fx_depth_t 
                                     const uint32_t stp[3])
 {
 #if FX_ARMV6M
-    /* (the loop here, not phong_line, and bpp first: GCC's registers in
-     * span_phong_tri otherwise cost the Cortex-M0 Phong frame +0.5 %) */
+    /* (unused, but declared first: without it GCC's registers in
+     * span_phong_tri cost the Cortex-M0 Phong frame +0.5 %) */
     const int bpp = fx_format_bpp(fmt);
 #endif
     uint32_t a0 = (c0[0] << 16) + (1u << 23), a1 = (c0[1] << 16) + (1u << 23), a2 = (c0[2] << 16) + (1u << 23);
@@ -1962,23 +1962,8 @@ static PHONG_INLINE void phong_draw(const setup_t *st, uint8_t **px, fx_depth_t 
     }
 #endif
 #if FX_ARMV6M
-    uint8_t *p = *px;
-    fx_depth_t *zp = *zb;
-    uint32_t zz = *z;
-    for (int j = 0; j < L; j++) {
-        if (depth_pass_zt(zt, st, zp, zz))
-            fx_pixel_put(p, fmt, (uint8_t)(a0 >> 24), (uint8_t)(a1 >> 24), (uint8_t)(a2 >> 24));
-        a0 += stp[0];
-        a1 += stp[1];
-        a2 += stp[2];
-        if (zt)
-            zz += dz;
-        p += bpp;
-        zp++;
-    }
-    *px = p;
-    *zb = zp;
-    *z = zz;
+    (void)bpp;
+    phong_line(st, px, zb, z, dz, L, fmt, zt, a0, a1, a2, stp); /* (RGB888 above) */
 #else
     /* one loop per format: span_phong_tri takes the format as a value
      * (peer sphere Phong, callgrind of fixel-sim: 8,007,167 -> 7,877,654
