@@ -36,12 +36,10 @@ static FX_INLINE int32_t asr32(int32_t v, unsigned s)
     return fx_asr32(v, s);
 }
 
-/* uint32 -> int32, two's complement reinterpretation without relying on
- * implementation-defined conversion (compiles to nothing). */
+/* uint32 -> int32 (fx_s32) */
 static FX_INLINE int32_t s32(uint32_t v)
 {
-    return v <= (uint32_t)INT32_MAX ? (int32_t)v
-                                    : (int32_t)(v - 0x80000000u) - INT32_MAX - 1;
+    return fx_s32(v);
 }
 
 static FX_INLINE uint32_t abs32(int32_t v)

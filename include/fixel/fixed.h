@@ -73,6 +73,13 @@ static inline int32_t fx_asr32(int32_t v, unsigned s) { return fx_asr32_portable
 static inline int64_t fx_asr64(int64_t v, unsigned s) { return fx_asr64_portable(v, s); }
 #endif
 
+/* uint32 -> int32, the two's complement reinterpretation without relying
+ * on the implementation-defined conversion (compiles to nothing). */
+static inline int32_t fx_s32(uint32_t v)
+{
+    return v <= (uint32_t)INT32_MAX ? (int32_t)v : (int32_t)(v - 0x80000000u) - INT32_MAX - 1;
+}
+
 /* Clamp a 64-bit value into int32. */
 static inline int32_t fx_sat32(int64_t v)
 {
@@ -331,10 +338,10 @@ static inline uint32_t fx_udiv30_in(uint32_t d)
     uint32_t q = c ? y0 : y0 >> 1;
     /* one Newton step from the exact residual (|e| < 2^22: q d within
      * 2^-9 of 2^30; |e >> 7| q < 2^31) leaves q within 2 of the quotient */
-    int32_t e = (int32_t)((1u << 30) - q * d);
+    int32_t e = fx_s32((1u << 30) - q * d);
     q = (uint32_t)((int32_t)q + fx_asr32(fx_asr32(e, 7) * (int32_t)q, 23));
     /* then the exact floor from the remainder */
-    e = (int32_t)((1u << 30) - q * d);
+    e = fx_s32((1u << 30) - q * d);
     while (e < 0) {
         q--;
         e += (int32_t)d;
