@@ -219,8 +219,8 @@ static inv_area_t inv_area(int64_t area2)
 static int64_t grad(int64_t num, const inv_area_t *ia)
 {
     uint64_t u = num < 0 ? (uint64_t)-num : (uint64_t)num;
-    /* (Cortex-M0: no product for a zero high word) */
-    uint64_t hi = FX_ARMV6M && (u >> 32) == 0 ? 0u : fx_umul64((uint32_t)(u >> 32), ia->m),
+    /* (Cortex-M0 but -Os: no product for a zero high word) */
+    uint64_t hi = FX_ARMV6M && !SIZE_FIRST && (u >> 32) == 0 ? 0u : fx_umul64((uint32_t)(u >> 32), ia->m),
              lo = fx_umul64((uint32_t)u, ia->m);
     int t = ia->sh - PLANE_F; /* 16 .. 60 */
     uint64_t g;
@@ -261,10 +261,11 @@ static int plane_init(plane_t *pl, planev_t *pv, const fx_vert_t *const v[3], co
 
     /* |d| < 2^33, |x|, |y| < 2^23: each product < 2^56. */
     pl->v0 = (uint64_t)f0 << PLANE_F;
-#if FX_ARMV6M
+#if FX_ARMV6M && !SIZE_FIRST
     if ((((uint64_t)d1 + 0x80000000u) | ((uint64_t)d2 + 0x80000000u)) >> 32 == 0) { /* both int32 */
         /* (the usual case, P and the attributes: 32 x 32 products, fewer
-         * instructions on Cortex-M0 than 64 x 32 ones) */
+         * instructions on Cortex-M0 than 64 x 32 ones; -Os builds without
+         * it, 136 bytes less) */
         pl->gx = grad(fx_smul64((int32_t)d1, (int32_t)y2) - fx_smul64((int32_t)d2, (int32_t)y1), area2);
         pl->gy = grad(fx_smul64((int32_t)d2, (int32_t)x1) - fx_smul64((int32_t)d1, (int32_t)x2), area2);
     } else
