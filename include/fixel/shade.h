@@ -262,13 +262,7 @@ static inline void fx_shade_span_sum2(const fx_shade_mat_t *mat, int nl, const i
     }
 }
 
-static inline void fx_shade_span_sum(const fx_shade_mat_t *mat, int nl, const int32_t m[3],
-                                     const int64_t *sample, uint32_t acc[3])
-{
-    fx_shade_span_sum2(mat, nl, m, sample, NULL, acc, NULL);
-}
-
-/* fx_shade_span_sum clamped: channels in [0, Q16_ONE]. */
+/* fx_shade_span_sum2 clamped: channels in [0, Q16_ONE]. */
 #if defined(__GNUC__)
 __attribute__((always_inline))
 #endif
