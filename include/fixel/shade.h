@@ -213,7 +213,7 @@ static inline void fx_shade_span_sum2(const fx_shade_mat_t *mat, int nl, const i
         int32_t ndl = fx_asr32(m[0] * fx_shade_sample_q15(s64, s32, o) + m[1] * fx_shade_sample_q15(s64, s32, o + 1) +
                                    m[2] * fx_shade_sample_q15(s64, s32, o + 2), 15);
         int32_t att32 = fx_shade_sample_q15(s64, s32, o + 6); /* interpolated: clamp to [0, 2^15] */
-        uint32_t att = att32 < 0 ? 0u : att32 > 32768 ? 32768u : (uint32_t)att32, sd;
+        uint32_t att = (uint32_t)att32 <= 32768u ? (uint32_t)att32 : att32 < 0 ? 0u : 32768u, sd; /* (one test inside) */
 
         if (ndl <= 0)
             continue;
