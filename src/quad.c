@@ -106,19 +106,23 @@ void fx_quad_persp(const fx_vert_t *const v[3], const uint8_t b[3], int na, int3
 
 int32_t fx_quad_at36_32(const int32_t f[FX_QUAD_FIT], int k)
 {
-    const uint8_t *b = fx_quad_node[k];
+    int32_t w[FX_QUAD_FIT], s = 0;
+    fx_quad_w36(k, w);
     /* the weights' magnitudes sum to at most 60 (the centroid): < 2^30 */
-    return f[0] * (b[0] * (2 * b[0] - 6)) + f[1] * (b[1] * (2 * b[1] - 6)) + f[2] * (b[2] * (2 * b[2] - 6)) +
-           4 * (f[3] * (b[0] * b[1]) + f[4] * (b[1] * b[2]) + f[5] * (b[0] * b[2]));
+    for (int i = 0; i < FX_QUAD_FIT; i++)
+        s += w[i] * f[i];
+    return s;
 }
 
 int64_t fx_quad_at36(const int64_t f[FX_QUAD_FIT], int k)
 {
-    const uint8_t *b = fx_quad_node[k];
+    int32_t w[FX_QUAD_FIT];
+    int64_t s = 0;
+    fx_quad_w36(k, w);
     /* the weights are small integers (|w| <= 60): 64 x 32 products */
-    return fx_mul64x32(f[0], b[0] * (2 * b[0] - 6)) + fx_mul64x32(f[1], b[1] * (2 * b[1] - 6)) +
-           fx_mul64x32(f[2], b[2] * (2 * b[2] - 6)) +
-           4 * (fx_mul64x32(f[3], b[0] * b[1]) + fx_mul64x32(f[4], b[1] * b[2]) + fx_mul64x32(f[5], b[0] * b[2]));
+    for (int i = 0; i < FX_QUAD_FIT; i++)
+        s += fx_mul64x32(f[i], w[i]);
+    return s;
 }
 
 /*

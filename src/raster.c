@@ -2227,10 +2227,8 @@ static int phong_fast_steps(const fx_vert_t *const v[3])
 
 /* |a - b|^2 of two Q1.15 vectors in Q2.30 (|d_i| <= 2^16 + 4: each square
  * below 2^32.1, so the sum is taken in 64 bits). On Cortex-M0 (3,423 calls
- * on the peer sphere's Phong frame) 32-bit products where they are exact:
- * the whole sum where every |d| < 2^15, else the square of each |d| <
- * 2^16 (all but opposite directions), not fx_smul64 calls; the same values
- * (with both, the frame -164 k instructions). */
+ * on the peer sphere's Phong frame) the whole sum in 32 bits where every
+ * |d| < 2^15, not fx_smul64 calls; the same values. */
 static uint64_t dist2q(const int32_t *a, const int32_t *b)
 {
     uint64_t s = 0;
@@ -2246,13 +2244,6 @@ static uint64_t dist2q(const int32_t *a, const int32_t *b)
     FX_UNROLL
     for (int i = 0; i < 3; i++) {
         int32_t d = a[i] - b[i]; /* |a_i|, |b_i| <= 2^15 + 2: no overflow */
-#if FX_ARMV6M
-        const uint32_t u = d < 0 ? 0u - (uint32_t)d : (uint32_t)d;
-        if (u < 65536u) {
-            s += u * u;
-            continue;
-        }
-#endif
         s += (uint64_t)fx_smul64(d, d);
     }
     return s;
