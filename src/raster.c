@@ -435,7 +435,7 @@ static FX_ALWAYS_INLINE int depth_pass(const setup_t *st, fx_depth_t *zb, uint32
     return depth_pass_zt(st->ztest, st, zb, z);
 }
 
-#if FX_ARMV6M && FX_ENABLE_RGB888
+#if FX_THUMB1_ASM && FX_ENABLE_RGB888
 /*
  * Straight lines of RGB888 pixels by hand (Cortex-M0; no depth test, no
  * clamp): name(px, v, m) writes m >= 1 pixels whose channel j is bits sh
@@ -779,7 +779,7 @@ static FX_ALWAYS_INLINE int gouraud_span32_init(const setup_t *st, span32_t *g, 
 #endif
 
 #if FX_ENABLE_GOURAUD && FX_PERSPECTIVE
-#if FX_ARMV6M && FX_ENABLE_RGB888
+#if FX_THUMB1_ASM && FX_ENABLE_RGB888
 /* gouraud_span32_loop's common cases on Cortex-M0 (no depth test, right
  * shift, RGB888; fx_gspan888c with the clamp) by hand: GCC keeps only some
  * of its sixteen values in registers and reloads the rest every pixel (43
@@ -943,7 +943,7 @@ static FX_ALWAYS_INLINE int32_t run_step(int32_t d, int m)
     return fx_asr32((int32_t)((uint32_t)fx_asr32(d, 8) * run_recip[m]), 7);
 }
 
-#if FX_ARMV6M && FX_ENABLE_RGB888
+#if FX_THUMB1_ASM && FX_ENABLE_RGB888
 /* run_line's common case on Cortex-M0 (RGB888, no depth test, no clamp) by
  * hand: 12 instructions a pixel, where GCC's register choice varied
  * between 12 and 14 with the code around it. v: the three channels (with
@@ -959,7 +959,7 @@ static FX_ALWAYS_INLINE void run_line(const setup_t *st, uint8_t *px, fx_depth_t
                                       const int zt, const int clamp)
 {
     const int bpp = fx_format_bpp(fmt);
-#if FX_ARMV6M && FX_ENABLE_RGB888
+#if FX_THUMB1_ASM && FX_ENABLE_RGB888
     if (fmt == FX_FORMAT_RGB888 && !zt && !clamp && !FX_TRACK_IDS) {
         const int32_t v[6] = {c[0], c[1], c[2], dc[0], dc[1], dc[2]};
         fx_grun888(px, v, m);
@@ -1081,7 +1081,7 @@ static FX_ALWAYS_INLINE void gouraud_span32_g(const setup_t *st, uint8_t *px, fx
         return;
     }
 #endif
-#if FX_ARMV6M && FX_ENABLE_RGB888
+#if FX_THUMB1_ASM && FX_ENABLE_RGB888
     const int s = 30 - st->sh[0] - g->k;
     if (fmt == FX_FORMAT_RGB888 && FX_ENABLE_DEPTH_SKIP && !st->ztest && !FX_TRACK_IDS && s >= 0) {
         gspan_draw(st, px, g, n, s);
@@ -1385,7 +1385,7 @@ static FX_ALWAYS_INLINE void span_quad_col_loop(const setup_t *st, uint8_t *px, 
     }
 }
 
-#if FX_ARMV6M && FX_ENABLE_RGB888
+#if FX_THUMB1_ASM && FX_ENABLE_RGB888
 /* span_quad_col_loop's common case on Cortex-M0 (RGB888, no depth test, no
  * clamp) by hand: n >= 1 pixels whose channel j is bits COL_FRAC32 ..
  * COL_FRAC32 + 7 of w[j], then w[j] += w[3 + j], w[3 + j] += w[6 + j]
@@ -1450,7 +1450,7 @@ __asm__(".pushsection .text.fx_qrun888,\"ax\",%progbits\n"
 static FX_NOINLINE void span_quad_col(const setup_t *st, uint8_t *px, fx_depth_t *zb, int n,
                                            const fx_format_t fmt, int64_t dx, int64_t dy)
 {
-#if FX_ARMV6M && FX_ENABLE_RGB888
+#if FX_THUMB1_ASM && FX_ENABLE_RGB888
     if (fmt == FX_FORMAT_RGB888 && FX_ENABLE_DEPTH_SKIP && st->col_inside && !st->ztest && !FX_TRACK_IDS) {
         uint32_t w[9];
         quads_at(st, (const int32_t (*)[6])st->lc, 3, dx, dy, w, w + 3, w + 6);
@@ -1901,7 +1901,7 @@ static FX_ALWAYS_INLINE int phong_peak_ok(const setup_t *st, int nl, unsigned ks
     return 1;
 }
 
-#if FX_ARMV6M && FX_ENABLE_RGB888
+#if FX_THUMB1_ASM && FX_ENABLE_RGB888
 /* phong_draw's common case on Cortex-M0 (RGB888, no depth test): 12
  * instructions a pixel against GCC's ~24 (in -Os builds too: without it
  * and fx_qrun888 the -Os peer sphere's Phong frame took 15,379,640
@@ -1947,7 +1947,7 @@ static PHONG_INLINE void phong_draw(const setup_t *st, uint8_t **px, fx_depth_t 
     const int bpp = fx_format_bpp(fmt);
 #endif
     uint32_t a0 = (c0[0] << 16) + (1u << 23), a1 = (c0[1] << 16) + (1u << 23), a2 = (c0[2] << 16) + (1u << 23);
-#if FX_ARMV6M && FX_ENABLE_RGB888
+#if FX_THUMB1_ASM && FX_ENABLE_RGB888
     if (fmt == FX_FORMAT_RGB888 && FX_ENABLE_DEPTH_SKIP && !zt && !FX_TRACK_IDS) {
         if (L == 1) { /* (2,090 of the peer sphere's 6,025 draws: stored here, without the call) */
             (*px)[0] = (uint8_t)(a0 >> 24);
@@ -3244,7 +3244,7 @@ static FX_NOINLINE void walk32_rows(walk32_t *w, int32_t *out, int n)
 }
 
 
-#if !FX_ARMV6M
+#if !FX_ARMV6M && FX_ENABLE_FLAT && !FX_TRACK_IDS
 /* Flat pixels xl..xr of a row where the target has unaligned wide stores
  * (on ARMv6-M a copy is a library call): copies of eight pixels (24 or 16
  * bytes; on 64-bit hosts: on 32-bit ones a 24-byte copy costs more than two
@@ -3447,7 +3447,7 @@ static FX_ALWAYS_INLINE void gouraud_row_span(const setup_t *st, const fx_band_t
 #undef DY
 }
 
-#if FX_ARMV6M && FX_ENABLE_RGB888
+#if FX_THUMB1_ASM && FX_ENABLE_RGB888
 /* On Cortex-M0 the RGB888 span out of line (its one copy: the rows below
  * call it for what fx_gspan888 does not draw) ... */
 static FX_NOINLINE void gouraud_row_span888(const setup_t *st, const fx_band_t *band, int32_t py, int32_t xl,
@@ -3522,7 +3522,7 @@ static FX_ALWAYS_INLINE void gouraud_rows_fmt(const setup_t *st, const fx_band_t
         g.da[j] = st->pv[Q_A + j].step;
         g.b[j] = st->base[j] + 32768;
     }
-#if FX_ARMV6M && FX_ENABLE_RGB888
+#if FX_THUMB1_ASM && FX_ENABLE_RGB888
     if (fmt == FX_FORMAT_RGB888 && FX_ENABLE_DEPTH_SKIP && !st->ztest && !FX_TRACK_IDS && st->p32 &&
         !(FX_QUAD_PATHS && FX_GOURAUD_QUAD && st->tri_col)) {
         gouraud_rows_gspan(st, band, py, lx, rx, nr, col, &g);

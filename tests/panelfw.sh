@@ -61,7 +61,7 @@ fi
     bad "fixel-sim --panel failed"
 for f in sphere-st7789-qemu sphere-st7789-qemu-nodma; do
     mkdir -p "$T/$f"
-    elf=$(pwd)/$D/$f.elf
+    case $D in /*) elf=$D/$f.elf ;; *) elf=$(pwd)/$D/$f.elf ;; esac
     # shellcheck disable=SC2086
     (cd "$T/$f" && timeout 120 "$QEMU" $QEMU_FLAGS -kernel "$elf") >"$T/$f/out.txt" 2>&1 </dev/null
     rc=$?

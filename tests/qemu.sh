@@ -33,6 +33,8 @@
 set -u
 cd "$(dirname "$0")/.."
 B=${B:-build}
+# the build directory as an absolute path, for the runs from their own directories
+case $B in /*) BABS=$B ;; *) BABS=$(pwd)/$B ;; esac
 MAKE=${MAKE:-make}
 JOBS=${JOBS:--j$(nproc 2>/dev/null || echo 2)}
 QEMU=${QEMU:-qemu-system-arm}
@@ -233,7 +235,7 @@ for s in $SCENES; do
         ref=$T/ref/$name.ppm
         dir=$T/host/$name
         mkdir -p "$dir"
-        elf=$(pwd)/$B/fw/host/$name.elf
+        elf=$BABS/fw/host/$name.elf
         (cd "$dir" && "$elf") >"$dir/out.txt" 2>&1
         rc=$?
         if [ $rc -eq 0 ] && [ -f "$ref" ] && cmp -s "$dir/$base.ppm" "$ref"; then
@@ -267,7 +269,7 @@ run_case() { # SCENE CPU OPT SHADING
     [ "$o" = Os ] && cfg=$cpu-Os
     name=$s$(suffix "$sh")
     base=$(basename "$name")
-    elf=$(pwd)/$B/fw/$cfg/$name.elf
+    elf=$BABS/fw/$cfg/$name.elf
     ref=$T/ref/$name.ppm
     dir=$T/qemu/$cfg/$name
     mkdir -p "$dir"

@@ -9,7 +9,10 @@
 # scenes under QEMU bit-exact with the host; a matrix of configurations
 # (4 sub-pixel bits, 32-bit depth, affine spans, minimal Gouraud, Gouraud
 # with shadow buffers, triangle IDs, each optional feature off alone); the
-# bad-input corpus (tests/bad/); a bounded stress run. The fuzzers are not
+# bad-input corpus (tests/bad/); the library and unit tests built with
+# clang; a bounded stress run; the Cortex-M0 arithmetic paths on the
+# host (FX_ARMV6M=1) under the sanitizers, their stress frames compared with
+# the host paths'. The fuzzers are not
 # part of it: .ci/run runs them after it (make fuzz).
 set -u
 MAKE=${MAKE:-make}
@@ -174,14 +177,58 @@ for cfg in "sub4:-DFX_SUBPIXEL_BITS=4" "depth32:-DFX_DEPTH_BITS=32" "affine:-DFX
             $(case $name in cache1 | nocache | rowstep | nodepthskip | no-rgb888) ;; *) echo "--skip golden" ;; esac)
 done
 
-# 8. Stress: STRESS_CASES (default 3000) random scenes from seed 1
+# 8. A second compiler: the library, the simulator and the unit tests built
+#    with clang and -Werror, in the default configuration and with triangle
+#    IDs (its warnings differ from GCC's, e.g. unused static inline
+#    functions), the unit tests run. Skipped, with the line that installs
+#    it, where clang is missing (.ci/run installs it before make test).
+if command -v clang >/dev/null 2>&1; then
+    for cfg in "clang:" "clang-ids:-DFX_TRACK_IDS=1"; do
+        name=${cfg%%:*}
+        flags=${cfg#*:}
+        check "$name-build" $MAKE $JOBS B=build/$name CC=clang CFLAGS="-Werror" CPPFLAGS="$flags" \
+            build/$name/fixel-sim build/$name/fixel-tests
+        [ -x build/$name/fixel-tests ] &&
+            stage "$name" env FIXEL_TEST_DIR=tests FIXEL_CONFIG="$name" build/$name/fixel-tests \
+                $(case $name in clang) ;; *) echo "--skip golden" ;; esac)
+    done
+else
+    note "[clang] skipped: clang not found (apt-get install clang)"
+fi
+
+# 9. Stress: STRESS_CASES (default 3000) random scenes from seed 1
 #    (tests/stress/stress.c, built with ASan+UBSan and triangle IDs); one
 #    check, its summary printed here. make stress N=... runs more.
 check stress-build $MAKE $JOBS B=build/stress SAN=1 CPPFLAGS=-DFX_TRACK_IDS=1 build/stress/fixel-stress
+rm -f build/stress/digest.txt build/armv6m-stress/digest.txt
 if [ -x build/stress/fixel-stress ]; then
     check stress build/stress/fixel-stress --cases "${STRESS_CASES:-3000}" --seed 1 --no-progress \
-        --out build/stress-fail
+        --out build/stress-fail --digest build/stress/digest.txt
     grep '^stress:' "$LOG/stress.log"
+fi
+
+# 10. The Cortex-M0 arithmetic on the host: FX_ARMV6M=1 selects the paths
+#     chosen for targets without a 64-bit product or a divide instruction
+#     (32-bit products where the ranges allow them, fx_udiv3, ...; the
+#     Thumb-1 assembly loops stay Cortex-M0 only: tests/qemu.sh and
+#     tests/fw check those). Built with ASan+UBSan: the unit tests, golden
+#     images included, and the stress cases, whose frames (return codes,
+#     pixels, triangle IDs) must hash the same as the host paths' above:
+#     a range assumption that fails on some scene shows as a different
+#     frame or a sanitizer report.
+check armv6m-build $MAKE $JOBS B=build/armv6m SAN=1 CPPFLAGS="-DFX_ARMV6M=1" build/armv6m/fixel-tests
+[ -x build/armv6m/fixel-tests ] &&
+    stage armv6m env FIXEL_TEST_DIR=tests ASAN_OPTIONS=detect_leaks=1 \
+        UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 build/armv6m/fixel-tests
+check armv6m-stress-build $MAKE $JOBS B=build/armv6m-stress SAN=1 CPPFLAGS="-DFX_TRACK_IDS=1 -DFX_ARMV6M=1" \
+    build/armv6m-stress/fixel-stress
+if [ -x build/armv6m-stress/fixel-stress ] && [ -f build/stress/digest.txt ]; then
+    check armv6m-stress build/armv6m-stress/fixel-stress --cases "${STRESS_CASES:-3000}" --seed 1 \
+        --no-progress --out build/stress-fail-armv6m --digest build/armv6m-stress/digest.txt
+    check armv6m-stress-same sh -c 'n=$(wc -l <build/stress/digest.txt) &&
+        cmp build/stress/digest.txt build/armv6m-stress/digest.txt &&
+        echo "the Cortex-M0 arithmetic: $n stress frames the same as the host paths"'
+    tail -n 1 "$LOG/armv6m-stress-same.log"
 fi
 
 note "$total_pass passed, $total_fail failed"

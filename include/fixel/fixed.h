@@ -109,12 +109,25 @@ static inline int64_t fx_rshift_round64(int64_t v, unsigned s)
 #endif
 
 /* 1 on targets without a 32 x 32 -> 64 product (a 64-bit product is a
- * library call there) and, ARMv6-M, without a divide instruction */
+ * library call there) and, ARMv6-M, without a divide instruction: the
+ * arithmetic paths chosen for them (32-bit products where the ranges allow,
+ * no division). Only those; the hand-written Thumb-1 loops are
+ * FX_THUMB1_ASM. A host build may set -DFX_ARMV6M=1 to run the Cortex-M0
+ * arithmetic under its sanitizers (make test does: tests/run.sh, armv6m);
+ * the images are the same either way. */
 #if defined(__ARM_ARCH_6M__) || defined(__ARM_ARCH_8M_BASE__)
-#define FX_ARMV6M 1
+#define FX_THUMB1 1
 #else
-#define FX_ARMV6M 0
+#define FX_THUMB1 0
 #endif
+#ifndef FX_ARMV6M
+#define FX_ARMV6M FX_THUMB1
+#endif
+#if FX_ARMV6M != 0 && FX_ARMV6M != 1
+#error "FX_ARMV6M must be 0 or 1 (1: the Cortex-M0 arithmetic paths)"
+#endif
+/* the Thumb-1 assembly loops (ARMv6-M, where FX_ARMV6M is on) */
+#define FX_THUMB1_ASM (FX_THUMB1 && FX_ARMV6M)
 
 /* a * b exactly (int32 x int32 -> int64). ARMv6-M (Cortex-M0, M0+, M1)
  * has no 32 x 32 -> 64 multiply: the compiler calls its 64 x 64 library

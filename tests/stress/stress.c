@@ -998,7 +998,17 @@ typedef struct run_opts {
     const char *work_dir;
     int verbose;
     int keep;               /* keep every case's files, failed or not */
+    FILE *digest;           /* --digest: a line per case, its frames' hash */
 } run_opts_t;
+
+/* FNV-1a, 64 bits, over n bytes from h */
+static uint64_t fnv1a(uint64_t h, const void *p, size_t n)
+{
+    const uint8_t *b = p;
+    for (size_t i = 0; i < n; i++)
+        h = (h ^ b[i]) * 0x100000001b3ull;
+    return h;
+}
 
 static int copy_file(const char *from, const char *to)
 {
@@ -1156,6 +1166,17 @@ static int run_case(uint64_t seed, const run_opts_t *ro, totals_t *tt)
                            rgb[i], ids[i], why, sizeof why);
         if (why[0])
             case_fail(tt, &failed, F_BUFFER, seed, "%s", why);
+    }
+    if (ro->digest) {
+        /* what two builds of the library must agree on: each frame's
+         * return code, pixels and triangle IDs */
+        uint64_t hsh = 0xcbf29ce484222325ull;
+        for (int i = 0; i < 5; i++) {
+            hsh = fnv1a(hsh, &rcs[i], sizeof rcs[i]);
+            hsh = fnv1a(hsh, rgb[i], npx * 3);
+            hsh = fnv1a(hsh, ids[i], npx * sizeof(uint32_t));
+        }
+        fprintf(ro->digest, "%016llx %016llx\n", (unsigned long long)seed, (unsigned long long)hsh);
     }
     if (rcs[2] == -ENOTSUP && g.shadows == 1) {
         tt->notsup++;   /* more shadow lights than compiled in: documented */
@@ -1372,6 +1393,10 @@ static const char usage_text[] =
     "  --case SEED    run the one case with this case seed (hex, as printed)\n"
     "  --out DIR      where failing cases are kept (default build/stress-fail)\n"
     "  --keep         keep passing cases there too\n"
+    "  --digest FILE  write a line per rendered case to FILE: its seed and a\n"
+    "                 hash of its frames (return codes, pixels, triangle IDs),\n"
+    "                 for comparing two builds of the library (make test:\n"
+    "                 the Cortex-M0 arithmetic against the host's)\n"
     "  --progress     draw the progress bar even when stderr is not a terminal\n"
     "  --no-progress  never draw it\n"
     "  --verbose      one line per case\n"
@@ -1394,6 +1419,7 @@ int main(int argc, char **argv)
     uint64_t run_seed = 1, one_case = 0;
     int have_case = 0, bar = isatty(2), verbose = 0, keep = 0;
     const char *out_dir = "build/stress-fail";
+    const char *digest_path = NULL;
 
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
@@ -1435,6 +1461,9 @@ int main(int argc, char **argv)
         } else if (v && !strcmp(a, "--out")) {
             out_dir = v;
             i++;
+        } else if (v && !strcmp(a, "--digest")) {
+            digest_path = v;
+            i++;
         } else {
             fprintf(stderr, "fixel-stress: unknown option or missing value '%s'\nTry 'fixel-stress --help'.\n", a);
             return 2;
@@ -1455,7 +1484,24 @@ int main(int argc, char **argv)
         fprintf(stderr, "fixel-stress: cannot create a work directory: %s\n", strerror(errno));
         return 2;
     }
-    run_opts_t ro = { out_dir, wd, verbose, keep };
+    /* the digest goes to FILE.tmp, renamed to FILE when every case ran */
+    char digest_tmp[4096];
+    FILE *digest = NULL;
+    if (digest_path) {
+        if (strlen(digest_path) > sizeof digest_tmp - 5) {
+            fprintf(stderr, "fixel-stress: --digest path too long\n");
+            rmdir(wd);
+            return 2;
+        }
+        snprintf(digest_tmp, sizeof digest_tmp, "%s.tmp", digest_path);
+        digest = fopen(digest_tmp, "w");
+        if (!digest) {
+            fprintf(stderr, "fixel-stress: cannot write %s: %s\n", digest_tmp, strerror(errno));
+            rmdir(wd);
+            return 2;
+        }
+    }
+    run_opts_t ro = { out_dir, wd, verbose, keep, digest };
 #ifdef HAVE_SANITIZER_CALLBACK
     __sanitizer_set_death_callback(on_death);
 #endif
@@ -1485,6 +1531,15 @@ int main(int argc, char **argv)
         remove(p);
     }
     rmdir(wd);
+    if (digest) {
+        int bad = ferror(digest);
+        bad |= fclose(digest) != 0;
+        if (bad || rename(digest_tmp, digest_path) != 0) {
+            fprintf(stderr, "fixel-stress: cannot write %s: %s\n", digest_path, strerror(errno));
+            remove(digest_tmp);
+            return 2;
+        }
+    }
 
     static const char *const shade[] = { "flat", "gouraud", "phong" };
     printf("stress: %ld cases (run seed %llu), %ld failed\n", tt.cases, (unsigned long long)run_seed,
