@@ -284,6 +284,64 @@ FX_TEST(shade_no_specular_material)
 }
 #endif
 
+#if FX_ENABLE_SPECULAR && FX_ENABLE_PHONG && FX_SHADE_SPAN
+/* fx_shade_span_sum2's halfway difference d = m - h: its 32-bit branch
+ * (the squares in Q30) takes every d_i in [-2^15, 2^15), the other branch
+ * (Q14 differences, their last bit dropped) the rest, and the two differ in
+ * the last bits of u, so the choice must be the same on every target
+ * (FX_ARMV6M tests the magnitudes, the host the offsets; make test runs
+ * this in both builds). Here d0 = -2^15 exactly and d1 odd, with
+ * shininess 1 (where u's last bits reach the pixel): each pixel against
+ * the Q30 branch's formula worked out here. */
+FX_TEST(shade_span_halfway_boundary)
+{
+    fx_scene_t sc;
+    fx_material_t m = material(0, 0, 1, 1);
+    fx_light_t *l;
+    fx_shade_frame_t fr;
+    static fx_shade_mat_t sm;
+    int cases = 0, specular = 0;
+    scene_empty(&sc, v3(0, 0, 0));
+    l = light_add(&sc, FX_LIGHT_DIRECTIONAL);
+    l->dir = v3(0, -1, 0);
+    l->diffuse = grey(0);
+    l->specular = grey(1);
+    fx_shade_frame_init(&fr, &sc);
+    fx_shade_material_init(&sm, &fr, &m);
+    fx_shade_material_span_init(&sm);
+    for (int32_t m1 = 20001; m1 < 32768; m1 += 74)
+        for (int32_t h1 = -3000; h1 < 3000; h1 += 82) {
+            /* normal (0, m1, 0); sample: to the light (0, 1, 0), halfway
+             * (1, h1, 0) in Q15, attenuation 1: d = (-2^15, m1 - h1, 0) */
+            if (m1 - h1 >= 32768)
+                continue; /* (d1 outside the branch: no specular either way) */
+            const int32_t mv[3] = {0, m1, 0};
+            const int32_t smp[FX_SHADE_SAMPLE_N] = {0, 32768, 0, 32768, h1, 0, 32768};
+            int32_t s32[FX_SHADE_SAMPLE_N];
+            uint32_t acc[3], want = (uint32_t)sm.ambient.r;
+            unsigned lit;
+            for (int i = 0; i < FX_SHADE_SAMPLE_N; i++)
+                s32[i] = smp[i] * (1 << FX_SHADE_SAMPLE_FRAC32);
+            fx_shade_span_sum2(&sm, 1, mv, NULL, s32, acc, &lit);
+            const int32_t d1 = m1 - h1;
+            const uint32_t u20 = ((uint32_t)32768 * 32768u + (uint32_t)(d1 * d1)) >> 11;
+            if (u20 < sm.pow_umax20) {
+                const uint32_t x = (u20 * sm.pow_m) >> 12, i = x >> 8;
+                const int32_t t0 = sm.pow_tab[i], t1 = sm.pow_tab[i + 1];
+                const int32_t v = (t1 - t0) * (int32_t)(x & 255u); /* / 256 rounded down */
+                uint32_t ss = (uint32_t)(t0 + (v >= 0 ? v / 256 : -((255 - v) / 256)));
+                ss = (32768u * ss) >> 15;
+                want += ((uint32_t)sm.specular[0].r * ss) >> 15;
+                specular++;
+            }
+            CHECK_MSG(acc[0] == want, "m1 %d h1 %d: %u, the Q30 formula %u", (int)m1, (int)h1, acc[0], want);
+            cases++;
+        }
+    CHECK(cases > 10000);
+    CHECK(specular > cases / 2);
+}
+#endif
+
 /* Mirror configuration: normal (0,1,0), light from s = (-1,1,0)/sqrt 2 (dir (1,-1,0)),
  * eye along v = (1,1,0)/sqrt 2. Blinn: h = norm(s + v) = (0,1,0), h.m = 1. Phong:
  * r = 2 (s.m) m - s = 2 (0.70711)(0,1,0) - s = (1,1,0)/sqrt 2 = v, r.v = 1.

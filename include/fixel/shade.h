@@ -231,15 +231,16 @@ static inline void fx_shade_span_sum2(const fx_shade_mat_t *mat, int nl, const i
             uint32_t u20, x, ss;
             int32_t t0, t1;
             unsigned i;
-            /* each |d_i| < 2^15: on Cortex-M0 one test of the three
-             * magnitudes (the peer sphere's Phong frame -1.6 %; on the host
-             * the three tests are cheaper; an OR of the three offsets costs
-             * both more). The same set on every target: the two branches
-             * differ in their last bits. */
+            /* each in [-2^15, 2^15): on Cortex-M0 one test of the three
+             * fx_mag32 values (the peer sphere's Phong frame -1.6 %; on the
+             * host the three tests are cheaper; an OR of the three offsets
+             * costs both more). The same set on every target, as it must
+             * be: the two branches differ in their last bits. */
             if (FX_ARMV6M ? (fx_mag32(d0) | fx_mag32(d1) | fx_mag32(d2)) < 32768u
-                          : (uint32_t)d0 + 32767u < 65535u && (uint32_t)d1 + 32767u < 65535u &&
-                                (uint32_t)d2 + 32767u < 65535u) {
-                /* |d_i| < 2^15: each square < 2^30; |d|^2 in Q30, u = |d|^2 / 2 */
+                          : (uint32_t)d0 + 32768u < 65536u && (uint32_t)d1 + 32768u < 65536u &&
+                                (uint32_t)d2 + 32768u < 65536u) {
+                /* |d_i| <= 2^15: each square <= 2^30 (the sum <= 3 2^30 in
+                 * 32 bits); |d|^2 in Q30, u = |d|^2 / 2 */
                 u20 = ((uint32_t)(d0 * d0) + (uint32_t)(d1 * d1) + (uint32_t)(d2 * d2)) >> 11;
             } else {
                 /* some |d_i| > 1, so u > 1/2: Q14 differences (|d| <= 2 + 2^-11) */
