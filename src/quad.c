@@ -177,18 +177,21 @@ void fx_quad_coeffs(const int64_t f[FX_QUAD_FIT], const fx_quad_frame_t *g, int 
      * B(p, q) = b11 p_u q_u + h (p_u q_v + p_v q_u) + b22 p_v q_v, h = b12 / 2
      * (b12 is a multiple of 4): t2 = B(0,0), 2B(0,x), 2B(0,y), B(x,x),
      * 2B(x,y), B(y,y), the same integers as the expanded sums. Products as
-     * 32 x 32 and 64 x 32 ones (|a| < 2^27 and the frame's terms <= 2^28
-     * fit int32; |b| < 2^27 and |w| < 2^16: |M w| < 2^44). */
+     * 32 x 32 ones (|a| < 2^27 and the frame's terms <= 2^28 fit int32),
+     * and, |b| < 2^27 and |w| < 2^16 so |M w| < 2^44, as fx_smul64_split
+     * (S = 15) and fx_smul44x16 ones: on Cortex-M0 inline 32-bit products
+     * instead of fx_smul64 / fx_umul64 calls (the peer sphere's Phong frame
+     * 11,653,360 -> 11,574,840 instructions). */
     const int32_t h = b12 / 2;
     const int32_t wu[3] = {u0s, uxs, uys};
     const int32_t wv[3] = {v0s, vxs, vys};
     int64_t mu[3], mv[3]; /* M w_i */
     FX_UNROLL
     for (int i = 0; i < 3; i++) {
-        mu[i] = fx_smul64(b11, wu[i]) + fx_smul64(h, wv[i]);
-        mv[i] = fx_smul64(h, wu[i]) + fx_smul64(b22, wv[i]);
+        mu[i] = fx_smul64_split(b11, wu[i], 15) + fx_smul64_split(h, wv[i], 15);
+        mv[i] = fx_smul64_split(h, wu[i], 15) + fx_smul64_split(b22, wv[i], 15);
     }
-#define QB(i, j) (fx_mul64x32(mu[j], wu[i]) + fx_mul64x32(mv[j], wv[i]))
+#define QB(i, j) (fx_smul44x16(mu[j], wu[i]) + fx_smul44x16(mv[j], wv[i]))
     t1[0] = fx_smul64(a1, gt[4]) + fx_smul64(a2, gt[5]);
     t1[1] = fx_smul64(a1, gt[0]) + fx_smul64(a2, gt[2]);
     t1[2] = fx_smul64(a1, gt[1]) + fx_smul64(a2, gt[3]);

@@ -434,6 +434,47 @@ FX_TEST(fixed_udiv3_exact)
     CHECK_EQ(fx_udiv3(2), 0u);
 }
 
+/* fx_smul64_split and fx_smul44x16 within their preconditions against the
+ * 64-bit product: the extremes of each range and random values of every
+ * magnitude. Their partial products are the Cortex-M0 path (make test
+ * runs this in the FX_ARMV6M=1 build under UBSan, where an int32 product
+ * out of its range is reported); elsewhere they are the product itself. */
+FX_TEST(fixed_split_products_exact)
+{
+    long bad = 0, n = 0;
+    static const int32_t a_ends[] = {INT32_MIN, INT32_MIN + 1, -65537, -65536, -65535, -1, 0, 1,
+                                     65535, 65536, 65537, INT32_MAX - 1, INT32_MAX};
+    static const int32_t b15[] = {-32768, -32767, -1, 0, 1, 32767, 32768};
+    static const int32_t b16[] = {-65536, -65535, -1, 0, 1, 65535, 65536};
+    const int32_t a29 = (1 << 29) - 1;
+    static const int64_t a44_ends[] = {-(((int64_t)1 << 44) - 1), -((int64_t)1 << 30), -1, 0, 1,
+                                       ((int64_t)1 << 30) - 1, ((int64_t)1 << 44) - 1};
+    for (size_t i = 0; i < sizeof a_ends / sizeof a_ends[0]; i++)
+        for (size_t j = 0; j < 7; j++, n++) {
+            bad += fx_smul64_split(a_ends[i], b15[j], 16) != (int64_t)a_ends[i] * b15[j];
+            const int32_t a = a_ends[i] > a29 ? a29 : a_ends[i] < -a29 ? -a29 : a_ends[i];
+            bad += fx_smul64_split(a, b16[j], 15) != (int64_t)a * b16[j];
+        }
+    for (size_t i = 0; i < sizeof a44_ends / sizeof a44_ends[0]; i++)
+        for (size_t j = 0; j < 7; j++, n++)
+            bad += fx_smul44x16(a44_ends[i], b16[j]) != a44_ends[i] * b16[j];
+    rng_seed(44);
+    for (int i = 0; i < 1000000; i++, n++) {
+        const uint32_t r = rng32();
+        const int32_t a = (int32_t)rng32_mag() * (r & 1u ? -1 : 1);
+        int32_t b = (int32_t)(rng32() % 65537u) - (r & 2u ? 32768 : 0); /* [-2^15, 2^16] */
+        if (b >= -32768 && b <= 32768)
+            bad += fx_smul64_split(a, b, 16) != (int64_t)a * b;
+        const int32_t a15 = fx_asr32(a, 2); /* |a15| < 2^29 */
+        b = (int32_t)(rng32() % 131073u) - 65536; /* [-2^16, 2^16] */
+        bad += fx_smul64_split(a15, b, 15) != (int64_t)a15 * b;
+        const int64_t a44 = (int64_t)((int64_t)(rng64() >> (20 + r % 44)) * (r & 4u ? -1 : 1));
+        bad += fx_smul44x16(a44, b) != a44 * b;
+    }
+    CHECK_MSG(bad == 0, "%ld of %ld products wrong", bad, n);
+    CHECK(n > 1000000);
+}
+
 static double rsqrt_norm_err(uint32_t m)
 {
     double ref = ldexp(1.0, 47) / sqrt((double)m);
