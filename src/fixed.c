@@ -51,7 +51,7 @@ static FX_INLINE uint32_t abs32(int32_t v)
  * the generic 64x64 __aeabi_lmul; four 16x16 MULS are cheaper.
  * FX_MUL64_SPLIT: 1 = four partial products, 0 = let the compiler do it. */
 #ifndef FX_MUL64_SPLIT
-#if defined(__ARM_ARCH_6M__) || defined(__ARM_ARCH_8M_BASE__)
+#if FX_ARMV6M
 #define FX_MUL64_SPLIT 1
 #else
 #define FX_MUL64_SPLIT 0

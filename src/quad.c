@@ -65,7 +65,7 @@ void fx_quad_persp(const fx_vert_t *const v[3], const uint8_t b[3], int na, int3
     for (int j = 0; j < na; j++) {
         const int32_t a0 = v[0]->attr[j];
         int64_t d = 0;
-#if defined(__ARM_ARCH_6M__)
+#if FX_ARMV6M
         /* both differences below 2^15 (a small triangle's positions and
          * normals): w = wh 2^15 + wl (0 <= w <= 2^30), the two products of
          * each half summed in 32 bits (each below 2^30), not fx_smul64

@@ -70,7 +70,7 @@ static inline uint32_t abs32(int32_t v) { return v < 0 ? 0u - (uint32_t)v : (uin
  * elsewhere (the tests run both ways: the results are identical). */
 #ifdef FX_SHADOW_MUL_HALVES
 #define MUL_HALVES FX_SHADOW_MUL_HALVES
-#elif defined(__ARM_ARCH_6M__) || defined(__ARM_ARCH_8M_BASE__)
+#elif FX_ARMV6M
 #define MUL_HALVES 1
 #else
 #define MUL_HALVES 0

@@ -196,7 +196,7 @@ static inline uint32_t fx_mag32(int32_t x) { return (uint32_t)(x ^ fx_asr32(x, 3
  * difference below 2^31), else from two fx_smul64. */
 static inline int64_t fx_cross64(int32_t a, int32_t b, int32_t c, int32_t d)
 {
-#if defined(__ARM_ARCH_6M__)
+#if FX_ARMV6M
     if ((fx_mag32(a) | fx_mag32(b) | fx_mag32(c) | fx_mag32(d)) < 32768u)
         return a * b - c * d;
 #endif
@@ -208,7 +208,7 @@ static inline int64_t fx_cross64(int32_t a, int32_t b, int32_t c, int32_t d)
  * (c's low and high words times |x|), elsewhere the compiler's product. */
 static inline uint64_t fx_mul64_32(uint64_t c, int32_t x)
 {
-#if defined(__ARM_ARCH_6M__)
+#if FX_ARMV6M
     const uint32_t ax = x < 0 ? 0u - (uint32_t)x : (uint32_t)x;
     const uint64_t p = fx_umul64((uint32_t)c, ax) + ((uint64_t)((uint32_t)(c >> 32) * ax) << 32);
     return x < 0 ? 0u - p : p;
@@ -221,7 +221,7 @@ static inline uint64_t fx_mul64_32(uint64_t c, int32_t x)
  * one fx_umul64 of |a| and b. */
 static inline int64_t fx_smul64_u(int32_t a, uint32_t b)
 {
-#if defined(__ARM_ARCH_6M__)
+#if FX_ARMV6M
     const uint32_t ua = a < 0 ? 0u - (uint32_t)a : (uint32_t)a;
     const uint64_t p = fx_umul64(ua, b);
     return a < 0 ? -(int64_t)p : (int64_t)p;
@@ -235,7 +235,7 @@ static inline int64_t fx_smul64_u(int32_t a, uint32_t b)
  * library's 64 x 64 product. */
 static inline int64_t fx_mul64x32(int64_t a, int32_t b)
 {
-#if defined(__ARM_ARCH_6M__)
+#if FX_ARMV6M
     return (int64_t)fx_mul64_32((uint64_t)a, b);
 #else
     return a * (int64_t)b;
