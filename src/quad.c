@@ -181,7 +181,7 @@ void fx_quad_coeffs(const int64_t f[FX_QUAD_FIT], const fx_quad_frame_t *g, int 
      * and, |b| < 2^27 and |w| < 2^16 so |M w| < 2^44, as fx_smul64_split
      * (S = 15) and fx_smul44x16 ones: on Cortex-M0 inline 32-bit products
      * instead of fx_smul64 / fx_umul64 calls (the peer sphere's Phong frame
-     * 11,653,360 -> 11,574,840 instructions). */
+     * 11,653,360 -> 11,574,840 instructions; -Os keeps the calls). */
     const int32_t h = b12 / 2;
     const int32_t wu[3] = {u0s, uxs, uys};
     const int32_t wv[3] = {v0s, vxs, vys};

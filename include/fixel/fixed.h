@@ -141,40 +141,6 @@ static inline int64_t fx_smul64(int32_t a, int32_t b) { return (int64_t)a * b; }
 static inline uint64_t fx_umul64(uint32_t a, uint32_t b) { return (uint64_t)a * b; }
 #endif
 
-/* a * b exactly from two 32-bit products, for a with its low S bits split
- * off (a = ah 2^S + al, 0 <= al < 2^S) where both partial products fit
- * int32: |ah b| < 2^31 and (2^S - 1) |b| < 2^31. The callers' cases:
- * S = 16 for any int32 a and |b| <= 2^15; S = 15 for |a| < 2^29 and
- * |b| <= 2^16. On ARMv6-M ~12 inline instructions against fx_smul64's
- * call of ~25; elsewhere the compiler's product (the same value). */
-static inline int64_t fx_smul64_split(int32_t a, int32_t b, unsigned S)
-{
-#if FX_ARMV6M
-    const int32_t ah = fx_asr32(a, S), al = (int32_t)((uint32_t)a & ((1u << S) - 1u));
-    return (int64_t)((uint64_t)(int64_t)(ah * b) << S) + (int64_t)(al * b);
-#else
-    (void)S;
-    return (int64_t)a * b;
-#endif
-}
-
-/* a * b exactly for |a| < 2^44 and |b| <= 2^16, from three 32-bit
- * products of b with a's 15-bit pieces (a = a2 2^30 + a1 2^15 + a0, 0 <=
- * a0, a1 < 2^15, |a2| <= 2^14: each partial product below 2^31). On
- * ARMv6-M inline instead of fx_mul64x32's fx_umul64 call; elsewhere the
- * compiler's product (the same value). */
-static inline int64_t fx_smul44x16(int64_t a, int32_t b)
-{
-#if FX_ARMV6M
-    const int32_t lo = (int32_t)(uint32_t)a, a2 = (int32_t)fx_asr64(a, 30);
-    const int32_t a1 = (int32_t)(((uint32_t)lo >> 15) & 0x7FFFu), a0 = (int32_t)((uint32_t)lo & 0x7FFFu);
-    return (int64_t)((uint64_t)(int64_t)(a2 * b) << 30) + (int64_t)((uint64_t)(int64_t)(a1 * b) << 15) +
-           (int64_t)(a0 * b);
-#else
-    return a * b;
-#endif
-}
-
 /* floor(n / 3) for every uint32 n without a division (shifts, adds and
  * one correction; exact, checked exhaustively): ARMv6-M has no divide
  * instruction, its library call costs ~40 instructions. */
@@ -239,6 +205,45 @@ static inline int64_t fx_mul64x32(int64_t a, int32_t b)
     return (int64_t)fx_mul64_32((uint64_t)a, b);
 #else
     return a * (int64_t)b;
+#endif
+}
+
+/* a * b exactly from two 32-bit products, for a with its low S bits split
+ * off (a = ah 2^S + al, 0 <= al < 2^S) where both partial products fit
+ * int32: |ah b| < 2^31 and (2^S - 1) |b| < 2^31. The callers' cases:
+ * S = 16 for any int32 a and |b| <= 2^15; S = 15 for |a| < 2^29 and
+ * |b| <= 2^16. On ARMv6-M ~12 inline instructions against fx_smul64's
+ * call of ~25; elsewhere the compiler's product (the same value). */
+static inline int64_t fx_smul64_split(int32_t a, int32_t b, unsigned S)
+{
+#if FX_ARMV6M && defined(__OPTIMIZE_SIZE__)
+    (void)S; /* -Os: the call (code size first; 276 bytes in the full configuration) */
+    return fx_smul64(a, b);
+#elif FX_ARMV6M
+    const int32_t ah = fx_asr32(a, S), al = (int32_t)((uint32_t)a & ((1u << S) - 1u));
+    return (int64_t)((uint64_t)(int64_t)(ah * b) << S) + (int64_t)(al * b);
+#else
+    (void)S;
+    return (int64_t)a * b;
+#endif
+}
+
+/* a * b exactly for |a| < 2^44 and |b| <= 2^16, from three 32-bit
+ * products of b with a's 15-bit pieces (a = a2 2^30 + a1 2^15 + a0, 0 <=
+ * a0, a1 < 2^15, |a2| <= 2^14: each partial product below 2^31). On
+ * ARMv6-M inline instead of fx_mul64x32's fx_umul64 call; elsewhere the
+ * compiler's product (the same value). */
+static inline int64_t fx_smul44x16(int64_t a, int32_t b)
+{
+#if FX_ARMV6M && defined(__OPTIMIZE_SIZE__)
+    return fx_mul64x32(a, b); /* -Os: fx_smul64_split's reason */
+#elif FX_ARMV6M
+    const int32_t lo = (int32_t)(uint32_t)a, a2 = (int32_t)fx_asr64(a, 30);
+    const int32_t a1 = (int32_t)(((uint32_t)lo >> 15) & 0x7FFFu), a0 = (int32_t)((uint32_t)lo & 0x7FFFu);
+    return (int64_t)((uint64_t)(int64_t)(a2 * b) << 30) + (int64_t)((uint64_t)(int64_t)(a1 * b) << 15) +
+           (int64_t)(a0 * b);
+#else
+    return a * b;
 #endif
 }
 
