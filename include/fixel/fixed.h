@@ -210,10 +210,11 @@ static inline int64_t fx_mul64x32(int64_t a, int32_t b)
 
 /* a * b exactly from two 32-bit products, for a with its low S bits split
  * off (a = ah 2^S + al, 0 <= al < 2^S) where both partial products fit
- * int32: |ah b| < 2^31 and (2^S - 1) |b| < 2^31. The callers' cases:
- * S = 16 for any int32 a and |b| <= 2^15; S = 15 for |a| < 2^29 and
- * |b| <= 2^16. On ARMv6-M ~12 inline instructions against fx_smul64's
- * call of ~25; elsewhere the compiler's product (the same value). */
+ * int32: |ah b| < 2^31 and (2^S - 1) |b| < 2^31, e.g. S = 15 for
+ * |a| < 2^29 and |b| <= 2^16 (fx_quad_coeffs), S = 16 for any int32 a and
+ * |b| <= 2^15 (both checked by test_fixed). On ARMv6-M ~12 inline
+ * instructions against fx_smul64's call of ~25; elsewhere the compiler's
+ * product (the same value). */
 static inline int64_t fx_smul64_split(int32_t a, int32_t b, unsigned S)
 {
 #if FX_ARMV6M && defined(__OPTIMIZE_SIZE__)
