@@ -178,7 +178,7 @@ void fx_quad_coeffs(const int64_t f[FX_QUAD_FIT], const fx_quad_frame_t *g, int 
      * (b12 is a multiple of 4): t2 = B(0,0), 2B(0,x), 2B(0,y), B(x,x),
      * 2B(x,y), B(y,y), the same integers as the expanded sums. Products as
      * 32 x 32 ones (|a| < 2^27 and the frame's terms <= 2^28 fit int32),
-     * and, |b| < 2^27 and |w| < 2^16 so |M w| < 2^44, as fx_smul64_split
+     * and, |b| < 2^27 and |w| <= 2^16 so |M w| < 2^44, as fx_smul64_split
      * (S = 15) and fx_smul44x16 ones: on Cortex-M0 inline 32-bit products
      * instead of fx_smul64 / fx_umul64 calls (the peer sphere's Phong frame
      * 11,653,360 -> 11,574,840 instructions; -Os keeps the calls). */

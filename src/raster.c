@@ -1471,7 +1471,7 @@ static FX_NOINLINE void span_quad_col(const setup_t *st, uint8_t *px, fx_depth_t
     /* elsewhere one copy per format, clamp and depth-test flag (peer
      * sphere Phong, callgrind of fixel-sim: 7,877,654 -> 7,675,411
      * instructions); the clamp where col_inside is 0, as on Cortex-M0, so
-     * that the bytes do not depend on col_inside's bound holding */
+     * that the host and Cortex-M0 take the same clamp decision */
 #define CALL(f) (st->ztest ? (st->col_inside ? span_quad_col_loop(st, px, zb, n, f, dx, dy, 0, 1)     \
                                              : span_quad_col_loop(st, px, zb, n, f, dx, dy, 1, 1))    \
                  : st->col_inside ? span_quad_col_loop(st, px, zb, n, f, dx, dy, 0, 0)            \

@@ -222,9 +222,10 @@ check armv6m-build $MAKE $JOBS B=build/armv6m SAN=1 CPPFLAGS="-DFX_ARMV6M=1" bui
         UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 build/armv6m/fixel-tests
 check armv6m-stress-build $MAKE $JOBS B=build/armv6m-stress SAN=1 CPPFLAGS="-DFX_TRACK_IDS=1 -DFX_ARMV6M=1" \
     build/armv6m-stress/fixel-stress
-if [ -x build/armv6m-stress/fixel-stress ] && [ -f build/stress/digest.txt ]; then
+if [ -x build/armv6m-stress/fixel-stress ]; then
     check armv6m-stress build/armv6m-stress/fixel-stress --cases "${STRESS_CASES:-3000}" --seed 1 \
         --no-progress --out build/stress-fail-armv6m --digest build/armv6m-stress/digest.txt
+    # (a digest is written only by a run that finished: a missing one fails)
     check armv6m-stress-same sh -c 'n=$(wc -l <build/stress/digest.txt) &&
         cmp build/stress/digest.txt build/armv6m-stress/digest.txt &&
         echo "the Cortex-M0 arithmetic: $n stress frames the same as the host paths"'

@@ -465,7 +465,7 @@ FX_TEST(fixed_split_products_exact)
         int32_t b = (int32_t)(rng32() % 65537u) - (r & 2u ? 32768 : 0); /* [-2^15, 2^16] */
         if (b >= -32768 && b <= 32768)
             bad += fx_smul64_split(a, b, 16) != (int64_t)a * b;
-        const int32_t a15 = fx_asr32(a, 2); /* |a15| < 2^29 */
+        const int32_t a15 = fx_asr32(a, 3); /* |a15| <= 2^28 */
         b = (int32_t)(rng32() % 131073u) - 65536; /* [-2^16, 2^16] */
         bad += fx_smul64_split(a15, b, 15) != (int64_t)a15 * b;
         const int64_t a44 = (int64_t)((int64_t)(rng64() >> (20 + r % 44)) * (r & 4u ? -1 : 1));

@@ -1173,6 +1173,8 @@ static int run_case(uint64_t seed, const run_opts_t *ro, totals_t *tt)
         uint64_t hsh = 0xcbf29ce484222325ull;
         for (int i = 0; i < 5; i++) {
             hsh = fnv1a(hsh, &rcs[i], sizeof rcs[i]);
+            if (rcs[i] != 0)
+                continue; /* (a failed frame's rows may never have been written) */
             hsh = fnv1a(hsh, rgb[i], npx * 3);
             hsh = fnv1a(hsh, ids[i], npx * sizeof(uint32_t));
         }
@@ -1533,9 +1535,11 @@ int main(int argc, char **argv)
     rmdir(wd);
     if (digest) {
         int bad = ferror(digest);
+        errno = 0;
         bad |= fclose(digest) != 0;
         if (bad || rename(digest_tmp, digest_path) != 0) {
-            fprintf(stderr, "fixel-stress: cannot write %s: %s\n", digest_path, strerror(errno));
+            fprintf(stderr, "fixel-stress: cannot write %s: %s\n", digest_path,
+                    errno ? strerror(errno) : "write error");
             remove(digest_tmp);
             return 2;
         }
