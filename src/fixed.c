@@ -36,12 +36,6 @@ static FX_INLINE int32_t asr32(int32_t v, unsigned s)
     return fx_asr32(v, s);
 }
 
-/* uint32 -> int32 (fx_s32) */
-static FX_INLINE int32_t s32(uint32_t v)
-{
-    return fx_s32(v);
-}
-
 static FX_INLINE uint32_t abs32(int32_t v)
 {
     return v < 0 ? 0u - (uint32_t)v : (uint32_t)v;
@@ -297,7 +291,7 @@ uint32_t fx_recip_norm(uint32_t m)
      * m*y0 = A*2^16 + B; |2^31 - A| <= 2^22 + 2^16 so *256 fits. Q39,
      * floor of B/256 makes e at most 2^-39 too large. */
     uint32_t A = (m >> 16) * y0, B = (m & 0xFFFFu) * y0;
-    int32_t e = s32(0x80000000u - A) * 256 - (int32_t)(B >> 8);
+    int32_t e = fx_s32(0x80000000u - A) * 256 - (int32_t)(B >> 8);
     /* e^2 from 15-bit halves of |e| (|e| < 2^30.01, so uh^2 < 2^31), Q39. */
     uint32_t u = abs32(e), uh = u >> 15, ul = u & 0x7FFFu;
     int32_t e2 = (int32_t)(((uh * uh) >> 9) + ((uh * ul) >> 23));
@@ -326,7 +320,7 @@ uint32_t fx_rsqrt_norm(uint32_t m)
     /* e = 1 - d*y0^2 = (2^62 - m*Y) / 2^62 in Q38, from four 16x16
      * products (3 floors: e at most 3 * 2^-38 too large). */
     uint32_t mh = m >> 16, ml = m & 0xFFFFu, Yh = Y >> 16, Yl = Y & 0xFFFFu;
-    int32_t e = s32(0x40000000u - mh * Yh) * 256 - (int32_t)((mh * Yl) >> 8) -
+    int32_t e = fx_s32(0x40000000u - mh * Yh) * 256 - (int32_t)((mh * Yl) >> 8) -
                 (int32_t)((ml * Yh) >> 8) - (int32_t)((ml * Yl) >> 24);
     uint32_t u = abs32(e), uh = u >> 15, ul = u & 0x7FFFu;
     int32_t e2 = (int32_t)(((uh * uh) >> 8) + ((uh * ul) >> 22));   /* Q38 */
@@ -528,7 +522,7 @@ uint32_t fx_pow_unit(uint32_t x_q16, q16_16_t a)
     unsigned s = (unsigned)clz32(x_q16) - 16u; /* 0..15 */
     uint32_t w = x_q16 << s;                   /* [2^15, 2^16) */
     uint32_t i = (w >> 9) - 64u;
-    int32_t z = s32(w * log_r_tab[i] - 0x80000000u); /* Q31, |z| <= 2^24 */
+    int32_t z = fx_s32(w * log_r_tab[i] - 0x80000000u); /* Q31, |z| <= 2^24 */
     /* -log2(1 + z) = -z g, g = (1 - z/2 + z^2/3) / ln2 (next term z^3/4:
      * < 2^-23 relative). g = 1/ln2 + du/ln2 with du = -z/2 + z^2/3 small. */
     int32_t zs = asr32(z, 9); /* Q22, |zs| <= 2^15 */

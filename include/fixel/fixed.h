@@ -115,9 +115,9 @@ static inline int64_t fx_rshift_round64(int64_t v, unsigned s)
  * FX_THUMB1_ASM. On by default on ARMv8-M Baseline (Cortex-M23) too, which
  * has a divide instruction but no 64-bit product (those paths are exact
  * there; only compiled, not run, by the tests). A host build may set
- * -DFX_ARMV6M=1 to run the Cortex-M0
- * arithmetic under its sanitizers (make test does: tests/run.sh, armv6m);
- * the images are the same either way. */
+ * -DFX_ARMV6M=1 to run the Cortex-M0 arithmetic under its sanitizers
+ * (make test does: tests/run.sh, armv6m); the images are the same either
+ * way. */
 #if defined(__ARM_ARCH_6M__) || defined(__ARM_ARCH_8M_BASE__)
 #define FX_THUMB1 1
 #else
